@@ -1,0 +1,173 @@
+"""Catalog objects: the 14 built-in models and user catalogs read from YAML.
+
+A :class:`CatalogObject` holds a ``trimesh.Trimesh`` in metres whose origin is the centre
+of mass (the point whose projection the manifest stores as ``center_u, center_v``), a
+per-face material index and the material names it indexes.
+"""
+
+from __future__ import annotations
+
+import functools
+import zlib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import trimesh
+import yaml
+
+from prlearn.catalog.asteroids import ASTEROIDS
+from prlearn.catalog.parts import assemble
+from prlearn.catalog.satellites import SATELLITES
+from prlearn.errors import PrlearnError, require
+
+KINDS = ("satellite", "asteroid")
+DEFAULT_MATERIAL = {"satellite": "white_paint", "asteroid": "regolith"}
+#: Seed of the built-in asteroids' noise and craters; changing it changes the catalog.
+CATALOG_SEED = 20190528
+
+
+@dataclass(frozen=True, eq=False)
+class CatalogObject:
+    """One recognisable object: identity, mesh (metres, origin at the centre of mass) and materials."""
+
+    name: str
+    kind: str
+    label: int
+    mesh: trimesh.Trimesh
+    face_material: np.ndarray = field(repr=False)
+    material_names: tuple[str, ...] = ()
+
+    @property
+    def bounding_radius_m(self) -> float:
+        """Radius of the origin-centred sphere enclosing every vertex; sets the apparent extent."""
+        return float(np.linalg.norm(self.mesh.vertices, axis=1).max())
+
+    def submeshes(self) -> dict[str, trimesh.Trimesh]:
+        """One mesh per material name (faces re-indexed), for the renderer."""
+        out = {}
+        for i, name in enumerate(self.material_names):
+            faces = self.mesh.faces[self.face_material == i]
+            used, inverse = np.unique(faces, return_inverse=True)
+            out[name] = trimesh.Trimesh(self.mesh.vertices[used], inverse.reshape(-1, 3), process=False)
+        return out
+
+
+def _object_seed(name: str) -> np.random.Generator:
+    return np.random.default_rng(np.random.SeedSequence([CATALOG_SEED, zlib.crc32(name.encode())]))
+
+
+def _builtin(name: str) -> tuple[str, trimesh.Trimesh, np.ndarray, tuple[str, ...]]:
+    if name in SATELLITES:
+        mesh, face_material, names = assemble(SATELLITES[name]())
+        return "satellite", mesh, face_material, names
+    mesh = ASTEROIDS[name](_object_seed(name))
+    mesh.apply_translation(-mesh.center_mass)
+    return "asteroid", mesh, np.zeros(len(mesh.faces), dtype=np.int32), ("regolith",)
+
+
+BUILTIN_NAMES = tuple(SATELLITES) + tuple(ASTEROIDS)
+
+
+@functools.lru_cache(maxsize=None)
+def _builtin_cached(name: str):
+    return _builtin(name)
+
+
+def builtin_objects() -> list[CatalogObject]:
+    """The 14 built-in objects, labels 0-6 the satellites and 7-13 the asteroids (order of BUILTIN_NAMES)."""
+    objects = []
+    for label, name in enumerate(BUILTIN_NAMES):
+        kind, mesh, face_material, names = _builtin_cached(name)
+        objects.append(CatalogObject(name, kind, label, mesh.copy(), face_material.copy(), names))
+    return objects
+
+
+def _load_user_mesh(path: Path, entry: str) -> trimesh.Trimesh:
+    require(path.is_file(), f"{entry}.mesh: file not found: {path}")
+    try:
+        loaded = trimesh.load(path, force="mesh")
+    except Exception as exc:  # trimesh raises many types for unreadable files
+        raise PrlearnError(f"{entry}.mesh: cannot read {path}: {exc}".splitlines()[0]) from None
+    require(isinstance(loaded, trimesh.Trimesh) and len(loaded.faces) > 0,
+            f"{entry}.mesh: no triangles in {path}")
+    require(np.isfinite(loaded.vertices).all(), f"{entry}.mesh: NaN or infinite vertices in {path}")
+    return loaded
+
+
+def _centre(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
+    """Move the origin to the centre of mass: the volume centroid if watertight, else the area centroid."""
+    centre = mesh.center_mass if mesh.is_watertight else (
+        (mesh.triangles_center * mesh.area_faces[:, None]).sum(0) / mesh.area_faces.sum())
+    mesh.apply_translation(-centre)
+    return mesh
+
+
+def _user_object(raw: dict, index: int, base: Path) -> tuple[str, str, trimesh.Trimesh, str]:
+    entry = f"objects[{index}]"
+    require(isinstance(raw, dict), f"{entry}: must be a mapping with name, kind and mesh")
+    for key in ("name", "kind", "mesh"):
+        require(key in raw, f"{entry}.{key}: missing")
+    unknown = set(raw) - {"name", "kind", "mesh", "material", "size_m"}
+    require(not unknown, f"{entry}: unknown keys {sorted(unknown)}")
+    name, kind = str(raw["name"]), str(raw["kind"])
+    entry = f"objects[{index}] ({name})"
+    require(kind in KINDS, f"{entry}.kind: must be one of {KINDS}, got {kind!r}")
+    mesh = _centre(_load_user_mesh((base / str(raw["mesh"])).resolve(), entry))
+    if "size_m" in raw:
+        size = float(raw["size_m"])
+        require(size > 0, f"{entry}.size_m: must be > 0")
+        mesh.apply_scale(size / float(mesh.extents.max()))
+    return name, kind, mesh, str(raw.get("material", DEFAULT_MATERIAL[kind]))
+
+
+def _read_yaml(path: Path) -> dict:
+    require(path.is_file(), f"catalog.path: file not found: {path}")
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise PrlearnError(f"catalog.path: invalid YAML in {path}: {str(exc).splitlines()[0]}") from None
+    require(isinstance(doc, dict) and isinstance(doc.get("objects"), list) and doc["objects"],
+            f"catalog.path: {path} needs a non-empty top-level 'objects:' list")
+    return doc
+
+
+def load_catalog(path: str | Path | None = None) -> list[CatalogObject]:
+    """The object catalog: the 14 built-ins, or those of a user catalog YAML.
+
+    A YAML has a top-level ``objects:`` list of entries with ``name``, ``kind``
+    (satellite/asteroid), ``mesh`` (any format trimesh reads, relative to the YAML) and
+    optionally ``material`` (see ``prlearn.render.materials``) and ``size_m`` (largest
+    bounding-box dimension in metres, the mesh is rescaled to it). ``include_builtin:
+    true`` (the default) keeps the built-ins: an entry with a built-in's name replaces it,
+    others are appended. Labels are positions in the resulting list.
+    """
+    if path is None:
+        return builtin_objects()
+    path = Path(path)
+    doc = _read_yaml(path)
+    objects = builtin_objects() if doc.get("include_builtin", True) else []
+    names = [o.name for o in objects]
+    seen = set()
+    for i, raw in enumerate(doc["objects"]):
+        name, kind, mesh, material = _user_object(raw, i, path.parent)
+        require(name not in seen, f"objects[{i}].name: duplicate name {name!r} in {path}")
+        seen.add(name)
+        obj = CatalogObject(name, kind, 0, mesh, np.zeros(len(mesh.faces), dtype=np.int32), (material,))
+        if name in names:
+            objects[names.index(name)] = obj
+        else:
+            objects.append(obj)
+            names.append(name)
+    return [CatalogObject(o.name, o.kind, i, o.mesh, o.face_material, o.material_names)
+            for i, o in enumerate(objects)]
+
+
+def select_objects(catalog: list[CatalogObject], names: list[str] | None) -> list[CatalogObject]:
+    """The catalog objects named in ``names`` (all when None or empty); unknown names are an error."""
+    if not names:
+        return catalog
+    known = {o.name: o for o in catalog}
+    unknown = [n for n in names if n not in known]
+    require(not unknown, f"dataset.objects: unknown object(s) {unknown}; known: {sorted(known)}")
+    return [known[n] for n in names]

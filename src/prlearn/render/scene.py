@@ -1,0 +1,102 @@
+"""Mitsuba scenes of one catalog object in its own frame (metres, origin at the centre of mass).
+
+The batched renderer only needs the shapes and their BSDFs (it lights the scene itself);
+the reference path (one ``mi.render`` per view) adds a camera, a directional sun and the
+``direct`` integrator. Flat shading: no vertex normals, so facets render as modelled.
+"""
+
+from __future__ import annotations
+
+import mitsuba as mi
+import numpy as np
+
+from prlearn.catalog import CatalogObject
+from prlearn.geometry.camera import PinholeCamera
+from prlearn.render.materials import bsdf_dict
+
+#: OpenCV camera axes (x right, y down, z forward) expressed in Mitsuba's camera axes
+#: (x left, y up, z forward): a half turn about z.
+OPENCV_TO_MITSUBA = np.diag([-1.0, -1.0, 1.0])
+
+
+def mitsuba_mesh(name: str, vertices: np.ndarray, faces: np.ndarray, material: str,
+                 emitter: bool = False) -> "mi.Mesh":
+    """A Mitsuba mesh from vertex [V, 3] and face [F, 3] arrays, with the BSDF of ``material``.
+
+    With ``emitter`` the mesh also emits unit radiance, so that a ``direct`` render of it
+    measures per-pixel coverage (the fraction of pixel samples that hit the object).
+    """
+    props = mi.Properties()
+    props["bsdf"] = mi.load_dict(bsdf_dict("black" if emitter else material))
+    if emitter:
+        props["emitter"] = mi.load_dict({"type": "area", "radiance": 1.0})
+    mesh = mi.Mesh(name, len(vertices), len(faces), props=props, has_vertex_normals=False,
+                   has_vertex_texcoords=False)
+    params = mi.traverse(mesh)
+    params["vertex_positions"] = mi.Float(np.ascontiguousarray(vertices, dtype=np.float32).ravel())
+    params["faces"] = mi.UInt32(np.ascontiguousarray(faces, dtype=np.uint32).ravel())
+    params.update()
+    return mesh
+
+
+def object_shapes(obj: CatalogObject, emitter: bool = False) -> dict:
+    """Scene-dict entries, one Mitsuba mesh per material of ``obj``."""
+    return {f"{obj.name}_{material}": mitsuba_mesh(f"{obj.name}_{material}", m.vertices, m.faces, material, emitter)
+            for material, m in obj.submeshes().items()}
+
+
+def object_scene(obj: CatalogObject) -> "mi.Scene":
+    """The object alone, for the batched renderer (no emitter, no sensor)."""
+    return mi.load_dict({"type": "scene", **object_shapes(obj)})
+
+
+def camera_to_world(r_cam_obj: np.ndarray, pos_cam: np.ndarray) -> np.ndarray:
+    """4x4 pose of an OpenCV camera in the object frame, from R_cam_obj and the object origin in the camera frame."""
+    t = np.eye(4)
+    t[:3, :3] = r_cam_obj.T
+    t[:3, 3] = -r_cam_obj.T @ pos_cam
+    return t
+
+
+def reference_scene(obj: CatalogObject, camera: PinholeCamera, spp: int, coverage: bool = False) -> "mi.Scene":
+    """The object with a Mitsuba perspective sensor (same intrinsics as ``camera``), a sun and ``direct``.
+
+    Views are set with :func:`set_reference_view`. The box reconstruction filter keeps the
+    LLVM variant bit-reproducible (Gaussian splatting uses atomic adds). With ``coverage``
+    the object glows with unit radiance, so the image is its per-pixel coverage.
+    """
+    return mi.load_dict({
+        "type": "scene",
+        "integrator": {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0},
+        "sensor": {
+            "type": "perspective",
+            "fov_axis": "x",
+            "fov": float(np.degrees(camera.fov_x_rad)),
+            "near_clip": 1e-3,
+            "far_clip": 1e9,
+            "sampler": {"type": "independent", "sample_count": spp},
+            "film": {"type": "hdrfilm", "width": camera.width, "height": camera.height,
+                     "rfilter": {"type": "box"}, "pixel_format": "rgb"},
+        },
+        "sun": {"type": "directional", "direction": [0.0, 0.0, -1.0], "irradiance": 1.0},
+        **object_shapes(obj, emitter=coverage),
+    })
+
+
+def set_reference_view(scene: "mi.Scene", r_cam_obj: np.ndarray, pos_cam: np.ndarray,
+                       sun_cam: np.ndarray) -> None:
+    """Point the reference scene's sensor and sun for one view (all vectors in the camera frame)."""
+    params = mi.traverse(scene)
+    pose = camera_to_world(r_cam_obj, pos_cam)
+    pose[:3, :3] = pose[:3, :3] @ OPENCV_TO_MITSUBA
+    params["sensor.to_world"] = mi.ScalarTransform4f(pose)
+    sun_obj = r_cam_obj.T @ sun_cam  # toward the sun; the light travels the other way
+    params["sun.to_world"] = mi.ScalarTransform4f().look_at(origin=[0, 0, 0], target=list(-sun_obj),
+                                                               up=_any_perpendicular(sun_obj))
+    params.update()
+
+
+def _any_perpendicular(v: np.ndarray) -> list[float]:
+    helper = np.array([1.0, 0.0, 0.0]) if abs(v[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    p = np.cross(v, helper)
+    return list(p / np.linalg.norm(p))
