@@ -86,7 +86,7 @@ def builtin_objects() -> list[CatalogObject]:
 def _load_user_mesh(path: Path, entry: str) -> trimesh.Trimesh:
     require(path.is_file(), f"{entry}.mesh: file not found: {path}")
     try:
-        loaded = trimesh.load(path, force="mesh")
+        loaded = trimesh.load(path, force="mesh", process=False)  # keep NaNs visible to the check
     except Exception as exc:  # trimesh raises many types for unreadable files
         raise PrlearnError(f"{entry}.mesh: cannot read {path}: {exc}".splitlines()[0]) from None
     require(isinstance(loaded, trimesh.Trimesh) and len(loaded.faces) > 0,

@@ -68,7 +68,8 @@ def render_views_batched(scene: "mi.Scene", camera: PinholeCamera, views: ViewBa
     pixel = dr.gather(mi.UInt32, mi.UInt32(pixel_np.astype(np.uint32)), ray_pixel)
     seeds = mi.UInt64(views.seeds.astype(np.uint64))
     local = mi.UInt64(pixel * spp + (sample - ray_pixel * spp))  # index within the view
-    rng = mi.PCG32(size=view_np.size * spp, initstate=dr.gather(mi.UInt64, seeds, view), initseq=local)
+    rng = mi.PCG32(view_np.size * spp)
+    rng.seed(dr.gather(mi.UInt64, seeds, view), local)  # seed() has no per-lane offset, unlike PCG32(...)
     u = mi.Float(pixel % w) + rng.next_float32() - 0.5
     v = mi.Float(pixel // w) + rng.next_float32() - 0.5
 

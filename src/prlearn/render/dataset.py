@@ -1,0 +1,215 @@
+"""Writing a dataset under ``<root>/<name>/``: planned, sharded, resumable, streamed to disk.
+
+Layout (see ``renders/README.md``)::
+
+    config.yaml            the lock: everything that determines the bytes (resolved variant included)
+    manifest.csv           one row per image (columns: MANIFEST_COLUMNS)
+    clean/<file>           16-bit noise-free render, scaled so its brightest pixel is 65535
+    mask/<file>            8-bit coverage (fraction of pixel samples that hit the object) x 255
+    <sensor>/<file>        16-bit sensor image for each sensor setting (crisp, blurry, ...)
+    parts/chunk_NNNNNN.csv the manifest rows of each finished chunk (what resuming skips)
+    contact_sheet.png      objects x bins
+
+Seeds: image (object, bin, split, index) has the 64-bit seed
+SeedSequence([dataset seed, crc32(object), bin, split id, index]); it alone sets the
+view geometry, the render's sample pattern and (with the sensor's name) the sensor noise,
+so any image can be regenerated alone. Work is cut into chunks of ``batch_size`` images of
+one object; shard k of n renders the chunks whose id is k mod n.
+"""
+
+from __future__ import annotations
+
+import shutil
+import zlib
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+from tqdm import tqdm
+
+from prlearn.catalog import CatalogObject, load_catalog, select_objects
+from prlearn.errors import require
+from prlearn.files import (atomic_write_text, read_csv, remove_stale_temporaries, write_csv, write_png)
+from prlearn.geometry.camera import PinholeCamera
+from prlearn.geometry.rotations import matrix_to_quat
+from prlearn.render.raycast import RenderedViews, render_views_batched
+from prlearn.render.reference import ReferenceRenderer
+from prlearn.render.scene import object_scene
+from prlearn.render.spec import SPLITS, DatasetSpec
+from prlearn.render.variant import is_vectorized, use_variant
+from prlearn.render.views import ViewBatch, ViewSampling, projected_sun_direction, sample_view
+
+MANIFEST_COLUMNS = [
+    "file", "object", "label", "kind", "bin", "split", "index", "phase_deg", "range_m", "extent_px",
+    "center_u", "center_v", "coi_u", "coi_v", "sun_u", "sun_v", "sun_x", "sun_y", "sun_z",
+    "pos_x", "pos_y", "pos_z", "q_w", "q_x", "q_y", "q_z", "seed", "radiance_peak", "bounding_radius_m",
+]
+
+
+def image_seed(dataset_seed: int, object_name: str, bin_index: int, split: str, index: int) -> int:
+    """The 64-bit seed of one image (see the module docstring)."""
+    entropy = [dataset_seed, zlib.crc32(object_name.encode()), bin_index, SPLITS.index(split), index]
+    return int(np.random.SeedSequence(entropy).generate_state(1, np.uint64)[0])
+
+
+def sensor_rng(seed: int, sensor_name: str) -> np.random.Generator:
+    """The Generator of one image's sensor noise for one sensor setting."""
+    return np.random.default_rng([seed, zlib.crc32(sensor_name.encode())])
+
+
+def plan(spec: DatasetSpec, catalog: list[CatalogObject]) -> list[list[tuple[CatalogObject, int, str, int]]]:
+    """All images as chunks of (object, bin, split, index), at most ``batch_size`` per chunk, one object each."""
+    counts = spec.split_counts()
+    chunks = []
+    for obj in catalog:
+        items = [(obj, b.index, split, i) for b in spec.bins for split in SPLITS for i in range(counts[split])]
+        chunks += [items[k:k + spec.batch_size] for k in range(0, len(items), spec.batch_size)]
+    return chunks
+
+
+def _views(spec: DatasetSpec, chunk, seeds: list[int]) -> ViewBatch:
+    bins = {b.index: b for b in spec.bins}
+    views = []
+    for (obj, b, split, _), seed in zip(chunk, seeds):
+        sampling = ViewSampling(bins[b].range_for_split(split), spec.extent_px, spec.max_offset_px)
+        views.append(sample_view(np.random.default_rng(seed), seed, sampling, spec.camera, obj.bounding_radius_m))
+    return ViewBatch.concatenate(views)
+
+
+def centre_of_intensity(images: np.ndarray) -> np.ndarray:
+    """Intensity-weighted centroid (u, v) in pixels of each image [N, H, W]; NaN for an all-dark image."""
+    n, h, w = images.shape
+    total = images.sum(axis=(1, 2))
+    u = (images.sum(axis=1) * np.arange(w)).sum(axis=1)
+    v = (images.sum(axis=2) * np.arange(h)).sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.stack([u / total, v / total], axis=1)
+
+
+def manifest_rows(spec: DatasetSpec, chunk, seeds: list[int], views: ViewBatch, rendered: RenderedViews) -> list[dict]:
+    """Manifest rows for a rendered chunk: identity, geometry (camera frame), COI of the clean render."""
+    cam = spec.camera
+    center = cam.project(views.pos_cam)
+    sun_uv = projected_sun_direction(cam, views.pos_cam, views.sun_cam)
+    coi = centre_of_intensity(rendered.radiance)
+    quats = matrix_to_quat(views.r_cam_obj)
+    ranges = np.linalg.norm(views.pos_cam, axis=1)
+    rows = []
+    for i, (obj, b, split, index) in enumerate(chunk):
+        rows.append({
+            "file": f"{obj.name}/{split}/{obj.name}_b{b}_{split}_{index:05d}.png",
+            "object": obj.name, "label": obj.label, "kind": obj.kind, "bin": b, "split": split, "index": index,
+            "phase_deg": float(np.degrees(views.phase_rad[i])), "range_m": float(ranges[i]),
+            "extent_px": float(cam.extent_px(obj.bounding_radius_m, ranges[i])),
+            "center_u": center[i, 0], "center_v": center[i, 1], "coi_u": coi[i, 0], "coi_v": coi[i, 1],
+            "sun_u": sun_uv[i, 0], "sun_v": sun_uv[i, 1],
+            **{f"sun_{a}": views.sun_cam[i, k] for k, a in enumerate("xyz")},
+            **{f"pos_{a}": views.pos_cam[i, k] for k, a in enumerate("xyz")},
+            **{f"q_{a}": quats[i, k] for k, a in enumerate("wxyz")},
+            "seed": seeds[i], "radiance_peak": float(rendered.radiance[i].max()),
+            "bounding_radius_m": obj.bounding_radius_m,
+        })
+    return [{k: (repr(float(v)) if isinstance(v, (float, np.floating)) else v) for k, v in r.items()} for r in rows]
+
+
+def _write_images(spec: DatasetSpec, rows: list[dict], rendered: RenderedViews) -> None:
+    root = spec.path
+    peaks = rendered.radiance.reshape(len(rows), -1).max(axis=1)
+    clean = np.rint(rendered.radiance / np.where(peaks > 0, peaks, 1.0)[:, None, None] * 65535)
+    sensor_images = {s.name: s.apply(rendered.radiance, [sensor_rng(r["seed"], s.name) for r in rows])
+                     for s in spec.sensors}
+    for i, row in enumerate(rows):
+        write_png(root / "clean" / row["file"], clean[i].astype(np.uint16))
+        write_png(root / "mask" / row["file"], np.rint(rendered.coverage[i] * 255).astype(np.uint8))
+        for name, images in sensor_images.items():
+            write_png(root / name / row["file"], images[i])
+
+
+Renderer = Callable[[ViewBatch], RenderedViews]
+
+
+def make_renderer(obj: CatalogObject, camera: PinholeCamera, spp: int, variant: str) -> Renderer:
+    """Batched renderer on vectorised variants, one ``mi.render`` per view on the scalar variant."""
+    if is_vectorized(variant):
+        scene = object_scene(obj)
+        return lambda views: render_views_batched(scene, camera, views, spp, obj.bounding_radius_m)
+    return ReferenceRenderer(obj, camera, spp).render
+
+
+def _check_lock(spec: DatasetSpec, lock: dict, overwrite: bool) -> None:
+    """Create the dataset folder with its lock, or check an existing one's lock against this job's."""
+    path = spec.path / "config.yaml"
+    if overwrite and spec.path.exists():
+        shutil.rmtree(spec.path)
+    if path.exists():
+        old = yaml.safe_load(path.read_text())
+        differing = sorted(k for k in set(old) | set(lock) if old.get(k) != lock.get(k))
+        require(not differing, f"dataset {spec.path} was rendered with a different config "
+                f"(differs in: {', '.join(differing)}); use overwrite=true or another dataset.name")
+    else:
+        atomic_write_text(path, yaml.safe_dump(lock, sort_keys=True))
+
+
+def _chunk_part(spec: DatasetSpec, chunk_id: int) -> Path:
+    return spec.path / "parts" / f"chunk_{chunk_id:06d}.csv"
+
+
+@dataclass(frozen=True)
+class RenderReport:
+    """What a render job did: where, how many images, and whether the manifest is complete."""
+
+    path: Path
+    rendered: int
+    skipped: int
+    complete: bool
+    variant: str
+
+
+def render_dataset(spec: DatasetSpec, shard: int = 0, num_shards: int = 1, overwrite: bool = False,
+                   progress: bool = True) -> RenderReport:
+    """Render (or resume) shard ``shard`` of ``num_shards`` of a dataset; merge when every chunk is done."""
+    require(num_shards >= 1 and 0 <= shard < num_shards, f"shard: need 0 <= shard < num_shards, got {shard}/{num_shards}")
+    catalog = select_objects(load_catalog(spec.catalog_path), list(spec.objects))
+    variant = use_variant(spec.variant)
+    lock = {**spec.lock(), "variant": variant}
+    _check_lock(spec, lock, overwrite and shard == 0)
+    remove_stale_temporaries(spec.path)
+    chunks = plan(spec, catalog)
+    mine = [(cid, c) for cid, c in enumerate(chunks) if cid % num_shards == shard]
+    todo = [(cid, c) for cid, c in mine if not _chunk_part(spec, cid).exists()]
+    renderers: dict[str, Renderer] = {}
+    with tqdm(total=sum(len(c) for _, c in mine), initial=sum(len(c) for _, c in mine) - sum(len(c) for _, c in todo),
+              desc=f"render {spec.name}", unit="img", disable=not progress) as bar:
+        for cid, chunk in todo:
+            obj = chunk[0][0]
+            if obj.name not in renderers:
+                renderers = {obj.name: make_renderer(obj, spec.camera, spec.spp, variant)}  # one object's scene at a time
+            seeds = [image_seed(spec.seed, o.name, b, s, i) for o, b, s, i in chunk]
+            views = _views(spec, chunk, seeds)
+            rendered = renderers[obj.name](views)
+            rows = manifest_rows(spec, chunk, seeds, views, rendered)
+            _write_images(spec, rows, rendered)
+            write_csv(_chunk_part(spec, cid), rows, MANIFEST_COLUMNS)  # the chunk counts as done only now
+            bar.update(len(chunk))
+    complete = merge_manifest(spec, len(chunks))
+    return RenderReport(spec.path, sum(len(c) for _, c in todo), sum(len(c) for _, c in mine) - sum(len(c) for _, c in todo),
+                        complete, variant)
+
+
+def merge_manifest(spec: DatasetSpec, num_chunks: int) -> bool:
+    """Write ``manifest.csv`` from every chunk's part if all exist; returns whether it did."""
+    parts = [_chunk_part(spec, cid) for cid in range(num_chunks)]
+    if not all(p.exists() for p in parts):
+        return False
+    rows = [row for p in parts for row in read_csv(p)]
+    write_csv(spec.path / "manifest.csv", rows, MANIFEST_COLUMNS)
+    return True
+
+
+def iter_manifest(path: Path) -> Iterator[dict]:
+    """Rows of a dataset's ``manifest.csv`` (strings, as stored)."""
+    manifest = Path(path) / "manifest.csv"
+    require(manifest.is_file(), f"dataset: no manifest.csv in {path} (not rendered, or shards still missing)")
+    yield from read_csv(manifest)

@@ -1,0 +1,90 @@
+"""What a dataset is: the validated, plain-value description a render job works from.
+
+Every check runs before any rendering starts, so a typo fails in a second, not after
+minutes of rendering. ``DatasetSpec.lock()`` is the part of the spec that determines the
+bytes on disk; an existing dataset is only resumed under an identical lock.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from prlearn.errors import require
+from prlearn.geometry.camera import PinholeCamera
+from prlearn.geometry.phase import SEED_BINS, PhaseBin
+from prlearn.render.sensor import DEFAULT_SENSORS, SensorModel
+
+SPLITS = ("train", "val", "test")
+
+
+@dataclass(frozen=True)
+class DatasetSpec:
+    """A dataset: which objects, how many images per object and bin, how views and images are made."""
+
+    name: str = "default"
+    root: Path = Path("renders")
+    objects: tuple[str, ...] = ()  # empty: the whole catalog
+    catalog_path: str | None = None
+    images_per_object_per_bin: int = 40
+    split_fractions: tuple[float, float, float] = (0.7, 0.15, 0.15)
+    bins: tuple[PhaseBin, ...] = SEED_BINS
+    extent_px: tuple[float, float] = (8.0, 48.0)
+    max_offset_px: float = 4.0
+    camera: PinholeCamera = field(default_factory=PinholeCamera)
+    sensors: tuple[SensorModel, ...] = DEFAULT_SENSORS
+    spp: int = 16
+    seed: int = 0
+    variant: str = "auto"
+    batch_size: int = 128
+
+    def __post_init__(self) -> None:
+        require(self.name and "/" not in self.name and self.name not in (".", ".."),
+                f"dataset.name: must be a plain folder name, got {self.name!r}")
+        require(self.images_per_object_per_bin >= 1,
+                f"dataset.images_per_object_per_bin: must be >= 1, got {self.images_per_object_per_bin}")
+        require(len(self.split_fractions) == 3 and all(f >= 0 for f in self.split_fractions)
+                and abs(sum(self.split_fractions) - 1.0) < 1e-6,
+                f"dataset.splits: train/val/test fractions must be >= 0 and sum to 1, got {self.split_fractions}")
+        require(len(self.bins) >= 1, "bins: at least one phase-angle bin is needed")
+        lo, hi = self.extent_px
+        require(0 < lo <= hi, f"dataset.extent_px: need 0 < min <= max, got [{lo}, {hi}]")
+        require(hi <= min(self.camera.width, self.camera.height),
+                f"dataset.extent_px: max {hi} px does not fit the {self.camera.width}x{self.camera.height} frame")
+        require(self.max_offset_px >= 0, "dataset.max_offset_px: must be >= 0")
+        require(self.spp >= 1, f"render.spp: must be >= 1, got {self.spp}")
+        require(self.batch_size >= 1, f"render.batch_size: must be >= 1, got {self.batch_size}")
+        names = [s.name for s in self.sensors]
+        require(len(set(names)) == len(names), f"sensors: duplicate sensor names {names}")
+        require(not set(names) & {"clean", "mask", "parts"}, "sensors: 'clean', 'mask', 'parts' are reserved names")
+
+    @property
+    def path(self) -> Path:
+        return Path(self.root) / self.name
+
+    def split_counts(self) -> dict[str, int]:
+        """Images per object, bin and split: train and val rounded from the fractions, test the rest."""
+        n = self.images_per_object_per_bin
+        train = round(n * self.split_fractions[0])
+        val = min(round(n * self.split_fractions[1]), n - train)
+        return {"train": train, "val": val, "test": n - train - val}
+
+    def lock(self) -> dict:
+        """The fields that determine the dataset's bytes, as plain values (saved as ``config.yaml``)."""
+        d = dataclasses.asdict(self)
+        for key in ("name", "root", "batch_size"):  # where and how fast, not what
+            d.pop(key)
+        d["objects"] = list(self.objects)
+        d["bins"] = [{"index": b.index, "train_deg": list(b.train_deg), "operational_deg": list(b.operational_deg)}
+                     for b in self.bins]
+        return _plain(d)
+
+
+def _plain(value):
+    """Tuples to lists, recursively, so the lock compares equal to its YAML round trip."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value

@@ -1,0 +1,84 @@
+"""The renderers: camera model, agreement with Mitsuba's own integrator, reflectance, reproducibility."""
+
+import numpy as np
+import pytest
+
+from prlearn.geometry.camera import PinholeCamera
+from prlearn.render.dataset import centre_of_intensity, make_renderer
+from prlearn.render.reference import ReferenceRenderer
+from prlearn.render.variant import is_vectorized, use_variant
+from prlearn.render.views import ViewBatch
+from tests.conftest import sphere_object
+
+CAM = PinholeCamera(width=32, height=32)
+
+
+def _views(pos, sun, seeds=None, rot=None) -> ViewBatch:
+    pos = np.atleast_2d(pos).astype(float)
+    n = len(pos)
+    rot = np.repeat(np.eye(3)[None], n, 0) if rot is None else rot
+    seeds = np.arange(n, dtype=np.uint64) if seeds is None else np.asarray(seeds, dtype=np.uint64)
+    return ViewBatch(rot, pos, np.atleast_2d(sun).astype(float), seeds)
+
+
+def _renderer(variant, obj, spp):
+    use_variant(variant)
+    return make_renderer(obj, CAM, spp, variant)
+
+
+def test_sphere_centroid_at_phase_zero_lands_on_projected_centre(variant, fast_spp):
+    """A sphere lit from the camera (phase 0) is symmetric about its centre's projection."""
+    render = _renderer(variant, sphere_object(), fast_spp * 4)
+    # Range for a 16 px sphere, placed off-axis so that the projection is non-trivial.
+    d = CAM.range_for_extent(1.0, 16.0)
+    pos = np.array([[3.2, -2.7, 0.0], [0.0, 0.0, 0.0]]) * d / CAM.fx + [0, 0, d]
+    views = _views(pos, -pos / np.linalg.norm(pos, axis=1, keepdims=True))
+    coi = centre_of_intensity(render(views).radiance)
+    np.testing.assert_allclose(coi, CAM.project(pos), atol=0.1)
+
+
+def test_batched_renderer_agrees_with_mitsuba_direct_integrator(variant):
+    if not is_vectorized(variant):
+        pytest.skip("the batched renderer needs a vectorised variant (libLLVM or CUDA)")
+    from prlearn.catalog import load_catalog
+
+    voyager = load_catalog()[3]
+    use_variant(variant)
+    rng = np.random.default_rng(3)
+    from prlearn.render.views import ViewSampling, sample_view
+
+    views = ViewBatch.concatenate([sample_view(rng, i, ViewSampling((20, 100), (20, 28)), CAM, voyager.bounding_radius_m)
+                                   for i in range(6)])
+    batched = make_renderer(voyager, CAM, 256, variant)(views)
+    reference = ReferenceRenderer(voyager, CAM, 256).render(views)  # glints on foil need many samples
+    flux_ratio = batched.radiance.sum((1, 2)) / reference.radiance.sum((1, 2))
+    np.testing.assert_allclose(flux_ratio, 1.0, atol=0.02)
+    np.testing.assert_allclose(batched.coverage.sum((1, 2)) / reference.coverage.sum((1, 2)), 1.0, atol=0.02)
+    np.testing.assert_allclose(centre_of_intensity(batched.radiance), centre_of_intensity(reference.radiance),
+                               atol=0.1)
+
+
+def test_lommel_seeliger_sphere_brightness_law(variant, fast_spp):
+    """At phase 0 a Lommel-Seeliger disc is flat: L = w/(8 pi) everywhere (mu0 = mu); a Lambert disc darkens to the limb."""
+    d = CAM.range_for_extent(1.0, 24.0)
+    views = _views([0.0, 0.0, d], [0.0, 0.0, -1.0])
+    ls = _renderer(variant, sphere_object("regolith"), fast_spp)(views)
+    uu, vv = np.meshgrid(np.arange(CAM.width) - CAM.cx, np.arange(CAM.height) - CAM.cy)
+    centre = ls.radiance[0][np.hypot(uu, vv) < 6.0]  # inside half the disc radius (12 px)
+    np.testing.assert_allclose(centre, 0.5 / (8 * np.pi), rtol=1e-3)
+    lam = _renderer(variant, sphere_object("lambert"), fast_spp)(views).radiance[0]
+    assert lam[16, 16] > 1.5 * lam[16, 16 + 10]  # limb darkening for Lambert only
+    np.testing.assert_allclose(lam[16, 16], 0.5 / np.pi, rtol=2e-2)
+
+
+def test_subset_renders_bit_identically(variant, fast_spp):
+    """An image depends only on its own view and seed, not on the other views of its pass."""
+    render = _renderer(variant, sphere_object("lambert", subdivisions=3), fast_spp)
+    d = CAM.range_for_extent(1.0, 12.0)
+    pos = np.array([[0.0, 0.0, d], [1e-3 * d, 0.0, d], [0.0, -1e-3 * d, d]])
+    sun = np.array([[1.0, 0.0, -1.0], [0.0, 1.0, -1.0], [-1.0, 0.0, 0.0]]) / np.sqrt([2, 2, 1])[:, None]
+    views = _views(pos, sun, seeds=[11, 22, 33])
+    all_three = render(views).radiance
+    alone = render(views[1:2]).radiance
+    np.testing.assert_array_equal(all_three[1], alone[0])
+    np.testing.assert_array_equal(all_three, render(views).radiance)
