@@ -22,6 +22,7 @@ from __future__ import annotations
 import shutil
 import zlib
 from collections.abc import Callable, Iterator
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -127,6 +128,12 @@ def _write_images(spec: DatasetSpec, rows: list[dict], rendered: RenderedViews) 
             write_png(root / name / row["file"], images[i])
 
 
+def _write_chunk(spec: DatasetSpec, chunk_id: int, rows: list[dict], rendered: RenderedViews) -> None:
+    """Images first, then the chunk's manifest part: the chunk counts as done only once that exists."""
+    _write_images(spec, rows, rendered)
+    write_csv(_chunk_part(spec, chunk_id), rows, MANIFEST_COLUMNS)
+
+
 Renderer = Callable[[ViewBatch], RenderedViews]
 
 
@@ -180,19 +187,28 @@ def render_dataset(spec: DatasetSpec, shard: int = 0, num_shards: int = 1, overw
     mine = [(cid, c) for cid, c in enumerate(chunks) if cid % num_shards == shard]
     todo = [(cid, c) for cid, c in mine if not _chunk_part(spec, cid).exists()]
     renderers: dict[str, Renderer] = {}
-    with tqdm(total=sum(len(c) for _, c in mine), initial=sum(len(c) for _, c in mine) - sum(len(c) for _, c in todo),
-              desc=f"render {spec.name}", unit="img", disable=not progress) as bar:
+    done_before = sum(len(c) for _, c in mine) - sum(len(c) for _, c in todo)
+    bar = tqdm(total=sum(len(c) for _, c in mine), initial=done_before, desc=f"render {spec.name}", unit="img",
+               disable=not progress)
+    # Sensor stages and PNG writes of one chunk overlap the rendering of the next (both release the GIL).
+    with bar, ThreadPoolExecutor(max_workers=1) as writer:
+        pending: list[tuple[Future, int]] = []
         for cid, chunk in todo:
             obj = chunk[0][0]
             if obj.name not in renderers:
-                renderers = {obj.name: make_renderer(obj, spec.camera, spec.spp, variant)}  # one object's scene at a time
+                renderers = {obj.name: make_renderer(obj, spec.camera, spec.spp, variant)}  # one scene at a time
             seeds = [image_seed(spec.seed, o.name, b, s, i) for o, b, s, i in chunk]
             views = _views(spec, chunk, seeds)
             rendered = renderers[obj.name](views)
             rows = manifest_rows(spec, chunk, seeds, views, rendered)
-            _write_images(spec, rows, rendered)
-            write_csv(_chunk_part(spec, cid), rows, MANIFEST_COLUMNS)  # the chunk counts as done only now
-            bar.update(len(chunk))
+            pending.append((writer.submit(_write_chunk, spec, cid, rows, rendered), len(chunk)))
+            while len(pending) > 2 or (pending and pending[0][0].done()):  # bounded: memory stays flat
+                future, n = pending.pop(0)
+                future.result()
+                bar.update(n)
+        for future, n in pending:
+            future.result()
+            bar.update(n)
     complete = merge_manifest(spec, len(chunks))
     return RenderReport(spec.path, sum(len(c) for _, c in todo), sum(len(c) for _, c in mine) - sum(len(c) for _, c in todo),
                         complete, variant)

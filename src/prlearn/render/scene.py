@@ -33,8 +33,9 @@ def mitsuba_mesh(name: str, vertices: np.ndarray, faces: np.ndarray, material: s
     mesh = mi.Mesh(name, len(vertices), len(faces), props=props, has_vertex_normals=False,
                    has_vertex_texcoords=False)
     params = mi.traverse(mesh)
-    params["vertex_positions"] = mi.Float(np.ascontiguousarray(vertices, dtype=np.float32).ravel())
-    params["faces"] = mi.UInt32(np.ascontiguousarray(faces, dtype=np.uint32).ravel())
+    # The buffers' own types: dynamic arrays on every variant (mi.Float is a plain float on scalar ones).
+    params["vertex_positions"] = type(params["vertex_positions"])(np.ascontiguousarray(vertices, np.float32).ravel())
+    params["faces"] = type(params["faces"])(np.ascontiguousarray(faces, np.uint32).ravel())
     params.update()
     return mesh
 
