@@ -75,7 +75,10 @@ def test_interrupted_job_resumes_without_duplicates(tiny_spec, monkeypatch, tmp_
     assert not (spec.path / "manifest.csv").exists()
     monkeypatch.setattr(dataset_module, "write_csv", original)
     report = render_dataset(spec, progress=False)
-    assert report.complete and report.skipped == 8 and report.rendered == 8  # chunks of 5, 3, 5, 3
+    # Chunks of 5, 3, 5, 3: the first two were done; the crashed third is redone (the fourth may
+    # have been written by the background writer before the crash surfaced).
+    assert report.complete and report.skipped >= 8 and report.rendered >= 5
+    assert report.skipped + report.rendered == 16
     rows = read_csv(spec.path / "manifest.csv")
     assert len({r["file"] for r in rows}) == len(rows) == 16
     fresh = tiny_spec(root=tmp_path / "fresh")
