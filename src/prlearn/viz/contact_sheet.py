@@ -14,12 +14,14 @@ from prlearn.files import read_csv, read_png  # noqa: E402
 
 
 def _pick(rows: list[dict]) -> dict[tuple[str, int], dict]:
-    """Per (object, bin), the test image with the largest extent (else any split's)."""
+    """Per (object, bin), the largest lit test image (else any split's)."""
+    def score(r: dict) -> tuple:
+        return float(r["radiance_peak"]) > 0, r["split"] == "test", float(r["extent_px"])
+
     best: dict[tuple[str, int], dict] = {}
     for r in rows:
         key = (r["object"], int(r["bin"]))
-        score = (r["split"] == "test", float(r["extent_px"]))
-        if key not in best or score > (best[key]["split"] == "test", float(best[key]["extent_px"])):
+        if key not in best or score(r) > score(best[key]):
             best[key] = r
     return best
 
@@ -53,7 +55,7 @@ def contact_sheet(dataset: Path, folder: str = "crisp", out: Path | None = None)
     fig.tight_layout()
     out = Path(out) if out else dataset / "contact_sheet.png"
     tmp = out.with_name(f".{out.name}.tmp.png")
-    fig.savefig(tmp, dpi=110)
+    fig.savefig(tmp, dpi=80)
     plt.close(fig)
     tmp.replace(out)
     return out
