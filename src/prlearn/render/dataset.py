@@ -177,21 +177,30 @@ class RenderReport:
 def render_dataset(spec: DatasetSpec, shard: int = 0, num_shards: int = 1, overwrite: bool = False,
                    progress: bool = True) -> RenderReport:
     """Render (or resume) shard ``shard`` of ``num_shards`` of a dataset; merge when every chunk is done."""
-    require(num_shards >= 1 and 0 <= shard < num_shards, f"shard: need 0 <= shard < num_shards, got {shard}/{num_shards}")
+    require(num_shards >= 1 and 0 <= shard < num_shards,
+            f"shard: need 0 <= shard < num_shards, got {shard}/{num_shards}")
     catalog = select_objects(load_catalog(spec.catalog_path), list(spec.objects))
     variant = use_variant(spec.variant)
-    lock = {**spec.lock(), "variant": variant}
-    _check_lock(spec, lock, overwrite and shard == 0)
+    _check_lock(spec, {**spec.lock(), "variant": variant}, overwrite and shard == 0)
     remove_stale_temporaries(spec.path)
     chunks = plan(spec, catalog)
     mine = [(cid, c) for cid, c in enumerate(chunks) if cid % num_shards == shard]
     todo = [(cid, c) for cid, c in mine if not _chunk_part(spec, cid).exists()]
+    total, rendered = sum(len(c) for _, c in mine), sum(len(c) for _, c in todo)
+    with tqdm(total=total, initial=total - rendered, desc=f"render {spec.name}", unit="img",
+              disable=not progress) as bar:
+        _render_chunks(spec, todo, variant, bar.update)
+    return RenderReport(spec.path, rendered, total - rendered, merge_manifest(spec, len(chunks)), variant)
+
+
+def _render_chunks(spec: DatasetSpec, todo: list, variant: str, done: Callable[[int], object]) -> None:
+    """Render chunks in order; a writer thread applies the sensors and writes each chunk's files.
+
+    Sensor stages and PNG writes of one chunk overlap the rendering of the next (both release
+    the GIL); at most two chunks wait for the writer, so memory stays flat.
+    """
     renderers: dict[str, Renderer] = {}
-    done_before = sum(len(c) for _, c in mine) - sum(len(c) for _, c in todo)
-    bar = tqdm(total=sum(len(c) for _, c in mine), initial=done_before, desc=f"render {spec.name}", unit="img",
-               disable=not progress)
-    # Sensor stages and PNG writes of one chunk overlap the rendering of the next (both release the GIL).
-    with bar, ThreadPoolExecutor(max_workers=1) as writer:
+    with ThreadPoolExecutor(max_workers=1) as writer:
         pending: list[tuple[Future, int]] = []
         for cid, chunk in todo:
             obj = chunk[0][0]
@@ -202,16 +211,13 @@ def render_dataset(spec: DatasetSpec, shard: int = 0, num_shards: int = 1, overw
             rendered = renderers[obj.name](views)
             rows = manifest_rows(spec, chunk, seeds, views, rendered)
             pending.append((writer.submit(_write_chunk, spec, cid, rows, rendered), len(chunk)))
-            while len(pending) > 2 or (pending and pending[0][0].done()):  # bounded: memory stays flat
+            while len(pending) > 2 or (pending and pending[0][0].done()):
                 future, n = pending.pop(0)
                 future.result()
-                bar.update(n)
+                done(n)
         for future, n in pending:
             future.result()
-            bar.update(n)
-    complete = merge_manifest(spec, len(chunks))
-    return RenderReport(spec.path, sum(len(c) for _, c in todo), sum(len(c) for _, c in mine) - sum(len(c) for _, c in todo),
-                        complete, variant)
+            done(n)
 
 
 def merge_manifest(spec: DatasetSpec, num_chunks: int) -> bool:
