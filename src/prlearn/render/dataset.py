@@ -32,7 +32,7 @@ from tqdm import tqdm
 
 from prlearn.catalog import CatalogObject, load_catalog, select_objects
 from prlearn.errors import require
-from prlearn.files import (atomic_write_text, read_csv, remove_stale_temporaries, write_csv, write_png)
+from prlearn.files import atomic_write_text, atomic_writer, read_csv, remove_stale_temporaries, write_csv, write_png
 from prlearn.geometry.camera import PinholeCamera
 from prlearn.geometry.rotations import matrix_to_quat
 from prlearn.render.raycast import RenderedViews, render_views_batched
@@ -225,8 +225,12 @@ def merge_manifest(spec: DatasetSpec, num_chunks: int) -> bool:
     parts = [_chunk_part(spec, cid) for cid in range(num_chunks)]
     if not all(p.exists() for p in parts):
         return False
-    rows = [row for p in parts for row in read_csv(p)]
-    write_csv(spec.path / "manifest.csv", rows, MANIFEST_COLUMNS)
+    with atomic_writer(spec.path / "manifest.csv", "w") as out:  # streamed: memory flat at any size
+        out.write(",".join(MANIFEST_COLUMNS) + "\n")
+        for p in parts:
+            with open(p, newline="") as f:
+                next(f)  # each part's own header
+                out.writelines(f)
     return True
 
 
