@@ -98,4 +98,6 @@ def render_views_batched(scene: "mi.Scene", camera: PinholeCamera, views: ViewBa
     target = np.repeat(view_np * (h * w) + pixel_np, spp)
     radiance = np.bincount(target, np.asarray(grey), minlength=n * h * w) / spp
     coverage = np.bincount(target, np.asarray(covered), minlength=n * h * w) / spp
+    del si, hit, lit, value, grey, covered
+    dr.flush_malloc_cache()  # every pass has its own ray count: don't let cached blocks of each size pile up
     return RenderedViews(radiance.reshape(n, h, w).astype(np.float32), coverage.reshape(n, h, w).astype(np.float32))
