@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import shutil
 import zlib
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,7 +32,7 @@ from tqdm import tqdm
 
 from prlearn.catalog import CatalogObject, load_catalog, select_objects
 from prlearn.errors import require
-from prlearn.files import atomic_write_text, atomic_writer, read_csv, remove_stale_temporaries, write_csv, write_png
+from prlearn.files import atomic_write_text, atomic_writer, remove_stale_temporaries, write_csv, write_png
 from prlearn.geometry.camera import PinholeCamera
 from prlearn.geometry.rotations import matrix_to_quat
 from prlearn.render.raycast import RenderedViews, render_views_batched
@@ -232,10 +232,3 @@ def merge_manifest(spec: DatasetSpec, num_chunks: int) -> bool:
                 next(f)  # each part's own header
                 out.writelines(f)
     return True
-
-
-def iter_manifest(path: Path) -> Iterator[dict]:
-    """Rows of a dataset's ``manifest.csv`` (strings, as stored)."""
-    manifest = Path(path) / "manifest.csv"
-    require(manifest.is_file(), f"dataset: no manifest.csv in {path} (not rendered, or shards still missing)")
-    yield from read_csv(manifest)
