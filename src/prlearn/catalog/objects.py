@@ -17,6 +17,7 @@ import trimesh
 import yaml
 
 from prlearn.catalog.asteroids import ASTEROIDS
+from prlearn.catalog.novel import NOVEL_ASTEROIDS, NOVEL_SATELLITES
 from prlearn.catalog.parts import assemble
 from prlearn.catalog.satellites import SATELLITES
 from prlearn.errors import PrlearnError, require
@@ -57,16 +58,22 @@ def _object_seed(name: str) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence([CATALOG_SEED, zlib.crc32(name.encode())]))
 
 
+_SATELLITE_BUILDERS = {**SATELLITES, **NOVEL_SATELLITES}
+_ASTEROID_BUILDERS = {**ASTEROIDS, **NOVEL_ASTEROIDS}
+
+
 def _builtin(name: str) -> tuple[str, trimesh.Trimesh, np.ndarray, tuple[str, ...]]:
-    if name in SATELLITES:
-        mesh, face_material, names = assemble(SATELLITES[name]())
+    if name in _SATELLITE_BUILDERS:
+        mesh, face_material, names = assemble(_SATELLITE_BUILDERS[name]())
         return "satellite", mesh, face_material, names
-    mesh = ASTEROIDS[name](_object_seed(name))
+    mesh = _ASTEROID_BUILDERS[name](_object_seed(name))
     mesh.apply_translation(-mesh.center_mass)
     return "asteroid", mesh, np.zeros(len(mesh.faces), dtype=np.int32), ("regolith",)
 
 
 BUILTIN_NAMES = tuple(SATELLITES) + tuple(ASTEROIDS)
+#: The held-out objects of ``prlearn.catalog.novel`` (``catalog.path: novel``), never in training.
+NOVEL_NAMES = tuple(NOVEL_SATELLITES) + tuple(NOVEL_ASTEROIDS)
 
 
 @functools.lru_cache(maxsize=None)
@@ -74,10 +81,10 @@ def _builtin_cached(name: str):
     return _builtin(name)
 
 
-def builtin_objects() -> list[CatalogObject]:
+def builtin_objects(names: tuple[str, ...] = BUILTIN_NAMES) -> list[CatalogObject]:
     """The 14 built-in objects, labels 0-6 the satellites and 7-13 the asteroids (order of BUILTIN_NAMES)."""
     objects = []
-    for label, name in enumerate(BUILTIN_NAMES):
+    for label, name in enumerate(names):
         kind, mesh, face_material, names = _builtin_cached(name)
         objects.append(CatalogObject(name, kind, label, mesh.copy(), face_material.copy(), names))
     return objects
@@ -133,7 +140,8 @@ def _read_yaml(path: Path) -> dict:
 
 
 def load_catalog(path: str | Path | None = None) -> list[CatalogObject]:
-    """The object catalog: the 14 built-ins, or those of a user catalog YAML.
+    """The object catalog: the 14 built-ins (``None``), the held-out novelty objects (``"novel"``,
+    labelled in NOVEL_NAMES order), or those of a user catalog YAML.
 
     A YAML has a top-level ``objects:`` list of entries with ``name``, ``kind``
     (satellite/asteroid), ``mesh`` (any format trimesh reads, relative to the YAML) and
@@ -144,6 +152,8 @@ def load_catalog(path: str | Path | None = None) -> list[CatalogObject]:
     """
     if path is None:
         return builtin_objects()
+    if str(path) == "novel":
+        return builtin_objects(NOVEL_NAMES)
     path = Path(path)
     doc = _read_yaml(path)
     objects = builtin_objects() if doc.get("include_builtin", True) else []

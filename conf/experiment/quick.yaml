@@ -1,0 +1,8 @@
+# @package _global_
+# The main job's default: ~15 min on a 2-core CPU for render + train 5 bins + evaluate + export.
+experiment_name: quick
+dataset:
+  name: quick
+  images_per_object_per_bin: 200   # 140 train / 30 val / 30 test per object and bin
+trainer:
+  max_epochs: 15

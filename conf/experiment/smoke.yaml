@@ -1,0 +1,25 @@
+# @package _global_
+# One to two minutes end to end on a tiny dataset: for tests and for trying the package out.
+experiment_name: smoke
+camera:
+  width: 32
+  height: 32
+dataset:
+  name: smoke
+  objects: [cassini, hubble, dawn, bennu, eros, itokawa]
+  images_per_object_per_bin: 12
+  extent_px: [8, 24]
+  max_offset_px: 2.0
+render:
+  spp: 4
+model:
+  channels: [8, 8, 16, 16, 16]
+  fc: [32, 32, 32]
+  num_classes: 6
+  head_pool: 2
+trainer:
+  max_epochs: 2
+  log_every_n_steps: 1
+eval:
+  extent_sweep: {extent_px: [2, 24], images_per_object_per_bin: 4, seed: 1001}
+  novelty: {images_per_object_per_bin: 2, seed: 2002}

@@ -1,0 +1,12 @@
+# prlearn.learn.model.ModelConfig: seed 000 Fig. 7 (conv1, conv2, pool, conv3, conv4, pool, conv5, 3 FC, logits).
+input_size: 32                # side of the scale-normalised crop the convolutions see (any camera size)
+channels: [32, 32, 64, 64, 128]
+kernels: [5, 3, 3, 3, 3]
+fc: [256, 128, 64]
+num_classes: 14
+norm: batch                   # batch | none
+dropout: 0.2
+head_pool: 4                  # conv5 features average-pooled to 4 x 4 before the FC layers
+background_quantile: 0.25     # input normalisation inside the graph: subtract this pixel quantile ...
+gamma: 0.5                    # ... divide by the peak, raise to gamma
+crop_scale: 2.5               # crop half-width in radii of gyration of the blob

@@ -1,0 +1,57 @@
+# python scripts/train.py [experiment=quick|smoke|paper] [bin=all|0..4] [optim=default|sgd_paper]
+# Resume an interrupted run: python scripts/train.py experiment=X hydra.run.dir=RUN
+defaults:
+  - paths: default
+  - camera: default
+  - bins: seed
+  - sensor: default
+  - catalog: builtin
+  - dataset: default
+  - model: five_conv
+  - optim: default
+  - _self_
+  - experiment: quick
+
+bin: all
+seed: 0
+progress: true
+
+render:
+  variant: auto
+  spp: 16
+  batch_size: 128
+
+data:
+  sensors: [crisp, blurry]   # both sensor settings train one network per bin
+  batch_size: 128
+  in_memory: auto            # auto: hold a bin's uint16 images in RAM when they fit in half the free RAM
+  num_workers: 0             # > 0 when images are read lazily from disk
+
+trainer:                     # passed to lightning.Trainer as is
+  max_epochs: 20
+  accelerator: cpu           # gpu + devices + strategy=ddp for multi-GPU / multi-node
+  devices: 1
+  strategy: auto
+  precision: 32-true
+  deterministic: true
+  log_every_n_steps: 10
+
+eval:                        # scripts/evaluate.py
+  batch_size: 512
+  extent_sweep:              # a test-only dataset for accuracy versus apparent size
+    extent_px: [2, 48]
+    images_per_object_per_bin: 40
+    seed: 1001
+  novelty:                   # held-out objects (catalog.path: novel) for novelty detection
+    images_per_object_per_bin: 40
+    seed: 2002
+  extent_bin_px: 2
+
+hydra:
+  run:
+    dir: ${paths.outputs}/train/${experiment_name}/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: ${paths.outputs}/train/${experiment_name}/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: .                # every bin of a multirun writes into the one run folder
+  job:
+    chdir: false

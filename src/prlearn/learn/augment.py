@@ -1,0 +1,47 @@
+"""Batch augmentations that respect the imaging physics of a partially resolved object.
+
+- Rotation about the boresight by multiples of 90 deg: object attitude and sun azimuth
+  are uniformly random in the renders, so a rolled image is an equally likely image of
+  the same object at the same phase angle (exact on the pixel grid, no resampling).
+- Integer shifts: the object's offset from the image centre is a nuisance, not identity.
+- Flux scaling and added Gaussian noise: exposure and read noise vary between cameras.
+All act on images [N, 1, H, W] (raw / 65535) before the network's own normalisation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+
+from prlearn.errors import require
+
+
+@dataclass(frozen=True)
+class Augmentation:
+    rot90: bool = True
+    shift_px: int = 2                     # uniform integer shift in [-shift_px, shift_px] per axis
+    flux_scale: tuple[float, float] = (1.0, 1.0)
+    noise_std: float = 0.0                # maximum added noise, as a fraction of each image's peak
+
+    def __post_init__(self) -> None:
+        require(self.shift_px >= 0, f"optim.augment.shift_px: must be >= 0, got {self.shift_px}")
+        require(0 < self.flux_scale[0] <= self.flux_scale[1], "optim.augment.flux_scale: need 0 < min <= max")
+        require(self.noise_std >= 0, "optim.augment.noise_std: must be >= 0")
+
+    def __call__(self, images: torch.Tensor, generator: torch.Generator | None = None) -> torch.Tensor:
+        n = images.shape[0]
+        if self.rot90:
+            turns = torch.randint(0, 4, (n,), generator=generator)
+            images = torch.stack([torch.rot90(im, int(k), dims=(1, 2)) for im, k in zip(images, turns)])
+        if self.shift_px:
+            shifts = torch.randint(-self.shift_px, self.shift_px + 1, (n, 2), generator=generator)
+            images = torch.stack([torch.roll(im, (int(dy), int(dx)), dims=(1, 2)) for im, (dy, dx) in zip(images, shifts)])
+        lo, hi = self.flux_scale
+        if hi > lo or lo != 1.0:
+            images = images * (lo + (hi - lo) * torch.rand(n, 1, 1, 1, generator=generator))
+        if self.noise_std:
+            peak = images.flatten(1).amax(dim=1).reshape(-1, 1, 1, 1)
+            sigma = self.noise_std * torch.rand(n, 1, 1, 1, generator=generator) * peak
+            images = images + sigma * torch.randn(images.shape, generator=generator)
+        return images.clamp(0.0, 1.0)

@@ -1,0 +1,185 @@
+"""Rendered datasets as training data: one phase bin's images, labels and metadata.
+
+Reads a dataset written by ``prlearn.render`` (``manifest.csv`` plus one folder of 16-bit
+PNGs per sensor setting). Every check happens when the images are opened, before any
+training step: a missing or foreign folder, missing manifest columns, missing files and
+unreadable images are one-line errors naming the path. Images are held in RAM as uint16
+when they fit (``in_memory: auto``) and are read lazily from disk otherwise.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import lightning as L
+import numpy as np
+import torch
+from torch.utils.data import DataLoader, Dataset
+
+from prlearn.errors import PrlearnError, require
+from prlearn.files import read_csv, read_png
+
+#: Manifest columns the learning code reads.
+REQUIRED_COLUMNS = ("file", "object", "label", "kind", "bin", "split", "phase_deg", "extent_px")
+#: Fraction of the currently available RAM that ``in_memory: auto`` may fill.
+RAM_FRACTION = 0.5
+
+
+def read_manifest(dataset: Path) -> list[dict]:
+    """The manifest rows of a rendered dataset, checked for the columns training needs."""
+    dataset = Path(dataset)
+    require(dataset.is_dir(), f"dataset folder not found: {dataset} (render it with scripts/render.py)")
+    manifest = dataset / "manifest.csv"
+    require((dataset / "config.yaml").is_file() and manifest.is_file(),
+            f"{dataset} is not a complete prlearn dataset (no config.yaml or manifest.csv); "
+            "render it with scripts/render.py, or finish its shards")
+    rows = read_csv(manifest)
+    require(rows, f"{manifest}: no rows")
+    missing = [c for c in REQUIRED_COLUMNS if c not in rows[0]]
+    require(not missing, f"{manifest}: missing column(s) {missing}; it was not written by prlearn.render")
+    return rows
+
+
+def class_names(rows: list[dict]) -> tuple[str, ...]:
+    """Object names in label order; labels must be 0..C-1 with one name each."""
+    by_label = {}
+    for r in rows:
+        by_label.setdefault(int(r["label"]), r["object"])
+    labels = sorted(by_label)
+    require(labels == list(range(len(labels))), f"manifest labels must be 0..C-1, got {labels}")
+    return tuple(by_label[i] for i in labels)
+
+
+def available_ram_bytes() -> int:
+    return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+
+
+def _read_image(path: Path) -> np.ndarray | str:
+    try:
+        image = read_png(path)
+    except PrlearnError as exc:
+        return str(exc)
+    return image if image.dtype == np.uint16 else f"{path}: not a 16-bit image"
+
+
+@dataclass
+class BinImages(Dataset):
+    """The images of one bin and split for some sensor settings; item i is (image [1, H, W] / 65535, label).
+
+    ``images`` is a uint16 array [N, H, W] when held in RAM, else None and ``paths`` are read per item.
+    """
+
+    paths: list[Path]
+    labels: np.ndarray
+    phase_deg: np.ndarray
+    extent_px: np.ndarray
+    objects: np.ndarray
+    sensors: np.ndarray
+    images: np.ndarray | None = None
+
+    def __len__(self) -> int:
+        return len(self.paths)
+
+    def image(self, i: int) -> np.ndarray:
+        if self.images is not None:
+            return self.images[i]
+        image = _read_image(self.paths[i])
+        if isinstance(image, str):
+            raise PrlearnError(image)
+        return image
+
+    def __getitem__(self, i: int) -> tuple[torch.Tensor, int]:
+        return torch.from_numpy(self.image(i).astype(np.float32) / 65535.0)[None], int(self.labels[i])
+
+    def tensors(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """All images [N, 1, H, W] float32 and labels [N] (for evaluation)."""
+        stack = self.images if self.images is not None else np.stack([self.image(i) for i in range(len(self))])
+        return torch.from_numpy(stack.astype(np.float32) / 65535.0)[:, None], torch.from_numpy(self.labels)
+
+
+def load_bin(dataset: Path, bin_index: int | None, split: str, sensors: tuple[str, ...],
+             in_memory: str | bool = "auto", rows: list[dict] | None = None) -> BinImages:
+    """Images of ``split`` in ``bin_index`` (None: every bin), one item per (row, sensor)."""
+    dataset = Path(dataset)
+    rows = read_manifest(dataset) if rows is None else rows
+    chosen = [r for r in rows if r["split"] == split and (bin_index is None or int(r["bin"]) == bin_index)]
+    require(chosen, f"{dataset}: no {split} images in bin {bin_index}")
+    for sensor in sensors:
+        require((dataset / sensor).is_dir(), f"{dataset}: no '{sensor}' sensor folder (data.sensors names "
+                f"{sorted(p.name for p in dataset.iterdir() if p.is_dir())})")
+    items = [(r, s) for s in sensors for r in chosen]
+    paths = [dataset / s / r["file"] for r, s in items]
+    missing = [p for p in paths if not p.is_file()]
+    if missing:
+        raise PrlearnError(f"{len(missing)} image file(s) listed in {dataset / 'manifest.csv'} are missing, first: "
+                           f"{missing[0]}; re-run scripts/render.py on this dataset to restore them")
+    meta = BinImages(
+        paths=paths,
+        labels=np.array([int(r["label"]) for r, _ in items], dtype=np.int64),
+        phase_deg=np.array([float(r["phase_deg"]) for r, _ in items]),
+        extent_px=np.array([float(r["extent_px"]) for r, _ in items]),
+        objects=np.array([r["object"] for r, _ in items]),
+        sensors=np.array([s for _, s in items]),
+    )
+    if _fits_in_memory(meta, in_memory):
+        meta.images = _read_all(paths)
+    return meta
+
+
+def _fits_in_memory(meta: BinImages, in_memory: str | bool) -> bool:
+    if in_memory in (True, False):
+        return bool(in_memory)
+    require(in_memory == "auto", f"data.in_memory: must be auto, true or false, got {in_memory!r}")
+    first = _read_image(meta.paths[0])
+    if isinstance(first, str):
+        raise PrlearnError(first)
+    return first.nbytes * len(meta) < RAM_FRACTION * available_ram_bytes()
+
+
+def _read_all(paths: list[Path]) -> np.ndarray:
+    """Every image as one uint16 array; unreadable files are reported together, by name."""
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        images = list(pool.map(_read_image, paths))
+    bad = [img for img in images if isinstance(img, str)]
+    if bad:
+        raise PrlearnError(f"{len(bad)} unreadable image(s), first: {bad[0]}; re-render them "
+                           "(delete the files and re-run scripts/render.py on this dataset)")
+    shapes = {img.shape for img in images}
+    require(len(shapes) == 1, f"images of different sizes {sorted(shapes)} in one dataset")
+    return np.stack(images)
+
+
+class RecognitionDataModule(L.LightningDataModule):
+    """Train/val/test images of one phase bin, all sensor settings mixed (crisp and blurry)."""
+
+    def __init__(self, dataset: str | Path, bin_index: int, sensors: tuple[str, ...] = ("crisp", "blurry"),
+                 batch_size: int = 128, in_memory: str | bool = "auto", num_workers: int = 0, seed: int = 0):
+        super().__init__()
+        self.dataset, self.bin_index, self.sensors = Path(dataset), bin_index, tuple(sensors)
+        self.batch_size, self.in_memory, self.num_workers, self.seed = batch_size, in_memory, num_workers, seed
+        self.splits: dict[str, BinImages] = {}
+
+    def setup(self, stage: str | None = None) -> None:
+        if self.splits:
+            return
+        rows = read_manifest(self.dataset)
+        for split in ("train", "val", "test"):
+            self.splits[split] = load_bin(self.dataset, self.bin_index, split, self.sensors, self.in_memory, rows)
+
+    def _loader(self, split: str, shuffle: bool) -> DataLoader:
+        generator = torch.Generator().manual_seed(self.seed)
+        return DataLoader(self.splits[split], batch_size=self.batch_size, shuffle=shuffle, generator=generator,
+                          num_workers=self.num_workers, persistent_workers=self.num_workers > 0,
+                          drop_last=shuffle and len(self.splits[split]) > self.batch_size)
+
+    def train_dataloader(self) -> DataLoader:
+        return self._loader("train", shuffle=True)
+
+    def val_dataloader(self) -> DataLoader:
+        return self._loader("val", shuffle=False)
+
+    def test_dataloader(self) -> DataLoader:
+        return self._loader("test", shuffle=False)

@@ -1,0 +1,195 @@
+"""Evaluate a trained run: accuracy per bin and sensor, per object, versus apparent extent,
+calibration and novelty detection, into ``RUN/eval/``.
+
+Three test sets, all rendered with other seeds than training (image seeds hash the split):
+- the run dataset's ``test`` split (operational phase ranges, extents of the dataset);
+- ``<name>_extent``: test-only images with extents down to 2 px (``eval.extent_sweep``), for
+  accuracy versus apparent size, the point where recognition becomes possible;
+- ``<name>_novel``: test-only images of held-out objects (``prlearn.catalog.novel``), never
+  trained on, scored by max-softmax and energy for novelty detection.
+Predictions come from the checkpoints (``source=checkpoint``) or the exported
+``recognizer.onnx`` (``source=onnx``), each image routed by its phase angle.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from prlearn.config import bins_from_config
+from prlearn.errors import PrlearnError, require
+from prlearn.files import write_csv
+from prlearn.learn import metrics
+from prlearn.learn.data import BinImages, load_bin, read_manifest
+from prlearn.learn.model import FiveConvNet, ModelConfig
+from prlearn.learn.module import RecognizerModule
+from prlearn.learn.recognizer import PhaseBinnedRecognizer
+from prlearn.learn.run import checkpoint_path, load_run_config, trained_bins, write_json
+from prlearn.learn.training import ensure_dataset, model_config
+
+Predictor = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (images [N,1,H,W] float32, phase_deg [N]) -> logits
+
+
+def load_network(run_dir: Path, bin_index: int, expected: ModelConfig) -> FiveConvNet:
+    """The best checkpoint of one bin, checked against the run's model config."""
+    path = checkpoint_path(run_dir, bin_index)
+    require(path.is_file(), f"{path}: checkpoint missing; train bin {bin_index} first")
+    try:
+        module = RecognizerModule.load_from_checkpoint(path, map_location="cpu")
+    except (RuntimeError, KeyError, TypeError) as exc:
+        raise PrlearnError(f"{path}: not a checkpoint of this model ({str(exc).splitlines()[0]})") from None
+    stored = ModelConfig.from_dict(module.hparams["model"])
+    require(stored == expected, f"{path}: trained with model config {stored.as_dict()}, but {run_dir}/config.yaml "
+            f"says {expected.as_dict()}; evaluate it with the run it came from")
+    return module.net.eval()
+
+
+def load_recognizer(run_dir: str | Path) -> PhaseBinnedRecognizer:
+    """The run's five (or however many) bin networks behind the phase router, in eval mode."""
+    run_dir = Path(run_dir)
+    cfg = load_run_config(run_dir)
+    bins = bins_from_config(cfg["bins"])
+    trained_bins(run_dir, len(bins))
+    expected = model_config(cfg)
+    networks = [load_network(run_dir, k, expected) for k in range(len(bins))]
+    names = torch.load(checkpoint_path(run_dir, 0), map_location="cpu", weights_only=False)["hyper_parameters"]
+    return PhaseBinnedRecognizer(networks, bins, tuple(names["class_names"])).eval()
+
+
+def torch_predictor(recognizer: PhaseBinnedRecognizer) -> Predictor:
+    def predict(images: np.ndarray, phase_deg: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            return recognizer(torch.from_numpy(images), torch.from_numpy(phase_deg)).numpy()
+    return predict
+
+
+def onnx_predictor(path: Path, threads: int | None = None) -> Predictor:
+    import onnxruntime as ort
+
+    require(Path(path).is_file(), f"{path}: no exported model; run scripts/export_onnx.py run_dir=RUN first")
+    options = ort.SessionOptions()
+    if threads:
+        options.intra_op_num_threads = threads
+    session = ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
+
+    def predict(images: np.ndarray, phase_deg: np.ndarray) -> np.ndarray:
+        return session.run(["logits"], {"image": images, "phase_deg": phase_deg.astype(np.float32)})[0]
+    return predict
+
+
+def predict_all(predict: Predictor, data: BinImages, batch_size: int, progress: bool, what: str) -> np.ndarray:
+    """Logits [N, C] of every image of ``data``, in batches."""
+    out = []
+    for start in tqdm(range(0, len(data), batch_size), desc=what, disable=not progress, leave=False):
+        idx = range(start, min(start + batch_size, len(data)))
+        images = np.stack([data.image(i) for i in idx]).astype(np.float32)[:, None] / 65535.0
+        out.append(predict(images, data.phase_deg[idx.start:idx.stop].astype(np.float32)))
+    return np.concatenate(out)
+
+
+def _eval_datasets(cfg: dict, progress: bool) -> dict[str, Path]:
+    """The three test sets of a run (rendered on first use)."""
+    name = cfg["dataset"]["name"]
+    test_only = {"train": 0.0, "val": 0.0, "test": 1.0}
+    sweep, novelty = cfg["eval"]["extent_sweep"], cfg["eval"]["novelty"]
+    return {
+        "test": ensure_dataset(cfg, progress),
+        "extent": ensure_dataset(cfg, progress, name=f"{name}_extent", splits=test_only, **sweep),
+        "novel": ensure_dataset(cfg, progress, name=f"{name}_novel", splits=test_only, objects=[],
+                                catalog_path="novel", **novelty),
+    }
+
+
+def _accuracy_by_bin(data: BinImages, correct: np.ndarray, min_extent: float) -> list[dict]:
+    rows = []
+    for sensor in np.unique(data.sensors):
+        for k in np.unique(data.bins):
+            sel = (data.sensors == sensor) & (data.bins == k)
+            large = sel & (data.extent_px >= min_extent)
+            rows.append({"bin": int(k), "sensor": str(sensor), "accuracy": float(correct[sel].mean()),
+                         "count": int(sel.sum()), f"accuracy_extent_ge_{min_extent:g}px": float(correct[large].mean()),
+                         f"count_extent_ge_{min_extent:g}px": int(large.sum())})
+    return rows
+
+
+def _accuracy_by_object(data: BinImages, correct: np.ndarray) -> list[dict]:
+    return [{"object": str(o), "sensor": str(s), "accuracy": float(correct[(data.objects == o) & (data.sensors == s)].mean()),
+             "count": int(((data.objects == o) & (data.sensors == s)).sum())}
+            for o in dict.fromkeys(data.objects) for s in np.unique(data.sensors)]
+
+
+def _accuracy_by_extent(data: BinImages, correct: np.ndarray, width: float) -> list[dict]:
+    edges = np.arange(np.floor(data.extent_px.min() / width) * width, data.extent_px.max() + width, width)
+    rows = []
+    for sensor in np.unique(data.sensors):
+        for lo, hi in zip(edges[:-1], edges[1:]):
+            sel = (data.sensors == sensor) & (data.extent_px >= lo) & (data.extent_px < hi)
+            if sel.any():
+                rows.append({"sensor": str(sensor), "extent_lo_px": float(lo), "extent_hi_px": float(hi),
+                             "accuracy": float(correct[sel].mean()), "count": int(sel.sum())})
+    return rows
+
+
+def _novelty(known_logits: np.ndarray, novel_logits: np.ndarray) -> dict:
+    known, novel = metrics.novelty_scores(known_logits), metrics.novelty_scores(novel_logits)
+    return {name: {"auroc": metrics.auroc(known[name], novel[name]),
+                   "rejected_at_95_recall": metrics.rejection_at_recall(known[name], novel[name], 0.95)}
+            for name in known}
+
+
+def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool = True, min_extent_px: float = 16.0) -> dict:
+    """Evaluate a run (see the module docstring); writes ``RUN/eval/`` and returns the report."""
+    from prlearn.viz.recognition import plot_accuracy_vs_extent, plot_confusion, plot_novelty
+
+    run_dir = Path(run_dir)
+    require(source in ("checkpoint", "onnx"), f"source: must be checkpoint or onnx, got {source!r}")
+    cfg = load_run_config(run_dir)
+    recognizer = load_recognizer(run_dir)
+    predict = (torch_predictor(recognizer) if source == "checkpoint"
+               else onnx_predictor(run_dir / "onnx" / "recognizer.onnx"))
+    sets = _eval_datasets(cfg, progress)
+    sensors, batch = tuple(cfg["data"]["sensors"]), int(cfg["eval"]["batch_size"])
+    data = {}
+    for key, path in sets.items():
+        rows = read_manifest(path)
+        data[key] = load_bin(path, None, "test", sensors, in_memory=False, rows=rows)
+        data[key].bins = np.array([int(r["bin"]) for r in rows if r["split"] == "test"] * len(sensors))
+    for key in ("test", "extent"):
+        names = tuple(dict.fromkeys(data[key].objects))
+        unknown = sorted(set(names) - set(recognizer.class_names))
+        require(not unknown, f"{sets[key]}: objects {unknown} are not among the run's classes")
+    logits = {key: predict_all(predict, d, batch, progress, f"eval {key}") for key, d in data.items()}
+    names = recognizer.class_names
+    index = {n: i for i, n in enumerate(names)}
+    labels = {key: np.array([index[o] for o in data[key].objects]) for key in ("test", "extent")}
+    correct = {key: logits[key].argmax(1) == labels[key] for key in labels}
+    out = run_dir / "eval"
+    out.mkdir(parents=True, exist_ok=True)
+    by_bin = _accuracy_by_bin(data["test"], correct["test"], min_extent_px)
+    by_object = _accuracy_by_object(data["test"], correct["test"])
+    by_extent = _accuracy_by_extent(data["extent"], correct["extent"], float(cfg["eval"]["extent_bin_px"]))
+    confusion = metrics.confusion_matrix(labels["test"], logits["test"].argmax(1), len(names))
+    write_csv(out / "accuracy_by_bin.csv", by_bin, list(by_bin[0]))
+    write_csv(out / "accuracy_by_object.csv", by_object, list(by_object[0]))
+    write_csv(out / "accuracy_vs_extent.csv", by_extent, list(by_extent[0]))
+    write_csv(out / "confusion.csv", [{"true": n, **{p: int(c) for p, c in zip(names, row)}}
+                                      for n, row in zip(names, confusion)], ["true", *names])
+    novelty = _novelty(logits["test"], logits["novel"])
+    report = {
+        "run_dir": str(run_dir), "source": source, "test_images": len(data["test"]),
+        "accuracy": float(correct["test"].mean()),
+        "accuracy_by_bin": by_bin,
+        "expected_calibration_error": metrics.expected_calibration_error(metrics.softmax(logits["test"]), labels["test"]),
+        "novelty": {"known_images": len(data["test"]), "novel_images": len(data["novel"]),
+                    "novel_objects": sorted(set(data["novel"].objects)), **novelty},
+        "figures": [str(plot_confusion(confusion, names, out / "confusion.png")),
+                    str(plot_accuracy_vs_extent(by_extent, out / "accuracy_vs_extent.png", len(names))),
+                    str(plot_novelty(metrics.novelty_scores(logits["test"])["energy"],
+                                     metrics.novelty_scores(logits["novel"])["energy"], out / "novelty.png"))],
+    }
+    write_json(out / "report.json", report)
+    return report

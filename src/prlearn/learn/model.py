@@ -1,0 +1,150 @@
+"""The five-conv recogniser of Christian et al. (2019), seed 000 section 3.2, Fig. 7.
+
+conv1, conv2, max-pool, conv3, conv4, max-pool, conv5, then three fully connected hidden
+layers and the class logits. Widths, kernels, normalisation and dropout come from
+:class:`ModelConfig` (the Hydra ``model`` group). The network takes the stored 16-bit
+image divided by 65535 ([N, 1, H, W] float32, image rows first) and normalises it itself
+(:class:`InputNormalization`), so an exported graph accepts raw images.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import torch
+from torch import nn
+
+from prlearn.errors import require
+
+
+@dataclass(frozen=True)
+class ModelConfig:
+    """Architecture of one bin network; ``asdict`` of it is stored in checkpoints and ONNX metadata."""
+
+    input_size: int = 32           # side of the scale-normalised crop the convolutions see
+    channels: tuple[int, ...] = (32, 32, 64, 64, 128)
+    kernels: tuple[int, ...] = (5, 3, 3, 3, 3)
+    fc: tuple[int, ...] = (256, 128, 64)
+    num_classes: int = 14
+    norm: str = "batch"          # batch | none
+    dropout: float = 0.2         # before each fully connected hidden layer
+    head_pool: int = 4           # conv5 features are average-pooled to head_pool x head_pool
+    background_quantile: float = 0.25
+    gamma: float = 0.5           # brightness compression after peak normalisation
+    crop_scale: float = 2.5      # crop half-width in radii of gyration of the blob
+
+    def __post_init__(self) -> None:
+        require(len(self.channels) == 5 and len(self.kernels) == 5,
+                f"model.channels and model.kernels: need 5 values each (five conv layers), got "
+                f"{len(self.channels)} and {len(self.kernels)}")
+        require(len(self.fc) == 3, f"model.fc: need 3 hidden widths, got {len(self.fc)}")
+        require(all(k % 2 == 1 and k > 0 for k in self.kernels), f"model.kernels: must be odd, got {self.kernels}")
+        require(self.norm in ("batch", "none"), f"model.norm: must be batch or none, got {self.norm!r}")
+        require(self.input_size % 4 == 0 and self.input_size // 4 >= self.head_pool,
+                f"model.input_size: must be a multiple of 4 and >= 4 * head_pool, got {self.input_size}")
+        require(0.0 <= self.dropout < 1.0, f"model.dropout: must be in [0, 1), got {self.dropout}")
+        require(0.0 <= self.background_quantile < 0.5, "model.background_quantile: must be in [0, 0.5)")
+        require(self.gamma > 0, "model.gamma: must be > 0")
+        require(self.crop_scale > 0, "model.crop_scale: must be > 0")
+
+    def as_dict(self) -> dict:
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+    @classmethod
+    def from_dict(cls, values: dict) -> ModelConfig:
+        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
+
+
+class InputNormalization(nn.Module):
+    """Raw image in [0, 1] to a background-free, peak-normalised, scale-normalised crop.
+
+    1. b = the per-image ``quantile`` of the pixel values (sensor bias and sky: the object
+       covers well under 75 % of the frame); y = clamp(x - b, 0) / max(x - b).
+    2. Blob moments over the pixels with y > ``threshold``: centroid (u_c, v_c) and radius
+       of gyration r_g = sqrt(sum y |p - p_c|^2 / sum y) (pixels).
+    3. A ``size`` x ``size`` bilinear crop centred on the centroid, half-width
+       ``crop_scale`` * r_g (at least ``min_half_px``), then y ** ``gamma``.
+
+    Range (hence apparent extent), exposure, bias and albedo change the image but not the
+    identity; this removes them inside the graph, so an exported model takes raw images
+    and the network sees each object at one scale whatever its extent in pixels.
+    """
+
+    def __init__(self, size: int, quantile: float, gamma: float, crop_scale: float, threshold: float = 0.05,
+                 min_half_px: float = 2.0, eps: float = 1e-6):
+        super().__init__()
+        self.size, self.quantile, self.gamma, self.crop_scale = size, quantile, gamma, crop_scale
+        self.threshold, self.min_half_px, self.eps = threshold, min_half_px, eps
+        steps = (2 * torch.arange(size, dtype=torch.float32) + 1) / size - 1  # output pixel centres in [-1, 1]
+        self.register_buffer("steps", steps, persistent=False)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        n, _, h, w = x.shape
+        flat = x.reshape(n, h * w)
+        k = int(self.quantile * (h * w - 1))
+        background = torch.sort(flat, dim=1).values[:, k:k + 1]
+        y = torch.clamp(flat - background, min=0.0)
+        y = y / (y.amax(dim=1, keepdim=True) + self.eps)
+        weight = y * (y > self.threshold).to(y.dtype)
+        mass = weight.sum(dim=1, keepdim=True) + self.eps
+        v, u = torch.meshgrid(torch.arange(h, dtype=x.dtype, device=x.device),
+                              torch.arange(w, dtype=x.dtype, device=x.device), indexing="ij")
+        u, v = u.reshape(1, -1), v.reshape(1, -1)
+        uc = (weight * u).sum(dim=1, keepdim=True) / mass
+        vc = (weight * v).sum(dim=1, keepdim=True) / mass
+        rg = torch.sqrt((weight * ((u - uc) ** 2 + (v - vc) ** 2)).sum(dim=1, keepdim=True) / mass)
+        half = torch.clamp(self.crop_scale * rg, min=self.min_half_px)
+        # grid_sample, align_corners=False: pixel index p maps to (2 p + 1) / W - 1.
+        gx = (2 * uc + 1) / w - 1 + (2 * half / w) * self.steps.reshape(1, -1)
+        gy = (2 * vc + 1) / h - 1 + (2 * half / h) * self.steps.reshape(1, -1)
+        grid = torch.stack([gx.unsqueeze(1).expand(n, self.size, self.size),
+                            gy.unsqueeze(2).expand(n, self.size, self.size)], dim=-1)
+        crop = nn.functional.grid_sample(y.reshape(n, 1, h, w), grid, mode="bilinear", padding_mode="zeros",
+                                         align_corners=False)
+        return torch.pow(crop.clamp(min=0.0) + self.eps, self.gamma)
+
+
+def _conv_block(c_in: int, c_out: int, kernel: int, norm: str) -> list[nn.Module]:
+    layers: list[nn.Module] = [nn.Conv2d(c_in, c_out, kernel, padding=kernel // 2, bias=norm == "none")]
+    if norm == "batch":
+        layers.append(nn.BatchNorm2d(c_out))
+    return layers + [nn.ReLU(inplace=True)]
+
+
+class FiveConvNet(nn.Module):
+    """Seed Fig. 7: five convolutions with two max-pools, three hidden FC layers, class logits."""
+
+    def __init__(self, config: ModelConfig = ModelConfig()):
+        super().__init__()
+        self.config = config
+        c, k = (1, *config.channels), config.kernels
+        layers: list[nn.Module] = []
+        for i in range(5):
+            layers += _conv_block(c[i], c[i + 1], k[i], config.norm)
+            if i in (1, 3):
+                layers.append(nn.MaxPool2d(2))
+        self.normalize = InputNormalization(config.input_size, config.background_quantile, config.gamma,
+                                            config.crop_scale)
+        self.features = nn.Sequential(*layers, nn.AdaptiveAvgPool2d(config.head_pool), nn.Flatten())
+        widths = (c[-1] * config.head_pool**2, *config.fc)
+        head: list[nn.Module] = []
+        for w_in, w_out in zip(widths[:-1], widths[1:]):
+            head += [nn.Dropout(config.dropout), nn.Linear(w_in, w_out), nn.ReLU(inplace=True)]
+        self.head = nn.Sequential(*head, nn.Linear(widths[-1], config.num_classes))
+
+    def forward(self, image: torch.Tensor) -> torch.Tensor:
+        """Logits [N, num_classes] of images [N, 1, H, W] (16-bit values / 65535)."""
+        return self.head(self.features(self.normalize(image)))
+
+
+def training_flops_per_image(config: ModelConfig) -> float:
+    """Multiply-add FLOPs (2 per MAC) of one forward + backward pass, counted as 3x the forward convs and FCs."""
+    size, c_in, total = config.input_size, 1, 0.0
+    for i, (c_out, k) in enumerate(zip(config.channels, config.kernels)):
+        total += 2.0 * size * size * c_out * c_in * k * k
+        c_in = c_out
+        if i in (1, 3):
+            size //= 2
+    widths = (c_in * config.head_pool**2, *config.fc, config.num_classes)
+    total += sum(2.0 * a * b for a, b in zip(widths[:-1], widths[1:]))
+    return 3.0 * total

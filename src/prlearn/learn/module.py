@@ -1,0 +1,95 @@
+"""The LightningModule of one bin network: loss, optimiser, schedule, augmentation, metrics."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import lightning as L
+import torch
+import torchmetrics
+from torch import nn
+
+from prlearn.errors import require
+from prlearn.learn.augment import Augmentation
+from prlearn.learn.model import FiveConvNet, ModelConfig
+
+OPTIMIZERS = ("sgd", "adamw")
+SCHEDULES = ("constant", "onecycle", "cosine")
+
+
+@dataclass(frozen=True)
+class Recipe:
+    """How a network is trained (the Hydra ``optim`` group): cross-entropy with this optimiser and schedule."""
+
+    name: str = "default"
+    optimizer: str = "adamw"
+    lr: float = 3e-3
+    momentum: float = 0.9          # SGD only
+    weight_decay: float = 1e-4
+    schedule: str = "onecycle"     # constant | onecycle (peak lr, 20 % warm-up) | cosine
+    label_smoothing: float = 0.0
+    augment: Augmentation = field(default_factory=Augmentation)
+
+    def __post_init__(self) -> None:
+        require(self.optimizer in OPTIMIZERS, f"optim.optimizer: must be one of {OPTIMIZERS}, got {self.optimizer!r}")
+        require(self.schedule in SCHEDULES, f"optim.schedule: must be one of {SCHEDULES}, got {self.schedule!r}")
+        require(self.lr > 0, f"optim.lr: must be > 0, got {self.lr}")
+
+
+class RecognizerModule(L.LightningModule):
+    """Trains a :class:`FiveConvNet` on one phase bin; hyper-parameters travel in the checkpoint."""
+
+    def __init__(self, model: dict, recipe: dict, class_names: list[str], bin_index: int, seed: int = 0):
+        super().__init__()
+        self.save_hyperparameters()
+        self.model_config = ModelConfig.from_dict(model)
+        require(self.model_config.num_classes == len(class_names),
+                f"model.num_classes is {self.model_config.num_classes} but the dataset has {len(class_names)} objects")
+        self.recipe = Recipe(**{**recipe, "augment": Augmentation(**recipe.get("augment", {}))})
+        self.net = FiveConvNet(self.model_config).to(memory_format=torch.channels_last)
+        self.loss = nn.CrossEntropyLoss(label_smoothing=self.recipe.label_smoothing)
+        metric = lambda: torchmetrics.Accuracy(task="multiclass", num_classes=len(class_names))  # noqa: E731
+        self.train_acc, self.val_acc, self.test_acc = metric(), metric(), metric()
+        self._augment_rng = torch.Generator().manual_seed(seed + 7919 * bin_index)
+
+    def forward(self, image: torch.Tensor) -> torch.Tensor:
+        return self.net(image.contiguous(memory_format=torch.channels_last))
+
+    def on_after_batch_transfer(self, batch, dataloader_idx: int):
+        images, labels = batch
+        if self.trainer is not None and self.trainer.training:
+            images = self.recipe.augment(images.cpu(), self._augment_rng).to(images.device)
+        return images, labels
+
+    def _step(self, batch, metric: torchmetrics.Metric, stage: str) -> torch.Tensor:
+        images, labels = batch
+        logits = self(images)
+        loss = self.loss(logits, labels)
+        metric(logits, labels)
+        self.log(f"{stage}_loss", loss, prog_bar=stage != "train", on_epoch=True, on_step=False)
+        self.log(f"{stage}_acc", metric, prog_bar=True, on_epoch=True, on_step=False)
+        return loss
+
+    def training_step(self, batch, batch_idx):
+        return self._step(batch, self.train_acc, "train")
+
+    def validation_step(self, batch, batch_idx):
+        self._step(batch, self.val_acc, "val")
+
+    def test_step(self, batch, batch_idx):
+        self._step(batch, self.test_acc, "test")
+
+    def configure_optimizers(self):
+        r = self.recipe
+        if r.optimizer == "sgd":
+            opt = torch.optim.SGD(self.parameters(), lr=r.lr, momentum=r.momentum, weight_decay=r.weight_decay)
+        else:
+            opt = torch.optim.AdamW(self.parameters(), lr=r.lr, weight_decay=r.weight_decay)
+        if r.schedule == "constant":
+            return opt
+        steps = self.trainer.estimated_stepping_batches
+        if r.schedule == "onecycle":
+            sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=r.lr, total_steps=steps, pct_start=0.2)
+        else:
+            sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=steps)
+        return {"optimizer": opt, "lr_scheduler": {"scheduler": sched, "interval": "step"}}

@@ -1,0 +1,43 @@
+"""The main job, step by step: render if needed, train every bin, evaluate, export to ONNX.
+
+Each step reads and writes only the run folder (``prlearn.learn.run``), so the scripts
+``train.py``, ``evaluate.py`` and ``export_onnx.py`` chain on one path and
+``pipeline.py`` simply runs all three.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from prlearn.learn.data import load_bin
+from prlearn.learn.evaluation import load_recognizer
+from prlearn.learn.export import export_recognizer
+from prlearn.learn.run import load_run_config, save_run_config
+from prlearn.learn.training import bins_to_train, ensure_dataset, model_config, recipe_dict, train_bin
+
+
+def train_run(cfg: dict, run_dir: str | Path) -> Path:
+    """Train the bins ``cfg['bin']`` selects into ``run_dir``; returns the run folder."""
+    run_dir = Path(run_dir)
+    model_config(cfg), recipe_dict(cfg)  # fail on a config typo before rendering anything
+    bins = bins_to_train(cfg)
+    save_run_config(run_dir, {**cfg, "bin": "all"})
+    dataset = ensure_dataset(cfg, progress=cfg.get("progress", True))
+    for k in bins:
+        metrics = train_bin(cfg, run_dir, k, dataset, progress=cfg.get("progress", True))
+        print(f"bin {k}: val accuracy {metrics['val_acc']:.4f} after {metrics['epochs']} epochs "
+              f"({metrics['train_seconds']:.0f} s)")
+    return run_dir
+
+
+def export_run(run_dir: str | Path, parity_images: int = 64) -> dict:
+    """Export a trained run to ``RUN/onnx/`` (see ``prlearn.learn.export``), checked on its test images."""
+    run_dir = Path(run_dir)
+    cfg = load_run_config(run_dir)
+    recognizer = load_recognizer(run_dir)
+    test = load_bin(ensure_dataset(cfg, progress=False), None, "test", tuple(cfg["data"]["sensors"]), in_memory=False)
+    pick = np.linspace(0, len(test) - 1, min(parity_images, len(test))).astype(int)
+    images = np.stack([test.image(i) for i in pick]).astype(np.float32)[:, None] / 65535.0
+    return export_recognizer(recognizer, run_dir / "onnx", images, test.phase_deg[pick].astype(np.float32))

@@ -1,0 +1,115 @@
+"""Train the bin networks of a run with Lightning, resuming where a run stopped.
+
+Works from the plain composed config of ``conf/train.yaml`` (groups paths, camera, bins,
+sensor, catalog, dataset, render, model, optim, plus data, trainer, seed, bin). The
+``trainer`` mapping goes to ``lightning.Trainer`` unchanged, so multi-GPU and multi-node
+training are Lightning's own strategies (``trainer.accelerator=gpu trainer.devices=4
+trainer.strategy=ddp``); CPU is the default.
+"""
+
+from __future__ import annotations
+
+import copy
+import importlib.util
+import json
+import time
+from pathlib import Path
+
+import lightning as L
+import torch
+from lightning.pytorch.callbacks import ModelCheckpoint
+from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
+
+from prlearn.config import build, dataset_spec
+from prlearn.errors import PrlearnError, require
+from prlearn.learn.augment import Augmentation
+from prlearn.learn.data import RecognitionDataModule, class_names, read_manifest
+from prlearn.learn.model import ModelConfig
+from prlearn.learn.module import Recipe, RecognizerModule
+from prlearn.learn.run import bin_dir, checkpoint_path, done_path, write_json
+from prlearn.render import render_dataset
+
+
+def model_config(cfg: dict) -> ModelConfig:
+    values = {k: tuple(v) if isinstance(v, list) else v for k, v in cfg["model"].items()}
+    return build(ModelConfig, values, "model")
+
+
+def recipe_dict(cfg: dict) -> dict:
+    """The ``optim`` group, validated (as a plain dict, the form checkpoints store)."""
+    values = dict(cfg["optim"])
+    augment = values.pop("augment", {}) or {}
+    build(Augmentation, {k: tuple(v) if isinstance(v, list) else v for k, v in augment.items()}, "optim.augment")
+    build(Recipe, values, "optim")
+    return {**values, "augment": augment}
+
+
+def ensure_dataset(cfg: dict, progress: bool = True, **dataset_overrides) -> Path:
+    """The dataset a config names, rendered first if it is missing or unfinished; returns its folder."""
+    cfg = copy.deepcopy(cfg)
+    catalog = dataset_overrides.pop("catalog_path", cfg.get("catalog", {}).get("path"))
+    cfg["catalog"] = {"path": catalog}
+    cfg["dataset"] = {**cfg["dataset"], **dataset_overrides}
+    spec = dataset_spec(cfg)
+    if not (spec.path / "manifest.csv").is_file():
+        print(f"rendering dataset {spec.path} ...")
+        render_dataset(spec, progress=progress)
+    return spec.path
+
+
+def _loggers(folder: Path) -> list:
+    loggers = [CSVLogger(folder, name="logs", version="")]
+    if importlib.util.find_spec("tensorboard") is not None:
+        loggers.append(TensorBoardLogger(folder, name="logs", version="tensorboard"))
+    return loggers
+
+
+def _trainer(cfg: dict, folder: Path, progress: bool) -> L.Trainer:
+    checkpoint = ModelCheckpoint(dirpath=folder / "checkpoints", filename="best", monitor="val_acc", mode="max",
+                                 save_last=True)
+    try:
+        return L.Trainer(default_root_dir=folder, logger=_loggers(folder), callbacks=[checkpoint],
+                         enable_progress_bar=progress, enable_model_summary=False, **cfg["trainer"])
+    except (TypeError, ValueError) as exc:  # Lightning's own message names the bad argument
+        raise PrlearnError(f"trainer: {exc}".splitlines()[0]) from None
+
+
+def train_bin(cfg: dict, run_dir: Path, bin_index: int, dataset: Path, progress: bool = True) -> dict:
+    """Train (or resume, or skip when finished) the network of one bin; returns its final metrics."""
+    done = done_path(run_dir, bin_index)
+    if done.is_file():
+        print(f"bin {bin_index}: already trained ({done})")
+        return json.loads(done.read_text())
+    names = class_names(read_manifest(dataset))
+    seed = int(cfg.get("seed", 0))
+    L.seed_everything(seed + bin_index, workers=True, verbose=False)
+    data = cfg["data"]
+    datamodule = RecognitionDataModule(dataset, bin_index, tuple(data["sensors"]), int(data["batch_size"]),
+                                       data.get("in_memory", "auto"), int(data.get("num_workers", 0)), seed)
+    module = RecognizerModule(model_config(cfg).as_dict(), recipe_dict(cfg), list(names), bin_index, seed)
+    folder = bin_dir(run_dir, bin_index)
+    trainer = _trainer(cfg, folder, progress)
+    last = checkpoint_path(run_dir, bin_index, "last")
+    start = time.perf_counter()
+    trainer.fit(module, datamodule=datamodule, ckpt_path=last if last.is_file() else None)
+    seconds = time.perf_counter() - start
+    best = checkpoint_path(run_dir, bin_index, "best")
+    require(best.is_file(), f"bin {bin_index}: training ended without a checkpoint in {best.parent}")
+    result = trainer.validate(RecognizerModule.load_from_checkpoint(best, map_location="cpu"),
+                              datamodule=datamodule, verbose=False)[0]
+    metrics = {"bin": bin_index, "val_acc": float(result["val_acc"]), "epochs": trainer.current_epoch,
+               "train_seconds": round(seconds, 1), "train_images": len(datamodule.splits["train"]),
+               "threads": torch.get_num_threads()}
+    write_json(done, metrics)
+    return metrics
+
+
+def bins_to_train(cfg: dict) -> list[int]:
+    """``bin=all`` (default) or one bin index."""
+    num_bins = len(cfg["bins"])
+    choice = cfg.get("bin", "all")
+    if choice == "all":
+        return list(range(num_bins))
+    require(isinstance(choice, int) and 0 <= choice < num_bins,
+            f"bin: must be 'all' or an index 0..{num_bins - 1}, got {choice!r}")
+    return [choice]

@@ -1,0 +1,71 @@
+"""Figures of a recogniser evaluation: confusion matrix, accuracy versus extent, novelty scores."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from prlearn.files import atomic_write_bytes  # noqa: E402
+
+
+def _save(fig, path: Path) -> Path:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    atomic_write_bytes(Path(path), buf.getvalue())
+    return Path(path)
+
+
+def plot_confusion(confusion: np.ndarray, names: tuple[str, ...], path: Path) -> Path:
+    """Row-normalised confusion matrix (true object down, predicted across)."""
+    rates = confusion / np.maximum(confusion.sum(axis=1, keepdims=True), 1)
+    fig, ax = plt.subplots(figsize=(7, 6))
+    im = ax.imshow(rates, cmap="viridis", vmin=0, vmax=1)
+    ax.set_xticks(range(len(names)), names, rotation=60, ha="right")
+    ax.set_yticks(range(len(names)), names)
+    ax.set_xlabel("predicted")
+    ax.set_ylabel("true")
+    for i in range(len(names)):
+        for j in range(len(names)):
+            if rates[i, j] >= 0.01:
+                ax.text(j, i, f"{100 * rates[i, j]:.0f}", ha="center", va="center", fontsize=7,
+                        color="black" if rates[i, j] > 0.5 else "white")
+    fig.colorbar(im, ax=ax, label="fraction of true object")
+    ax.set_title("Test confusion (all bins, all sensors), %")
+    return _save(fig, path)
+
+
+def plot_accuracy_vs_extent(rows: list[dict], path: Path, num_classes: int) -> Path:
+    """Accuracy against apparent extent (bounding-sphere diameter, px), one line per sensor setting."""
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    for sensor in dict.fromkeys(r["sensor"] for r in rows):
+        sel = [r for r in rows if r["sensor"] == sensor]
+        centres = [(r["extent_lo_px"] + r["extent_hi_px"]) / 2 for r in sel]
+        ax.plot(centres, [100 * r["accuracy"] for r in sel], marker="o", ms=3, label=sensor)
+    ax.axhline(100 / num_classes, color="grey", ls=":", lw=1, label=f"chance ({num_classes} objects)")
+    ax.set_xlabel("apparent extent (px)")
+    ax.set_ylabel("test accuracy (%)")
+    ax.set_ylim(0, 100)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    ax.set_title("Recognition versus apparent size")
+    return _save(fig, path)
+
+
+def plot_novelty(known: np.ndarray, novel: np.ndarray, path: Path, score: str = "energy") -> Path:
+    """Histograms of a novelty score for known and held-out objects."""
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    bins = np.linspace(min(known.min(), novel.min()), max(known.max(), novel.max()), 50)
+    ax.hist(known, bins=bins, alpha=0.6, density=True, label="known objects (test)")
+    ax.hist(novel, bins=bins, alpha=0.6, density=True, label="held-out objects")
+    ax.set_xlabel(f"{score} score (higher: more novel)")
+    ax.set_ylabel("density")
+    ax.legend()
+    ax.set_title("Novelty detection")
+    return _save(fig, path)

@@ -1,0 +1,42 @@
+import numpy as np
+import pytest
+
+from prlearn.learn import metrics
+
+
+def test_auroc_of_separated_reversed_and_identical_scores():
+    assert metrics.auroc(np.array([0.1, 0.2]), np.array([0.5, 0.9])) == 1.0
+    assert metrics.auroc(np.array([0.5, 0.9]), np.array([0.1, 0.2])) == 0.0
+    assert metrics.auroc(np.ones(4), np.ones(3)) == 0.5
+
+
+def test_auroc_agrees_with_pair_counting():
+    rng = np.random.default_rng(1)
+    known, novel = rng.normal(0, 1, 200), rng.normal(1, 1, 150)
+    pairs = (novel[None, :] > known[:, None]).mean()
+    assert metrics.auroc(known, novel) == pytest.approx(pairs, abs=1e-12)
+
+
+def test_rejection_at_recall():
+    known = np.linspace(0, 1, 101)
+    novel = np.array([0.9, 0.96, 0.99, 2.0])
+    assert metrics.rejection_at_recall(known, novel, 0.95) == 0.75
+
+
+def test_calibration_error_is_zero_when_confidence_matches_accuracy():
+    # 10 images at 80 % confidence of which 8 are right, 10 at 100 % all right.
+    probs = np.array([[0.8, 0.2]] * 10 + [[1.0, 0.0]] * 10)
+    labels = np.array([0] * 8 + [1] * 2 + [0] * 10)
+    assert metrics.expected_calibration_error(probs, labels) == pytest.approx(0.0, abs=1e-12)
+    assert metrics.expected_calibration_error(probs, np.ones(20, dtype=int)) > 0.5
+
+
+def test_energy_and_max_softmax_rank_a_flat_output_as_more_novel():
+    peaked, flat = np.array([[10.0, 0.0, 0.0]]), np.array([[1.0, 1.0, 1.0]])
+    for name in ("energy", "max_softmax"):
+        assert metrics.novelty_scores(flat)[name] > metrics.novelty_scores(peaked)[name]
+
+
+def test_confusion_counts():
+    c = metrics.confusion_matrix(np.array([0, 0, 1, 2]), np.array([0, 1, 1, 0]), 3)
+    assert c.tolist() == [[1, 1, 0], [0, 1, 0], [1, 0, 0]]

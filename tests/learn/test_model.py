@@ -1,0 +1,59 @@
+import numpy as np
+import pytest
+import torch
+from torch import nn
+
+from prlearn.errors import PrlearnError
+from prlearn.learn.model import FiveConvNet, InputNormalization, ModelConfig, training_flops_per_image
+
+
+def blob(size=64, centre=(30.0, 33.0), sigma=4.0, peak=0.6, bias=0.0015, noise=0.0, seed=0):
+    v, u = np.mgrid[0:size, 0:size]
+    image = peak * np.exp(-((u - centre[0]) ** 2 + (v - centre[1]) ** 2) / (2 * sigma**2))
+    image[v > centre[1] + sigma] *= 0.3  # asymmetric, so orientation matters
+    image += bias + noise * np.random.default_rng(seed).standard_normal(image.shape)
+    return torch.tensor(image, dtype=torch.float32)[None, None]
+
+
+@pytest.mark.parametrize("camera_size", [32, 64, 48])
+def test_logits_shape_for_any_camera_size(camera_size):
+    net = FiveConvNet(ModelConfig(num_classes=14)).eval()
+    out = net(torch.rand(3, 1, camera_size, camera_size))
+    assert out.shape == (3, 14) and torch.isfinite(out).all()
+
+
+def test_layer_order_is_the_seed_figure_7():
+    net = FiveConvNet(ModelConfig(norm="none"))
+    kinds = [type(m).__name__ for m in net.features if isinstance(m, (nn.Conv2d, nn.MaxPool2d))]
+    assert kinds == ["Conv2d", "Conv2d", "MaxPool2d", "Conv2d", "Conv2d", "MaxPool2d", "Conv2d"]
+    assert sum(isinstance(m, nn.Linear) for m in net.head) == 4  # three hidden layers + output
+
+
+@pytest.mark.parametrize("bad", [dict(channels=(8, 8, 8, 8)), dict(kernels=(4, 3, 3, 3, 3)), dict(fc=(10, 10)),
+                                 dict(norm="layer"), dict(input_size=30), dict(dropout=1.0)])
+def test_bad_model_config_is_a_one_line_error(bad):
+    with pytest.raises(PrlearnError, match="model\\."):
+        ModelConfig(**bad)
+
+
+def test_normalization_ignores_exposure_bias_and_position():
+    norm = InputNormalization(size=32, quantile=0.25, gamma=0.5, crop_scale=2.5)
+    reference = norm(blob())
+    brighter = norm(blob(peak=0.3, bias=0.01))
+    shifted = norm(blob(centre=(36.0, 27.0)))
+    assert torch.allclose(reference, brighter, atol=2e-3)
+    assert torch.allclose(reference, shifted, atol=2e-3)
+
+
+def test_normalization_gives_one_scale_whatever_the_extent():
+    norm = InputNormalization(size=32, quantile=0.25, gamma=1.0, crop_scale=2.5)
+    small, large = norm(blob(sigma=3.0)), norm(blob(sigma=6.0))
+    assert torch.allclose(small, large, atol=0.06)  # pixel sampling of the small blob; unscaled they differ by ~0.9
+
+
+def test_flop_count_matches_a_hand_count():
+    cfg = ModelConfig(input_size=8, channels=(1, 1, 1, 1, 1), kernels=(1, 1, 1, 1, 1), fc=(1, 1, 1), num_classes=2,
+                      head_pool=2)
+    convs = 2 * (64 + 64 + 16 + 16 + 4)
+    fcs = 2 * (4 * 1 + 1 + 1 + 1 * 2)
+    assert training_flops_per_image(cfg) == 3 * (convs + fcs)
