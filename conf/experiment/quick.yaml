@@ -3,6 +3,6 @@
 experiment_name: quick
 dataset:
   name: quick
-  images_per_object_per_bin: 200   # 140 train / 30 val / 30 test per object and bin
+  images_per_object_per_bin: 400   # 280 train / 60 val / 60 test per object and bin
 trainer:
-  max_epochs: 15
+  max_epochs: 10

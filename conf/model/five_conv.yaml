@@ -5,8 +5,9 @@ kernels: [5, 3, 3, 3, 3]
 fc: [256, 128, 64]
 num_classes: 14
 norm: batch                   # batch | none
-dropout: 0.2
+dropout: 0.1
 head_pool: 4                  # conv5 features average-pooled to 4 x 4 before the FC layers
 background_quantile: 0.25     # input normalisation inside the graph: subtract this pixel quantile ...
 gamma: 0.5                    # ... divide by the peak, raise to gamma
 crop_scale: 2.5               # crop half-width in radii of gyration of the blob
+crop_supersample: 3           # anti-aliasing of the crop: 3 x 3 samples per crop pixel

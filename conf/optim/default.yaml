@@ -10,4 +10,4 @@ augment:
   rot90: true          # roll about the boresight by multiples of 90 deg
   shift_px: 2
   flux_scale: [0.8, 1.2]
-  noise_std: 0.02      # added Gaussian noise, up to this fraction of the image peak
+  noise_std: 0.01      # added Gaussian noise, up to this fraction of the image peak

@@ -57,3 +57,21 @@ def test_flop_count_matches_a_hand_count():
     convs = 2 * (64 + 64 + 16 + 16 + 4)
     fcs = 2 * (4 * 1 + 1 + 1 + 1 * 2)
     assert training_flops_per_image(cfg) == 3 * (convs + fcs)
+
+
+def elongated(theta: float) -> torch.Tensor:
+    """A smooth, lopsided elongated blob whose major axis points at ``theta`` (radians, image u toward v)."""
+    v, u = np.mgrid[0:64, 0:64]
+    a = (u - 32) * np.cos(theta) + (v - 31) * np.sin(theta)
+    b = -(u - 32) * np.sin(theta) + (v - 31) * np.cos(theta)
+    image = np.exp(-(a**2 / 60 + b**2 / 8)) * (1 + 0.8 / (1 + np.exp(-a / 2)))
+    return torch.tensor(image, dtype=torch.float32)[None, None]
+
+
+def test_oriented_crop_is_independent_of_roll():
+    oriented = InputNormalization(32, 0.25, 1.0, 2.5, supersample=3, orient=True)
+    plain = InputNormalization(32, 0.25, 1.0, 2.5, supersample=3, orient=False)
+    reference = oriented(elongated(0.0))
+    for theta in (0.7, 2.0, 4.0):
+        assert (oriented(elongated(theta)) - reference).abs().max() < 0.02
+    assert (plain(elongated(2.0)) - plain(elongated(0.0))).abs().max() > 0.5

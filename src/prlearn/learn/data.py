@@ -44,13 +44,11 @@ def read_manifest(dataset: Path) -> list[dict]:
 
 
 def class_names(rows: list[dict]) -> tuple[str, ...]:
-    """Object names in label order; labels must be 0..C-1 with one name each."""
+    """The dataset's object names in catalog-label order: class i of a network is ``class_names[i]``."""
     by_label = {}
     for r in rows:
         by_label.setdefault(int(r["label"]), r["object"])
-    labels = sorted(by_label)
-    require(labels == list(range(len(labels))), f"manifest labels must be 0..C-1, got {labels}")
-    return tuple(by_label[i] for i in labels)
+    return tuple(by_label[k] for k in sorted(by_label))
 
 
 def available_ram_bytes() -> int:
@@ -78,6 +76,7 @@ class BinImages(Dataset):
     extent_px: np.ndarray
     objects: np.ndarray
     sensors: np.ndarray
+    bins: np.ndarray
     images: np.ndarray | None = None
 
     def __len__(self) -> int:
@@ -101,10 +100,16 @@ class BinImages(Dataset):
 
 
 def load_bin(dataset: Path, bin_index: int | None, split: str, sensors: tuple[str, ...],
-             in_memory: str | bool = "auto", rows: list[dict] | None = None) -> BinImages:
-    """Images of ``split`` in ``bin_index`` (None: every bin), one item per (row, sensor)."""
+             in_memory: str | bool = "auto", rows: list[dict] | None = None,
+             classes: tuple[str, ...] | None = None) -> BinImages:
+    """Images of ``split`` in ``bin_index`` (None: every bin), one item per (row, sensor).
+
+    Labels index ``classes`` (default: the dataset's own ``class_names``); objects outside
+    ``classes`` get label -1 (novel objects).
+    """
     dataset = Path(dataset)
     rows = read_manifest(dataset) if rows is None else rows
+    index = {name: i for i, name in enumerate(class_names(rows) if classes is None else classes)}
     chosen = [r for r in rows if r["split"] == split and (bin_index is None or int(r["bin"]) == bin_index)]
     require(chosen, f"{dataset}: no {split} images in bin {bin_index}")
     for sensor in sensors:
@@ -118,14 +123,17 @@ def load_bin(dataset: Path, bin_index: int | None, split: str, sensors: tuple[st
                            f"{missing[0]}; re-run scripts/render.py on this dataset to restore them")
     meta = BinImages(
         paths=paths,
-        labels=np.array([int(r["label"]) for r, _ in items], dtype=np.int64),
+        labels=np.array([index.get(r["object"], -1) for r, _ in items], dtype=np.int64),
         phase_deg=np.array([float(r["phase_deg"]) for r, _ in items]),
         extent_px=np.array([float(r["extent_px"]) for r, _ in items]),
         objects=np.array([r["object"] for r, _ in items]),
         sensors=np.array([s for _, s in items]),
+        bins=np.array([int(r["bin"]) for r, _ in items]),
     )
     if _fits_in_memory(meta, in_memory):
         meta.images = _read_all(paths)
+    else:
+        _read_all(paths, keep=False)  # a corrupt file fails here, by name, not halfway through an epoch
     return meta
 
 
@@ -139,17 +147,24 @@ def _fits_in_memory(meta: BinImages, in_memory: str | bool) -> bool:
     return first.nbytes * len(meta) < RAM_FRACTION * available_ram_bytes()
 
 
-def _read_all(paths: list[Path]) -> np.ndarray:
-    """Every image as one uint16 array; unreadable files are reported together, by name."""
+def _checked_shape(path: Path) -> tuple[int, ...] | str:
+    """The shape of a readable image (decoded and dropped), or the error message."""
+    image = _read_image(path)
+    return image if isinstance(image, str) else image.shape
+
+
+def _read_all(paths: list[Path], keep: bool = True) -> np.ndarray | None:
+    """Every image as one uint16 array (or only checked, ``keep=False``); unreadable files are reported by name."""
+    read = _read_image if keep else _checked_shape
     with ThreadPoolExecutor(max_workers=4) as pool:
-        images = list(pool.map(_read_image, paths))
+        images = list(pool.map(read, paths))
     bad = [img for img in images if isinstance(img, str)]
     if bad:
         raise PrlearnError(f"{len(bad)} unreadable image(s), first: {bad[0]}; re-render them "
                            "(delete the files and re-run scripts/render.py on this dataset)")
-    shapes = {img.shape for img in images}
+    shapes = {img.shape if keep else img for img in images}
     require(len(shapes) == 1, f"images of different sizes {sorted(shapes)} in one dataset")
-    return np.stack(images)
+    return np.stack(images) if keep else None
 
 
 class RecognitionDataModule(L.LightningDataModule):

@@ -24,7 +24,7 @@ from prlearn.config import bins_from_config
 from prlearn.errors import PrlearnError, require
 from prlearn.files import write_csv
 from prlearn.learn import metrics
-from prlearn.learn.data import BinImages, load_bin, read_manifest
+from prlearn.learn.data import BinImages, load_bin
 from prlearn.learn.model import FiveConvNet, ModelConfig
 from prlearn.learn.module import RecognizerModule
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
@@ -153,19 +153,13 @@ def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool
                else onnx_predictor(run_dir / "onnx" / "recognizer.onnx"))
     sets = _eval_datasets(cfg, progress)
     sensors, batch = tuple(cfg["data"]["sensors"]), int(cfg["eval"]["batch_size"])
-    data = {}
-    for key, path in sets.items():
-        rows = read_manifest(path)
-        data[key] = load_bin(path, None, "test", sensors, in_memory=False, rows=rows)
-        data[key].bins = np.array([int(r["bin"]) for r in rows if r["split"] == "test"] * len(sensors))
-    for key in ("test", "extent"):
-        names = tuple(dict.fromkeys(data[key].objects))
-        unknown = sorted(set(names) - set(recognizer.class_names))
-        require(not unknown, f"{sets[key]}: objects {unknown} are not among the run's classes")
-    logits = {key: predict_all(predict, d, batch, progress, f"eval {key}") for key, d in data.items()}
     names = recognizer.class_names
-    index = {n: i for i, n in enumerate(names)}
-    labels = {key: np.array([index[o] for o in data[key].objects]) for key in ("test", "extent")}
+    data = {key: load_bin(path, None, "test", sensors, in_memory=False, classes=names) for key, path in sets.items()}
+    for key in ("test", "extent"):
+        unknown = sorted(set(data[key].objects[data[key].labels < 0]))
+        require(not unknown, f"{sets[key]}: objects {unknown} are not among the run's classes {list(names)}")
+    logits = {key: predict_all(predict, d, batch, progress, f"eval {key}") for key, d in data.items()}
+    labels = {key: data[key].labels for key in ("test", "extent")}
     correct = {key: logits[key].argmax(1) == labels[key] for key in labels}
     out = run_dir / "eval"
     out.mkdir(parents=True, exist_ok=True)

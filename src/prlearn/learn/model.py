@@ -27,11 +27,13 @@ class ModelConfig:
     fc: tuple[int, ...] = (256, 128, 64)
     num_classes: int = 14
     norm: str = "batch"          # batch | none
-    dropout: float = 0.2         # before each fully connected hidden layer
+    dropout: float = 0.1         # before each fully connected hidden layer
     head_pool: int = 4           # conv5 features are average-pooled to head_pool x head_pool
     background_quantile: float = 0.25
     gamma: float = 0.5           # brightness compression after peak normalisation
     crop_scale: float = 2.5      # crop half-width in radii of gyration of the blob
+    crop_supersample: int = 1    # anti-aliasing: samples per crop pixel along each axis
+    orient: bool = False         # rotate the crop to the blob's major axis (roll invariance)
 
     def __post_init__(self) -> None:
         require(len(self.channels) == 5 and len(self.kernels) == 5,
@@ -40,12 +42,13 @@ class ModelConfig:
         require(len(self.fc) == 3, f"model.fc: need 3 hidden widths, got {len(self.fc)}")
         require(all(k % 2 == 1 and k > 0 for k in self.kernels), f"model.kernels: must be odd, got {self.kernels}")
         require(self.norm in ("batch", "none"), f"model.norm: must be batch or none, got {self.norm!r}")
-        require(self.input_size % 4 == 0 and self.input_size // 4 >= self.head_pool,
-                f"model.input_size: must be a multiple of 4 and >= 4 * head_pool, got {self.input_size}")
+        require(self.input_size % (4 * self.head_pool) == 0,
+                f"model.input_size: must be a multiple of 4 * head_pool = {4 * self.head_pool}, got {self.input_size}")
         require(0.0 <= self.dropout < 1.0, f"model.dropout: must be in [0, 1), got {self.dropout}")
         require(0.0 <= self.background_quantile < 0.5, "model.background_quantile: must be in [0, 0.5)")
         require(self.gamma > 0, "model.gamma: must be > 0")
         require(self.crop_scale > 0, "model.crop_scale: must be > 0")
+        require(self.crop_supersample >= 1, "model.crop_supersample: must be >= 1")
 
     def as_dict(self) -> dict:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
@@ -62,20 +65,27 @@ class InputNormalization(nn.Module):
        covers well under 75 % of the frame); y = clamp(x - b, 0) / max(x - b).
     2. Blob moments over the pixels with y > ``threshold``: centroid (u_c, v_c) and radius
        of gyration r_g = sqrt(sum y |p - p_c|^2 / sum y) (pixels).
-    3. A ``size`` x ``size`` bilinear crop centred on the centroid, half-width
-       ``crop_scale`` * r_g (at least ``min_half_px``), then y ** ``gamma``.
+    3. With ``orient``, the crop's x axis along the blob's major axis (second-moment
+       tensor), signed so that the third moment along it is positive: the image is then
+       independent of the roll about the boresight, up to near-symmetric blobs.
+    4. A ``size`` x ``size`` crop centred on the centroid, half-width ``crop_scale`` * r_g
+       (at least ``min_half_px``): bilinear samples on a grid ``supersample`` times finer,
+       averaged in ``supersample`` x ``supersample`` blocks (anti-aliased when a large
+       object is shrunk), then y ** ``gamma``.
 
     Range (hence apparent extent), exposure, bias and albedo change the image but not the
     identity; this removes them inside the graph, so an exported model takes raw images
     and the network sees each object at one scale whatever its extent in pixels.
     """
 
-    def __init__(self, size: int, quantile: float, gamma: float, crop_scale: float, threshold: float = 0.05,
-                 min_half_px: float = 2.0, eps: float = 1e-6):
+    def __init__(self, size: int, quantile: float, gamma: float, crop_scale: float, supersample: int = 1,
+                 orient: bool = False, threshold: float = 0.05, min_half_px: float = 2.0, eps: float = 1e-6):
         super().__init__()
+        self.orient = orient
         self.size, self.quantile, self.gamma, self.crop_scale = size, quantile, gamma, crop_scale
-        self.threshold, self.min_half_px, self.eps = threshold, min_half_px, eps
-        steps = (2 * torch.arange(size, dtype=torch.float32) + 1) / size - 1  # output pixel centres in [-1, 1]
+        self.supersample, self.threshold, self.min_half_px, self.eps = supersample, threshold, min_half_px, eps
+        fine = size * supersample
+        steps = (2 * torch.arange(fine, dtype=torch.float32) + 1) / fine - 1  # sample centres in [-1, 1]
         self.register_buffer("steps", steps, persistent=False)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
@@ -92,16 +102,37 @@ class InputNormalization(nn.Module):
         u, v = u.reshape(1, -1), v.reshape(1, -1)
         uc = (weight * u).sum(dim=1, keepdim=True) / mass
         vc = (weight * v).sum(dim=1, keepdim=True) / mass
-        rg = torch.sqrt((weight * ((u - uc) ** 2 + (v - vc) ** 2)).sum(dim=1, keepdim=True) / mass)
+        du, dv = u - uc, v - vc
+        rg = torch.sqrt((weight * (du**2 + dv**2)).sum(dim=1, keepdim=True) / mass)
         half = torch.clamp(self.crop_scale * rg, min=self.min_half_px)
-        # grid_sample, align_corners=False: pixel index p maps to (2 p + 1) / W - 1.
-        gx = (2 * uc + 1) / w - 1 + (2 * half / w) * self.steps.reshape(1, -1)
-        gy = (2 * vc + 1) / h - 1 + (2 * half / h) * self.steps.reshape(1, -1)
-        grid = torch.stack([gx.unsqueeze(1).expand(n, self.size, self.size),
-                            gy.unsqueeze(2).expand(n, self.size, self.size)], dim=-1)
+        cos, sin = self._axis(weight, du, dv) if self.orient else (torch.ones_like(rg), torch.zeros_like(rg))
+        fine = self.size * self.supersample
+        sx = self.steps.reshape(1, 1, fine)  # along crop columns
+        sy = self.steps.reshape(1, fine, 1)  # along crop rows
+        cos, sin, half = cos.reshape(n, 1, 1), sin.reshape(n, 1, 1), half.reshape(n, 1, 1)
+        # Pixel (u, v) = centre + half * R(theta) (sx, sy); grid_sample, align_corners=False: p -> (2 p + 1) / W - 1.
+        gx = (2 * uc.reshape(n, 1, 1) + 1) / w - 1 + (2 * half / w) * (cos * sx - sin * sy)
+        gy = (2 * vc.reshape(n, 1, 1) + 1) / h - 1 + (2 * half / h) * (sin * sx + cos * sy)
+        grid = torch.stack([gx, gy], dim=-1)
         crop = nn.functional.grid_sample(y.reshape(n, 1, h, w), grid, mode="bilinear", padding_mode="zeros",
                                          align_corners=False)
+        if self.supersample > 1:
+            crop = nn.functional.avg_pool2d(crop, self.supersample)
         return torch.pow(crop.clamp(min=0.0) + self.eps, self.gamma)
+
+    def _axis(self, weight: torch.Tensor, du: torch.Tensor, dv: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(cos, sin) [N, 1] of the major-axis angle, from the half-angle identities (no atan2, ONNX-friendly)."""
+        cuu, cvv, cuv = (weight * du * du).sum(1, keepdim=True), (weight * dv * dv).sum(1, keepdim=True), \
+            (weight * du * dv).sum(1, keepdim=True)
+        r = torch.sqrt((cuu - cvv) ** 2 + 4 * cuv**2) + self.eps
+        cos2, sin2 = (cuu - cvv) / r, 2 * cuv / r
+        cos = torch.sqrt(torch.clamp((1 + cos2) / 2, min=0.0))
+        sin = torch.sign(sin2) * torch.sqrt(torch.clamp((1 - cos2) / 2, min=0.0))
+        norm = torch.sqrt(cos**2 + sin**2) + self.eps
+        cos, sin = cos / norm, sin / norm
+        skew = (weight * (cos * du + sin * dv) ** 3).sum(1, keepdim=True)
+        flip = torch.where(skew < 0, -torch.ones_like(skew), torch.ones_like(skew))
+        return cos * flip, sin * flip
 
 
 def _conv_block(c_in: int, c_out: int, kernel: int, norm: str) -> list[nn.Module]:
@@ -124,8 +155,9 @@ class FiveConvNet(nn.Module):
             if i in (1, 3):
                 layers.append(nn.MaxPool2d(2))
         self.normalize = InputNormalization(config.input_size, config.background_quantile, config.gamma,
-                                            config.crop_scale)
-        self.features = nn.Sequential(*layers, nn.AdaptiveAvgPool2d(config.head_pool), nn.Flatten())
+                                            config.crop_scale, config.crop_supersample, config.orient)
+        pool = config.input_size // 4 // config.head_pool  # a fixed kernel exports to ONNX with dynamic shapes
+        self.features = nn.Sequential(*layers, nn.AvgPool2d(pool), nn.Flatten())
         widths = (c[-1] * config.head_pool**2, *config.fc)
         head: list[nn.Module] = []
         for w_in, w_out in zip(widths[:-1], widths[1:]):

@@ -45,15 +45,19 @@ def recipe_dict(cfg: dict) -> dict:
 
 
 def ensure_dataset(cfg: dict, progress: bool = True, **dataset_overrides) -> Path:
-    """The dataset a config names, rendered first if it is missing or unfinished; returns its folder."""
+    """The dataset a config names, rendered first if it is missing or unfinished; returns its folder.
+
+    An existing dataset is only used when its ``config.yaml`` matches the config (otherwise
+    the render step's one-line error says what differs).
+    """
     cfg = copy.deepcopy(cfg)
     catalog = dataset_overrides.pop("catalog_path", cfg.get("catalog", {}).get("path"))
     cfg["catalog"] = {"path": catalog}
     cfg["dataset"] = {**cfg["dataset"], **dataset_overrides}
     spec = dataset_spec(cfg)
-    if not (spec.path / "manifest.csv").is_file():
-        print(f"rendering dataset {spec.path} ...")
-        render_dataset(spec, progress=progress)
+    report = render_dataset(spec, progress=progress)  # checks the lock; finished chunks are skipped
+    if report.rendered:
+        print(f"rendered {report.rendered} images into {spec.path}")
     return spec.path
 
 

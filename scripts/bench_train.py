@@ -1,0 +1,89 @@
+"""Training throughput of the default bin network against the machine's matmul limit, in one run.
+
+Prints one JSON line: ``train_images_per_s`` (forward + backward + AdamW step of the
+default ``conf/model/five_conv.yaml`` network with the default augmentation, batch 128,
+64 x 64 inputs, through the Lightning module's own step), ``achieved_gflops`` (3x forward
+multiply-add FLOPs per image, ``training_flops_per_image``), ``matmul_gflops`` (float32
+2048 x 2048 matrix products on the same threads) and their ratio ``fraction_of_matmul``,
+plus the peak resident memory.
+
+    python scripts/bench_train.py [--batch-size 128] [--steps 30]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import resource
+import time
+from pathlib import Path
+
+import torch
+import yaml
+
+from prlearn.learn.model import ModelConfig, training_flops_per_image
+from prlearn.learn.module import RecognizerModule
+
+CONF = Path(__file__).resolve().parent.parent / "conf"
+
+
+def matmul_gflops(size: int = 2048, repeats: int = 10) -> float:
+    a, b = torch.randn(size, size), torch.randn(size, size)
+    for _ in range(3):
+        a @ b
+    start = time.perf_counter()
+    for _ in range(repeats):
+        a @ b
+    return 2.0 * size**3 * repeats / (time.perf_counter() - start) / 1e9
+
+
+def default_module() -> RecognizerModule:
+    model = yaml.safe_load((CONF / "model" / "five_conv.yaml").read_text())
+    model["input_size"] = 32 if str(model["input_size"]).startswith("$") else model["input_size"]
+    recipe = yaml.safe_load((CONF / "optim" / "default.yaml").read_text())
+    return RecognizerModule(ModelConfig.from_dict(model).as_dict(), recipe, [str(i) for i in range(14)], 0)
+
+
+def train_images_per_s(module: RecognizerModule, batch_size: int, steps: int) -> float:
+    optimizer = torch.optim.AdamW(module.parameters(), lr=1e-3)
+    images = torch.rand(batch_size, 1, 64, 64) * 0.01
+    images[:, :, 20:44, 24:40] += 0.6
+    labels = torch.randint(0, 14, (batch_size,))
+    module.train()
+    for step in range(steps + 5):
+        if step == 5:
+            start = time.perf_counter()
+        batch = module.recipe.augment(images, module._augment_rng)
+        optimizer.zero_grad(set_to_none=True)
+        loss = module.loss(module(batch), labels)
+        loss.backward()
+        optimizer.step()
+    return batch_size * steps / (time.perf_counter() - start)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--batch-size", type=int, default=128)
+    parser.add_argument("--steps", type=int, default=30)
+    args = parser.parse_args()
+    module = default_module()
+    limit = matmul_gflops()
+    rate = train_images_per_s(module, args.batch_size, args.steps)
+    achieved = rate * training_flops_per_image(module.model_config) / 1e9
+    print(json.dumps({
+        "train_images_per_s": round(rate, 1),
+        "training_gflop_per_image": round(training_flops_per_image(module.model_config) / 1e9, 4),
+        "achieved_gflops": round(achieved, 1),
+        "matmul_gflops": round(limit, 1),
+        "fraction_of_matmul": round(achieved / limit, 3),
+        "threads": torch.get_num_threads(),
+        "batch_size": args.batch_size,
+        "peak_rss_mib": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
+        "torch": torch.__version__,
+        "cpu": platform.processor() or platform.machine(),
+    }))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,90 @@
+"""Reading rendered datasets for training: labels, splits, RAM or lazy, and one-line errors on bad input."""
+
+import csv
+
+import pytest
+import torch
+
+from prlearn.errors import PrlearnError
+from prlearn.learn.data import RecognitionDataModule, class_names, load_bin, read_manifest
+from prlearn.render import render_dataset
+
+
+@pytest.fixture
+def dataset(tiny_spec):
+    spec = tiny_spec()
+    render_dataset(spec, progress=False)
+    return spec.path
+
+
+def test_bin_images_hold_both_sensors_with_labels_in_class_order(dataset):
+    rows = read_manifest(dataset)
+    assert class_names(rows) == ("voyager", "bennu")  # catalog order, labels 0..C-1 of the network
+    data = load_bin(dataset, 1, "train", ("crisp", "blurry"))
+    assert len(data) == 2 * 2 * 2  # 2 objects x 2 train images x 2 sensors
+    assert set(data.labels) == {0, 1} and set(data.sensors) == {"crisp", "blurry"} and set(data.bins) == {1}
+    image, label = data[0]
+    assert image.shape == (1, 24, 24) and image.dtype == torch.float32 and 0.0 <= image.min() <= image.max() <= 1.0
+
+
+def test_lazy_and_in_memory_reading_agree(dataset):
+    eager = load_bin(dataset, 0, "test", ("crisp",), in_memory=True)
+    lazy = load_bin(dataset, 0, "test", ("crisp",), in_memory=False)
+    assert eager.images is not None and lazy.images is None
+    assert torch.equal(eager.tensors()[0], lazy.tensors()[0])
+
+
+def test_objects_outside_the_classes_get_label_minus_one(dataset):
+    data = load_bin(dataset, 0, "test", ("crisp",), classes=("bennu",))
+    assert set(data.labels[data.objects == "voyager"]) == {-1} and set(data.labels[data.objects == "bennu"]) == {0}
+
+
+def test_datamodule_splits(dataset):
+    dm = RecognitionDataModule(dataset, 0, batch_size=3)
+    dm.setup()
+    assert {k: len(v) for k, v in dm.splits.items()} == {"train": 8, "val": 4, "test": 4}
+    images, labels = next(iter(dm.train_dataloader()))
+    assert images.shape == (3, 1, 24, 24) and labels.dtype == torch.int64
+
+
+def test_missing_dataset_folder(tmp_path):
+    with pytest.raises(PrlearnError, match="dataset folder not found: .*render it with scripts/render.py"):
+        read_manifest(tmp_path / "nothing")
+
+
+def test_foreign_folder_is_not_a_dataset(tmp_path):
+    (tmp_path / "photos").mkdir()
+    (tmp_path / "photos" / "manifest.csv").write_text("a,b\n1,2\n")
+    with pytest.raises(PrlearnError, match="is not a complete prlearn dataset"):
+        read_manifest(tmp_path / "photos")
+
+
+def test_manifest_missing_columns(dataset):
+    path = dataset / "manifest.csv"
+    rows = list(csv.DictReader(path.open()))
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=[c for c in rows[0] if c != "phase_deg"], extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    with pytest.raises(PrlearnError, match=r"manifest.csv: missing column\(s\) \['phase_deg'\]"):
+        read_manifest(dataset)
+
+
+def test_missing_image_file_is_named(dataset):
+    victim = next((dataset / "blurry").rglob("*_b0_train_*.png"))
+    victim.unlink()
+    with pytest.raises(PrlearnError, match=f"1 image file\\(s\\) .* missing, first: .*{victim.name}"):
+        load_bin(dataset, 0, "train", ("crisp", "blurry"))
+
+
+@pytest.mark.parametrize("in_memory", [True, False])
+def test_corrupted_image_is_reported_by_name_before_training(dataset, in_memory):
+    victim = next((dataset / "crisp").rglob("*_b0_train_*.png"))
+    victim.write_bytes(b"\x89PNG\r\n\x1a\n garbage")
+    with pytest.raises(PrlearnError, match=f"1 unreadable image\\(s\\), first: .*{victim.name}"):
+        load_bin(dataset, 0, "train", ("crisp",), in_memory=in_memory)
+
+
+def test_unknown_sensor_folder(dataset):
+    with pytest.raises(PrlearnError, match="no 'infrared' sensor folder"):
+        load_bin(dataset, 0, "train", ("infrared",))

@@ -1,0 +1,121 @@
+"""The main job end to end on experiment=smoke: train, resume, evaluate (torch and ONNX), export, parity."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import onnx
+import onnxruntime as ort
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _script(name, tmp_path, *overrides):
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    variant = os.environ.get("PRLEARN_TEST_VARIANT")
+    extra = [f"render.variant={variant}"] if variant and name in ("pipeline", "train") else []
+    return subprocess.run([sys.executable, str(ROOT / "scripts" / f"{name}.py"), *overrides, *extra],
+                          capture_output=True, text=True, cwd=tmp_path, env=env, timeout=600)
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("smoke")
+    run = tmp / "run"
+    result = _script("pipeline", tmp, "experiment=smoke", f"paths.renders={tmp}/renders",
+                     f"paths.outputs={tmp}/outputs", "progress=false", f"hydra.run.dir={run}")
+    assert result.returncode == 0, result.stderr[-3000:]
+    return tmp, run, result.stdout
+
+
+def test_pipeline_writes_checkpoints_report_and_onnx(smoke_run):
+    _, run, stdout = smoke_run
+    for k in range(5):
+        assert (run / f"bin{k}" / "checkpoints" / "best.ckpt").is_file()
+        assert (run / f"bin{k}" / "logs" / "metrics.csv").is_file()
+        assert (run / "onnx" / f"bin{k}.onnx").is_file()
+    report = json.loads((run / "eval" / "report.json").read_text())
+    assert {r["sensor"] for r in report["accuracy_by_bin"]} == {"crisp", "blurry"}
+    assert len(report["accuracy_by_bin"]) == 10
+    assert 0.0 <= report["novelty"]["energy"]["auroc"] <= 1.0
+    for name in ("confusion.png", "accuracy_vs_extent.png", "novelty.png", "confusion.csv",
+                 "accuracy_vs_extent.csv", "accuracy_by_object.csv"):
+        assert (run / "eval" / name).stat().st_size > 100
+    extents = np.loadtxt(run / "eval" / "accuracy_vs_extent.csv", delimiter=",", skiprows=1, usecols=1)
+    assert extents.min() <= 2.0  # the sweep reaches down to 2 px
+    assert "run folder:" in stdout and "novelty (energy): AUROC" in stdout
+
+
+def test_onnx_matches_torch_and_carries_its_metadata(smoke_run):
+    tmp, run, _ = smoke_run
+    exported = json.loads((run / "onnx" / "export.json").read_text())
+    assert exported["max_abs_logit_difference"] < 1e-4
+    model = onnx.load(str(run / "onnx" / "recognizer.onnx"))
+    meta = {p.key: p.value for p in model.metadata_props}
+    assert json.loads(meta["class_names"]) == ["cassini", "hubble", "dawn", "bennu", "eros", "itokawa"]
+    assert len(json.loads(meta["bins"])) == 5
+    session = ort.InferenceSession(str(run / "onnx" / "recognizer.onnx"), providers=["CPUExecutionProvider"])
+    image = np.random.default_rng(0).random((7, 1, 32, 32), dtype=np.float32) * 0.01
+    logits = session.run(["logits"], {"image": image, "phase_deg": np.full(7, 40.0, np.float32)})[0]
+    assert logits.shape == (7, 6)  # dynamic batch axis
+    outside = session.run(["logits"], {"image": image[:1], "phase_deg": np.array([170.0], np.float32)})[0]
+    assert np.isnan(outside).all()
+
+
+def test_evaluating_the_onnx_export_gives_the_checkpoint_accuracy(smoke_run):
+    tmp, run, _ = smoke_run
+    torch_report = json.loads((run / "eval" / "report.json").read_text())
+    result = _script("evaluate", tmp, f"run_dir={run}", "source=onnx", "progress=false")
+    assert result.returncode == 0, result.stderr[-2000:]
+    onnx_report = json.loads((run / "eval" / "report.json").read_text())
+    assert onnx_report["source"] == "onnx"
+    assert onnx_report["accuracy"] == pytest.approx(torch_report["accuracy"], abs=1e-9)
+
+
+def test_rerunning_a_finished_run_resumes_instead_of_retraining(smoke_run):
+    tmp, run, _ = smoke_run
+    result = _script("train", tmp, "experiment=smoke", f"paths.renders={tmp}/renders", f"paths.outputs={tmp}/outputs",
+                     "progress=false", f"hydra.run.dir={run}")
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert result.stdout.count("already trained") == 5
+
+
+@pytest.mark.parametrize("overrides, message", [
+    (["run_dir=/nonexistent/run"], "error: run_dir: /nonexistent/run is not a training run"),
+])
+def test_evaluate_bad_run_dir_is_one_line(tmp_path, overrides, message):
+    result = _script("evaluate", tmp_path, *overrides)
+    assert result.returncode == 2
+    assert result.stderr.strip().splitlines()[-1].startswith(message)
+
+
+def test_checkpoint_of_another_model_config_is_refused(smoke_run, tmp_path):
+    import shutil
+
+    import yaml
+
+    _, run, _ = smoke_run
+    other = tmp_path / "other"
+    shutil.copytree(run, other, ignore=shutil.ignore_patterns("eval", "onnx"))
+    cfg = yaml.safe_load((other / "config.yaml").read_text())
+    cfg["model"]["fc"] = [64, 32, 16]
+    (other / "config.yaml").write_text(yaml.safe_dump(cfg))
+    result = _script("export_onnx", tmp_path, f"run_dir={other}")
+    assert result.returncode == 2
+    assert "trained with model config" in result.stderr and "evaluate it with the run it came from" in result.stderr
+
+
+def test_unfinished_run_says_how_to_resume(smoke_run, tmp_path):
+    import shutil
+
+    _, run, _ = smoke_run
+    partial = tmp_path / "partial"
+    shutil.copytree(run, partial, ignore=shutil.ignore_patterns("eval", "onnx"))
+    (partial / "bin3" / "done.json").unlink()
+    result = _script("evaluate", tmp_path, f"run_dir={partial}")
+    assert result.returncode == 2
+    assert "no finished training for bin(s) [3]" in result.stderr and "hydra.run.dir=" in result.stderr
