@@ -11,3 +11,4 @@ background_quantile: 0.25     # input normalisation inside the graph: subtract t
 gamma: 0.5                    # ... divide by the peak, raise to gamma
 crop_scale: 2.5               # crop half-width in radii of gyration of the blob
 crop_supersample: 3           # anti-aliasing of the crop: 3 x 3 samples per crop pixel
+orient: true                  # rotate the crop to the blob's major axis: independent of roll about the boresight

@@ -3,7 +3,7 @@
 Inputs are the stored 16-bit images divided by 65535 (``image`` [N, 1, H, W] float32, rows
 first) and, for the combined model, ``phase_deg`` [N] float32; the output is ``logits``
 [N, C]. Input normalisation (background, peak, scale-normalised crop) is part of each
-graph, the batch axis is dynamic, and the metadata holds the class names, the bins, the
+graph, the batch axis is dynamic (the image size is fixed to the training camera's), and the metadata holds the class names, the bins, the
 model config and the input convention. The combined model evaluates every bin network and
 keeps, per image, the one whose operational range holds its phase angle (NaN logits
 outside every range). TorchScript exporter (``dynamo=False``), opset 17.
@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -45,8 +46,10 @@ def _metadata(recognizer: PhaseBinnedRecognizer, bin_index: int | None) -> dict[
 def _export(module: torch.nn.Module, args: tuple, names: list[str], path: Path, metadata: dict[str, str]) -> None:
     tmp = path.with_suffix(".tmp.onnx")
     dynamic = {n: {0: "batch"} for n in names} | {"logits": {0: "batch"}}
-    torch.onnx.export(module, args, str(tmp), input_names=names, output_names=["logits"], dynamic_axes=dynamic,
-                      opset_version=OPSET, dynamo=False)
+    with warnings.catch_warnings():  # the image size becomes a constant of the graph: intended
+        warnings.simplefilter("ignore", torch.jit.TracerWarning)
+        torch.onnx.export(module, args, str(tmp), input_names=names, output_names=["logits"], dynamic_axes=dynamic,
+                          opset_version=OPSET, dynamo=False)
     model = onnx.load(str(tmp))
     tmp.unlink()
     for key, value in metadata.items():
