@@ -2,12 +2,13 @@
 
 Prints one JSON line: ``train_images_per_s`` (forward + backward + AdamW step of the
 default ``conf/model/five_conv.yaml`` network with the default augmentation, batch 128,
-64 x 64 inputs, through the Lightning module's own step), ``achieved_gflops`` (3x forward
-multiply-add FLOPs per image, ``training_flops_per_image``), ``matmul_gflops`` (float32
+64 x 64 uint16 images held in RAM as a bin of ``--bin-images`` items and fed through the
+training DataLoader), ``achieved_gflops`` (3x forward multiply-add FLOPs of the convolutions
+and FC layers per image, ``training_flops_per_image``), ``matmul_gflops`` (float32
 2048 x 2048 matrix products on the same threads) and their ratio ``fraction_of_matmul``,
-plus the peak resident memory.
+plus the peak resident memory with that bin in RAM.
 
-    python scripts/bench_train.py [--batch-size 128] [--steps 30]
+    python scripts/bench_train.py [--batch-size 128] [--steps 30] [--bin-images 100000]
 """
 
 from __future__ import annotations
@@ -19,8 +20,12 @@ import resource
 import time
 from pathlib import Path
 
+import numpy as np
 import torch
 import yaml
+from torch.utils.data import DataLoader
+
+from prlearn.learn.data import BinImages
 
 from prlearn.learn.model import ModelConfig, training_flops_per_image
 from prlearn.learn.module import RecognizerModule
@@ -40,20 +45,29 @@ def matmul_gflops(size: int = 2048, repeats: int = 10) -> float:
 
 def default_module() -> RecognizerModule:
     model = yaml.safe_load((CONF / "model" / "five_conv.yaml").read_text())
-    model["input_size"] = 32 if str(model["input_size"]).startswith("$") else model["input_size"]
     recipe = yaml.safe_load((CONF / "optim" / "default.yaml").read_text())
     return RecognizerModule(ModelConfig.from_dict(model).as_dict(), recipe, [str(i) for i in range(14)], 0)
 
 
-def train_images_per_s(module: RecognizerModule, batch_size: int, steps: int) -> float:
+def synthetic_bin(count: int, seed: int = 0) -> BinImages:
+    """``count`` 64 x 64 uint16 images in RAM (a noisy blob each), as the data module holds a bin."""
+    rng = np.random.default_rng(seed)
+    images = rng.normal(100, 4, (count, 64, 64)).astype(np.uint16)
+    images[:, 20:44, 24:40] += rng.integers(5000, 40000, (count, 1, 1), dtype=np.uint16)
+    zeros = np.zeros(count)
+    return BinImages(paths=[Path("synthetic.png")] * count, labels=rng.integers(0, 14, count), phase_deg=zeros,
+                     extent_px=zeros, objects=zeros, sensors=zeros, bins=zeros, images=images)
+
+
+def train_images_per_s(module: RecognizerModule, data: BinImages, batch_size: int, steps: int) -> float:
     optimizer = torch.optim.AdamW(module.parameters(), lr=1e-3)
-    images = torch.rand(batch_size, 1, 64, 64) * 0.01
-    images[:, :, 20:44, 24:40] += 0.6
-    labels = torch.randint(0, 14, (batch_size,))
+    loader = DataLoader(data, batch_size=batch_size, shuffle=True, drop_last=True)
+    batches = (batch for _ in range(steps + 5) for batch in loader)  # as many epochs as the steps need
     module.train()
     for step in range(steps + 5):
         if step == 5:
             start = time.perf_counter()
+        images, labels = next(batches)
         batch = module.recipe.augment(images, module._augment_rng)
         optimizer.zero_grad(set_to_none=True)
         loss = module.loss(module(batch), labels)
@@ -66,10 +80,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--batch-size", type=int, default=128)
     parser.add_argument("--steps", type=int, default=30)
+    parser.add_argument("--bin-images", type=int, default=100_000)
     args = parser.parse_args()
     module = default_module()
+    data = synthetic_bin(args.bin_images)
     limit = matmul_gflops()
-    rate = train_images_per_s(module, args.batch_size, args.steps)
+    rate = train_images_per_s(module, data, args.batch_size, args.steps)
     achieved = rate * training_flops_per_image(module.model_config) / 1e9
     print(json.dumps({
         "train_images_per_s": round(rate, 1),
@@ -79,6 +95,8 @@ def main() -> None:
         "fraction_of_matmul": round(achieved / limit, 3),
         "threads": torch.get_num_threads(),
         "batch_size": args.batch_size,
+        "bin_images_in_ram": args.bin_images,
+        "bin_ram_mib": round(data.images.nbytes / 2**20, 1),
         "peak_rss_mib": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
         "torch": torch.__version__,
         "cpu": platform.processor() or platform.machine(),

@@ -6,7 +6,8 @@ Three test sets, all rendered with other seeds than training (image seeds hash t
 - ``<name>_extent``: test-only images with extents down to 2 px (``eval.extent_sweep``), for
   accuracy versus apparent size, the point where recognition becomes possible;
 - ``<name>_novel``: test-only images of held-out objects (``prlearn.catalog.novel``), never
-  trained on, scored by max-softmax and energy for novelty detection.
+  trained on, scored by max-softmax, energy and the Mahalanobis distance of the bin
+  network's features (``prlearn.learn.novelty``, fit on the bin's training images).
 Predictions come from the checkpoints (``source=checkpoint``) or the exported
 ``recognizer.onnx`` (``source=onnx``), each image routed by its phase angle.
 """
@@ -27,6 +28,7 @@ from prlearn.learn import metrics
 from prlearn.learn.data import BinImages, load_bin
 from prlearn.learn.model import FiveConvNet, ModelConfig
 from prlearn.learn.module import RecognizerModule
+from prlearn.learn.novelty import ClassGaussians, embed_all
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
 from prlearn.learn.run import checkpoint_path, load_run_config, trained_bins, write_json
 from prlearn.learn.training import ensure_dataset, model_config
@@ -134,8 +136,27 @@ def _accuracy_by_extent(data: BinImages, correct: np.ndarray, width: float) -> l
     return rows
 
 
-def _novelty(known_logits: np.ndarray, novel_logits: np.ndarray) -> dict:
-    known, novel = metrics.novelty_scores(known_logits), metrics.novelty_scores(novel_logits)
+def _stack(data: BinImages, rows: np.ndarray) -> np.ndarray:
+    return np.stack([data.image(i) for i in rows]).astype(np.float32)[:, None] / 65535.0
+
+
+def mahalanobis_scores(recognizer: PhaseBinnedRecognizer, train: dict[int, BinImages],
+                       sets: list[BinImages]) -> list[np.ndarray]:
+    """Per image of each set, the Mahalanobis novelty score under its bin network (fit on that bin's train split)."""
+    out = [np.zeros(len(d)) for d in sets]
+    for k, net in enumerate(recognizer.networks):
+        fit = ClassGaussians.fit(embed_all(net, train[k].tensors()[0].numpy()), train[k].labels,
+                                 len(recognizer.class_names))
+        for data, scores in zip(sets, out):
+            rows = np.flatnonzero(data.bins == k)
+            if rows.size:
+                scores[rows] = fit.score(embed_all(net, _stack(data, rows)))
+    return out
+
+
+def _novelty(known_logits: np.ndarray, novel_logits: np.ndarray, known_extra: dict, novel_extra: dict) -> dict:
+    known = {**metrics.novelty_scores(known_logits), **known_extra}
+    novel = {**metrics.novelty_scores(novel_logits), **novel_extra}
     return {name: {"auroc": metrics.auroc(known[name], novel[name]),
                    "rejected_at_95_recall": metrics.rejection_at_recall(known[name], novel[name], 0.95)}
             for name in known}
@@ -172,7 +193,9 @@ def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool
     write_csv(out / "accuracy_vs_extent.csv", by_extent, list(by_extent[0]))
     write_csv(out / "confusion.csv", [{"true": n, **{p: int(c) for p, c in zip(names, row)}}
                                       for n, row in zip(names, confusion)], ["true", *names])
-    novelty = _novelty(logits["test"], logits["novel"])
+    train = {k: load_bin(sets["test"], k, "train", sensors, classes=names) for k in range(len(recognizer.bins))}
+    known_m, novel_m = mahalanobis_scores(recognizer, train, [data["test"], data["novel"]])
+    novelty = _novelty(logits["test"], logits["novel"], {"mahalanobis": known_m}, {"mahalanobis": novel_m})
     report = {
         "run_dir": str(run_dir), "source": source, "test_images": len(data["test"]),
         "accuracy": float(correct["test"].mean()),
@@ -182,8 +205,8 @@ def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool
                     "novel_objects": sorted(set(data["novel"].objects)), **novelty},
         "figures": [str(plot_confusion(confusion, names, out / "confusion.png")),
                     str(plot_accuracy_vs_extent(by_extent, out / "accuracy_vs_extent.png", len(names))),
-                    str(plot_novelty(metrics.novelty_scores(logits["test"])["energy"],
-                                     metrics.novelty_scores(logits["novel"])["energy"], out / "novelty.png"))],
+                    str(plot_novelty(np.log(known_m), np.log(novel_m), out / "novelty.png",
+                                     "log Mahalanobis distance"))],
     }
     write_json(out / "report.json", report)
     return report

@@ -168,6 +168,10 @@ class FiveConvNet(nn.Module):
         """Logits [N, num_classes] of images [N, 1, H, W] (16-bit values / 65535)."""
         return self.head(self.features(self.normalize(image)))
 
+    def embed(self, image: torch.Tensor) -> torch.Tensor:
+        """The last hidden layer's activations [N, fc[-1]] (the features novelty detection works on)."""
+        return self.head[:-1](self.features(self.normalize(image)))
+
 
 def training_flops_per_image(config: ModelConfig) -> float:
     """Multiply-add FLOPs (2 per MAC) of one forward + backward pass, counted as 3x the forward convs and FCs."""

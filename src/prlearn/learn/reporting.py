@@ -11,7 +11,7 @@ def summary_lines(report: dict) -> list[str]:
     for row in report["accuracy_by_bin"]:
         lines.append(f"{row['bin']:>4} {row['sensor']:>8} {100 * row['accuracy']:6.1f}% {100 * row[large]:17.1f}%")
     novelty = report["novelty"]
-    for score in ("energy", "max_softmax"):
+    for score in ("mahalanobis", "energy", "max_softmax"):
         lines.append(f"novelty ({score}): AUROC {novelty[score]['auroc']:.3f}, "
                      f"{100 * novelty[score]['rejected_at_95_recall']:.1f} % of novel images rejected at 95 % recall")
     lines.append(f"report: {report['run_dir']}/eval/report.json")

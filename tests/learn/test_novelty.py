@@ -1,0 +1,42 @@
+import numpy as np
+import pytest
+import torch
+
+from prlearn.errors import PrlearnError
+from prlearn.learn.model import FiveConvNet, ModelConfig
+from prlearn.learn.novelty import ClassGaussians, embed_all
+
+
+def test_points_far_from_every_class_score_higher():
+    rng = np.random.default_rng(0)
+    means = np.array([[0.0, 0.0], [10.0, 0.0]])
+    labels = rng.integers(0, 2, 500)
+    features = means[labels] + rng.normal(0, 1, (500, 2))
+    fit = ClassGaussians.fit(features, labels, 2)
+    assert np.allclose(fit.means, means, atol=0.2)
+    known = fit.score(means + rng.normal(0, 1, (2, 2)))
+    novel = fit.score(np.array([[5.0, 8.0], [-9.0, 3.0]]))
+    assert novel.min() > 10 * known.max()
+
+
+def test_anisotropic_spread_is_measured_in_its_own_units():
+    rng = np.random.default_rng(1)
+    features = rng.normal(0, 1, (2000, 2)) * [10.0, 0.1]
+    fit = ClassGaussians.fit(features, np.zeros(2000, dtype=int), 1)
+    along, across = fit.score(np.array([[10.0, 0.0], [0.0, 0.5]]))
+    assert along < across  # 1 sigma along the long axis is closer than 5 sigma across
+
+
+def test_missing_class_is_an_error():
+    with pytest.raises(PrlearnError, match="features of 1 of 3 classes"):
+        ClassGaussians.fit(np.zeros((4, 2)), np.zeros(4, dtype=int), 3)
+
+
+def test_embedding_is_the_last_hidden_layer():
+    net = FiveConvNet(ModelConfig(num_classes=5)).eval()
+    images = np.random.default_rng(0).random((3, 1, 48, 48), dtype=np.float32)
+    features = embed_all(net, images)
+    assert features.shape == (3, 64)
+    with torch.no_grad():
+        logits = net(torch.from_numpy(images)).numpy()
+    assert np.allclose(net.head[-1](torch.from_numpy(features)).detach().numpy(), logits, atol=1e-5)
