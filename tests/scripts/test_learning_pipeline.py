@@ -56,7 +56,7 @@ def test_onnx_matches_torch_and_carries_its_metadata(smoke_run):
     assert exported["max_abs_logit_difference"] < 1e-4
     model = onnx.load(str(run / "onnx" / "recognizer.onnx"))
     meta = {p.key: p.value for p in model.metadata_props}
-    assert json.loads(meta["class_names"]) == ["cassini", "hubble", "dawn", "bennu", "eros", "itokawa"]
+    assert json.loads(meta["class_names"]) == ["cassini", "hubble", "dawn", "bennu", "itokawa", "eros"]  # catalog order
     assert len(json.loads(meta["bins"])) == 5
     session = ort.InferenceSession(str(run / "onnx" / "recognizer.onnx"), providers=["CPUExecutionProvider"])
     image = np.random.default_rng(0).random((7, 1, 32, 32), dtype=np.float32) * 0.01
