@@ -22,6 +22,16 @@ from prlearn.errors import PrlearnError
 TMP_SUFFIX = ".tmp"
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+#: Permissions of written files: what ``open()`` would give (mkstemp's own 0600 would hide datasets from co-workers).
+FILE_MODE = 0o666 & ~_umask()
+
+
 @contextlib.contextmanager
 def atomic_writer(path: Path, mode: str = "wb"):
     """Open a temporary file beside ``path``; on a clean exit it is renamed over ``path``, else deleted."""
@@ -30,6 +40,7 @@ def atomic_writer(path: Path, mode: str = "wb"):
     try:
         with os.fdopen(fd, mode, **({} if "b" in mode else {"newline": ""})) as f:
             yield f
+        os.chmod(tmp, FILE_MODE)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
