@@ -15,6 +15,7 @@ defaults:
 bin: all
 seed: 0
 progress: true
+warm_start: true             # bin k starts from bin k-1's best weights (bins train in order); false: from scratch
 
 render:
   variant: auto

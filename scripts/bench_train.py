@@ -52,7 +52,7 @@ def default_module() -> RecognizerModule:
 def synthetic_bin(count: int, seed: int = 0) -> BinImages:
     """``count`` 64 x 64 uint16 images in RAM (a noisy blob each), as the data module holds a bin."""
     rng = np.random.default_rng(seed)
-    images = rng.normal(100, 4, (count, 64, 64)).astype(np.uint16)
+    images = rng.integers(92, 109, (count, 64, 64), dtype=np.uint16)  # bias + read noise, no float copy
     images[:, 20:44, 24:40] += rng.integers(5000, 40000, (count, 1, 1), dtype=np.uint16)
     zeros = np.zeros(count)
     return BinImages(paths=[Path("synthetic.png")] * count, labels=rng.integers(0, 14, count), phase_deg=zeros,

@@ -119,3 +119,23 @@ def test_unfinished_run_says_how_to_resume(smoke_run, tmp_path):
     result = _script("evaluate", tmp_path, f"run_dir={partial}")
     assert result.returncode == 2
     assert "no finished training for bin(s) [3]" in result.stderr and "hydra.run.dir=" in result.stderr
+
+
+def test_warm_start_needs_the_previous_bin(smoke_run, tmp_path):
+    tmp, _, _ = smoke_run
+    result = _script("train", tmp_path, "experiment=smoke", "bin=2", f"paths.renders={tmp}/renders",
+                     f"paths.outputs={tmp_path}/outputs", "progress=false", f"hydra.run.dir={tmp_path}/fresh")
+    assert result.returncode == 2
+    assert "warm_start: bin 2 starts from bin 1, which is not trained" in result.stderr
+
+
+def test_warm_started_bin_begins_from_the_previous_bins_weights(smoke_run):
+    import torch
+
+    _, run, _ = smoke_run
+    # bin 1 was initialised from bin 0's best weights: after two short epochs they are still close.
+    w0 = torch.load(run / "bin0" / "checkpoints" / "best.ckpt", weights_only=False)["state_dict"]
+    w1 = torch.load(run / "bin1" / "checkpoints" / "best.ckpt", weights_only=False)["state_dict"]
+    key = "net.features.0.weight"
+    fresh = torch.nn.Conv2d(1, w0[key].shape[0], w0[key].shape[-1]).weight.detach()
+    assert (w1[key] - w0[key]).norm() < 0.5 * (fresh - w0[key]).norm()

@@ -3,6 +3,8 @@
 - Rotation about the boresight by multiples of 90 deg: object attitude and sun azimuth
   are uniformly random in the renders, so a rolled image is an equally likely image of
   the same object at the same phase angle (exact on the pixel grid, no resampling).
+- Mirror flips (optional): a mirrored view is the view of the mirrored object; most
+  spacecraft are close to mirror-symmetric, asteroids are not, so this is a choice.
 - Integer shifts: the object's offset from the image centre is a nuisance, not identity.
 - Flux scaling and added Gaussian noise: exposure and read noise vary between cameras.
 All act on images [N, 1, H, W] (raw / 65535) before the network's own normalisation.
@@ -20,6 +22,7 @@ from prlearn.errors import require
 @dataclass(frozen=True)
 class Augmentation:
     rot90: bool = True
+    flip: bool = False                    # mirror half of the images left-right
     shift_px: int = 2                     # uniform integer shift in [-shift_px, shift_px] per axis
     flux_scale: tuple[float, float] = (1.0, 1.0)
     noise_std: float = 0.0                # maximum added noise, as a fraction of each image's peak
@@ -34,6 +37,9 @@ class Augmentation:
         if self.rot90:
             turns = torch.randint(0, 4, (n,), generator=generator)
             images = torch.stack([torch.rot90(im, int(k), dims=(1, 2)) for im, k in zip(images, turns)])
+        if self.flip:
+            mirrored = torch.rand(n, generator=generator) < 0.5
+            images = torch.where(mirrored.reshape(-1, 1, 1, 1), torch.flip(images, dims=(3,)), images)
         if self.shift_px:
             shifts = torch.randint(-self.shift_px, self.shift_px + 1, (n, 2), generator=generator)
             images = torch.stack([torch.roll(im, (int(dy), int(dx)), dims=(1, 2)) for im, (dy, dx) in zip(images, shifts)])

@@ -94,6 +94,8 @@ def train_bin(cfg: dict, run_dir: Path, bin_index: int, dataset: Path, progress:
     folder = bin_dir(run_dir, bin_index)
     trainer = _trainer(cfg, folder, progress)
     last = checkpoint_path(run_dir, bin_index, "last")
+    if cfg.get("warm_start", False) and bin_index > 0 and not last.is_file():
+        warm_start(module, run_dir, bin_index)
     start = time.perf_counter()
     trainer.fit(module, datamodule=datamodule, ckpt_path=last if last.is_file() else None)
     seconds = time.perf_counter() - start
@@ -106,6 +108,16 @@ def train_bin(cfg: dict, run_dir: Path, bin_index: int, dataset: Path, progress:
                "threads": torch.get_num_threads()}
     write_json(done, metrics)
     return metrics
+
+
+def warm_start(module: RecognizerModule, run_dir: Path, bin_index: int) -> None:
+    """Start bin k from bin k-1's best weights: neighbouring phase ranges overlap and share most features."""
+    previous = checkpoint_path(run_dir, bin_index - 1)
+    require(done_path(run_dir, bin_index - 1).is_file() and previous.is_file(),
+            f"warm_start: bin {bin_index} starts from bin {bin_index - 1}, which is not trained in {run_dir} yet; "
+            "train the bins in order (bin=all, or a sequential multirun) or set warm_start=false")
+    state = torch.load(previous, map_location="cpu", weights_only=False)["state_dict"]
+    module.load_state_dict(state)
 
 
 def bins_to_train(cfg: dict) -> list[int]:
