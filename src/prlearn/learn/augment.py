@@ -42,7 +42,8 @@ class Augmentation:
             images = torch.where(mirrored.reshape(-1, 1, 1, 1), torch.flip(images, dims=(3,)), images)
         if self.shift_px:
             shifts = torch.randint(-self.shift_px, self.shift_px + 1, (n, 2), generator=generator)
-            images = torch.stack([torch.roll(im, (int(dy), int(dx)), dims=(1, 2)) for im, (dy, dx) in zip(images, shifts)])
+            images = torch.stack([torch.roll(im, (int(dy), int(dx)), dims=(1, 2))
+                                  for im, (dy, dx) in zip(images, shifts)])
         lo, hi = self.flux_scale
         if hi > lo or lo != 1.0:
             images = images * (lo + (hi - lo) * torch.rand(n, 1, 1, 1, generator=generator))

@@ -26,18 +26,19 @@ from prlearn.errors import PrlearnError, require
 from prlearn.files import write_csv
 from prlearn.learn import metrics
 from prlearn.learn.data import BinImages, load_bin
-from prlearn.learn.model import FiveConvNet, ModelConfig
+from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import RecognizerModule
 from prlearn.learn.novelty import ClassGaussians, embed_all
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
 from prlearn.learn.run import checkpoint_path, load_run_config, trained_bins, write_json
 from prlearn.learn.training import ensure_dataset, model_config
+from prlearn.viz.recognition import plot_accuracy_vs_extent, plot_confusion, plot_novelty
 
 Predictor = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (images [N,1,H,W] float32, phase_deg [N]) -> logits
 
 
-def load_network(run_dir: Path, bin_index: int, expected: ModelConfig) -> FiveConvNet:
-    """The best checkpoint of one bin, checked against the run's model config."""
+def load_network(run_dir: Path, bin_index: int, expected: ModelConfig) -> RecognizerModule:
+    """The best checkpoint of one bin (in eval mode), checked against the run's model config."""
     path = checkpoint_path(run_dir, bin_index)
     require(path.is_file(), f"{path}: checkpoint missing; train bin {bin_index} first")
     try:
@@ -47,7 +48,7 @@ def load_network(run_dir: Path, bin_index: int, expected: ModelConfig) -> FiveCo
     stored = ModelConfig.from_dict(module.hparams["model"])
     require(stored == expected, f"{path}: trained with model config {stored.as_dict()}, but {run_dir}/config.yaml "
             f"says {expected.as_dict()}; evaluate it with the run it came from")
-    return module.net.eval()
+    return module.eval()
 
 
 def load_recognizer(run_dir: str | Path) -> PhaseBinnedRecognizer:
@@ -57,9 +58,11 @@ def load_recognizer(run_dir: str | Path) -> PhaseBinnedRecognizer:
     bins = bins_from_config(cfg["bins"])
     trained_bins(run_dir, len(bins))
     expected = model_config(cfg)
-    networks = [load_network(run_dir, k, expected) for k in range(len(bins))]
-    names = torch.load(checkpoint_path(run_dir, 0), map_location="cpu", weights_only=False)["hyper_parameters"]
-    return PhaseBinnedRecognizer(networks, bins, tuple(names["class_names"])).eval()
+    modules = [load_network(run_dir, k, expected) for k in range(len(bins))]
+    names = tuple(modules[0].hparams["class_names"])
+    require(all(tuple(m.hparams["class_names"]) == names for m in modules),
+            f"{run_dir}: the bin networks were trained on different object lists")
+    return PhaseBinnedRecognizer([m.net for m in modules], bins, names).eval()
 
 
 def torch_predictor(recognizer: PhaseBinnedRecognizer) -> Predictor:
@@ -119,9 +122,13 @@ def _accuracy_by_bin(data: BinImages, correct: np.ndarray, min_extent: float) ->
 
 
 def _accuracy_by_object(data: BinImages, correct: np.ndarray) -> list[dict]:
-    return [{"object": str(o), "sensor": str(s), "accuracy": float(correct[(data.objects == o) & (data.sensors == s)].mean()),
-             "count": int(((data.objects == o) & (data.sensors == s)).sum())}
-            for o in dict.fromkeys(data.objects) for s in np.unique(data.sensors)]
+    rows = []
+    for name in dict.fromkeys(data.objects):
+        for sensor in np.unique(data.sensors):
+            sel = (data.objects == name) & (data.sensors == sensor)
+            rows.append({"object": str(name), "sensor": str(sensor), "accuracy": float(correct[sel].mean()),
+                         "count": int(sel.sum())})
+    return rows
 
 
 def _accuracy_by_extent(data: BinImages, correct: np.ndarray, width: float) -> list[dict]:
@@ -162,10 +169,25 @@ def _novelty(known_logits: np.ndarray, novel_logits: np.ndarray, known_extra: di
             for name in known}
 
 
-def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool = True, min_extent_px: float = 16.0) -> dict:
-    """Evaluate a run (see the module docstring); writes ``RUN/eval/`` and returns the report."""
-    from prlearn.viz.recognition import plot_accuracy_vs_extent, plot_confusion, plot_novelty
+def _write_tables(out: Path, tables: dict[str, list[dict]], confusion: np.ndarray, names: tuple[str, ...]) -> None:
+    for name, rows in tables.items():
+        write_csv(out / f"{name}.csv", rows, list(rows[0]))
+    write_csv(out / "confusion.csv", [{"true": n, **{p: int(c) for p, c in zip(names, row)}}
+                                      for n, row in zip(names, confusion)], ["true", *names])
 
+
+def _figures(out: Path, confusion: np.ndarray, names: tuple[str, ...], by_extent: list[dict],
+             known_logits: np.ndarray, novel_logits: np.ndarray) -> list[str]:
+    energy_known = metrics.novelty_scores(known_logits)["energy"]
+    energy_novel = metrics.novelty_scores(novel_logits)["energy"]
+    return [str(plot_confusion(confusion, names, out / "confusion.png")),
+            str(plot_accuracy_vs_extent(by_extent, out / "accuracy_vs_extent.png", len(names))),
+            str(plot_novelty(energy_known, energy_novel, out / "novelty.png"))]
+
+
+def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool = True,
+                 min_extent_px: float = 16.0) -> dict:
+    """Evaluate a run (see the module docstring); writes ``RUN/eval/`` and returns the report."""
     run_dir = Path(run_dir)
     require(source in ("checkpoint", "onnx"), f"source: must be checkpoint or onnx, got {source!r}")
     cfg = load_run_config(run_dir)
@@ -180,33 +202,27 @@ def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool
         unknown = sorted(set(data[key].objects[data[key].labels < 0]))
         require(not unknown, f"{sets[key]}: objects {unknown} are not among the run's classes {list(names)}")
     logits = {key: predict_all(predict, d, batch, progress, f"eval {key}") for key, d in data.items()}
-    labels = {key: data[key].labels for key in ("test", "extent")}
-    correct = {key: logits[key].argmax(1) == labels[key] for key in labels}
+    correct = {key: logits[key].argmax(1) == data[key].labels for key in ("test", "extent")}
+    tables = {"accuracy_by_bin": _accuracy_by_bin(data["test"], correct["test"], min_extent_px),
+              "accuracy_by_object": _accuracy_by_object(data["test"], correct["test"]),
+              "accuracy_vs_extent": _accuracy_by_extent(data["extent"], correct["extent"],
+                                                        float(cfg["eval"]["extent_bin_px"]))}
+    confusion = metrics.confusion_matrix(data["test"].labels, logits["test"].argmax(1), len(names))
     out = run_dir / "eval"
     out.mkdir(parents=True, exist_ok=True)
-    by_bin = _accuracy_by_bin(data["test"], correct["test"], min_extent_px)
-    by_object = _accuracy_by_object(data["test"], correct["test"])
-    by_extent = _accuracy_by_extent(data["extent"], correct["extent"], float(cfg["eval"]["extent_bin_px"]))
-    confusion = metrics.confusion_matrix(labels["test"], logits["test"].argmax(1), len(names))
-    write_csv(out / "accuracy_by_bin.csv", by_bin, list(by_bin[0]))
-    write_csv(out / "accuracy_by_object.csv", by_object, list(by_object[0]))
-    write_csv(out / "accuracy_vs_extent.csv", by_extent, list(by_extent[0]))
-    write_csv(out / "confusion.csv", [{"true": n, **{p: int(c) for p, c in zip(names, row)}}
-                                      for n, row in zip(names, confusion)], ["true", *names])
+    _write_tables(out, tables, confusion, names)
     train = {k: load_bin(sets["test"], k, "train", sensors, classes=names) for k in range(len(recognizer.bins))}
     known_m, novel_m = mahalanobis_scores(recognizer, train, [data["test"], data["novel"]])
-    novelty = _novelty(logits["test"], logits["novel"], {"mahalanobis": known_m}, {"mahalanobis": novel_m})
     report = {
         "run_dir": str(run_dir), "source": source, "test_images": len(data["test"]),
         "accuracy": float(correct["test"].mean()),
-        "accuracy_by_bin": by_bin,
-        "expected_calibration_error": metrics.expected_calibration_error(metrics.softmax(logits["test"]), labels["test"]),
+        **tables,
+        "expected_calibration_error": metrics.expected_calibration_error(metrics.softmax(logits["test"]),
+                                                                         data["test"].labels),
         "novelty": {"known_images": len(data["test"]), "novel_images": len(data["novel"]),
-                    "novel_objects": sorted(set(data["novel"].objects)), **novelty},
-        "figures": [str(plot_confusion(confusion, names, out / "confusion.png")),
-                    str(plot_accuracy_vs_extent(by_extent, out / "accuracy_vs_extent.png", len(names))),
-                    str(plot_novelty(np.log(known_m), np.log(novel_m), out / "novelty.png",
-                                     "log Mahalanobis distance"))],
+                    "novel_objects": sorted(set(data["novel"].objects)),
+                    **_novelty(logits["test"], logits["novel"], {"mahalanobis": known_m}, {"mahalanobis": novel_m})},
+        "figures": _figures(out, confusion, names, tables["accuracy_vs_extent"], logits["test"], logits["novel"]),
     }
     write_json(out / "report.json", report)
     return report

@@ -11,7 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from prlearn.learn.data import load_bin
+from prlearn.files import read_png
+from prlearn.learn.data import read_manifest
 from prlearn.learn.evaluation import load_recognizer
 from prlearn.learn.export import export_recognizer
 from prlearn.learn.run import load_run_config, save_run_config
@@ -37,7 +38,10 @@ def export_run(run_dir: str | Path, parity_images: int = 64) -> dict:
     run_dir = Path(run_dir)
     cfg = load_run_config(run_dir)
     recognizer = load_recognizer(run_dir)
-    test = load_bin(ensure_dataset(cfg, progress=False), None, "test", tuple(cfg["data"]["sensors"]), in_memory=False)
-    pick = np.linspace(0, len(test) - 1, min(parity_images, len(test))).astype(int)
-    images = np.stack([test.image(i) for i in pick]).astype(np.float32)[:, None] / 65535.0
-    return export_recognizer(recognizer, run_dir / "onnx", images, test.phase_deg[pick].astype(np.float32))
+    dataset = ensure_dataset(cfg, progress=False)
+    test = [r for r in read_manifest(dataset) if r["split"] == "test"]
+    rows = [test[i] for i in np.linspace(0, len(test) - 1, min(parity_images, len(test))).astype(int)]
+    sensor = cfg["data"]["sensors"][0]
+    images = np.stack([read_png(dataset / sensor / r["file"]) for r in rows]).astype(np.float32)[:, None] / 65535.0
+    phase_deg = np.array([float(r["phase_deg"]) for r in rows], dtype=np.float32)
+    return export_recognizer(recognizer, run_dir / "onnx", images, phase_deg)
