@@ -55,10 +55,11 @@ class RecognizerModule(L.LightningModule):
     def forward(self, image: torch.Tensor) -> torch.Tensor:
         return self.net(image.contiguous(memory_format=torch.channels_last))
 
-    def on_after_batch_transfer(self, batch, dataloader_idx: int):
+    def on_before_batch_transfer(self, batch, dataloader_idx: int):
+        """Augment training batches on the CPU, before they move to the accelerator (seeded, per bin)."""
         images, labels = batch
         if self.trainer is not None and self.trainer.training:
-            images = self.recipe.augment(images.cpu(), self._augment_rng).to(images.device)
+            images = self.recipe.augment(images, self._augment_rng)
         return images, labels
 
     def _step(self, batch, metric: torchmetrics.Metric, stage: str) -> torch.Tensor:

@@ -1,0 +1,34 @@
+import pytest
+import torch
+
+from prlearn.errors import PrlearnError
+from prlearn.learn.augment import Augmentation
+
+
+def images(n=16, size=12):
+    return torch.rand(n, 1, size, size, generator=torch.Generator().manual_seed(0)) * 0.8
+
+
+def test_everything_off_is_the_identity():
+    x = images()
+    off = Augmentation(rot90=False, shift_px=0)
+    assert torch.equal(off(x, torch.Generator().manual_seed(1)), x)
+
+
+def test_rotations_are_exact_quarter_turns_of_each_image():
+    x = images()
+    out = Augmentation(rot90=True, shift_px=0)(x, torch.Generator().manual_seed(2))
+    turns = [next(k for k in range(4) if torch.equal(torch.rot90(x[i], k, dims=(1, 2)), out[i])) for i in range(len(x))]
+    assert len(set(turns)) > 1  # not all the same turn
+
+
+def test_same_generator_seed_same_batch():
+    aug = Augmentation(flip=True, noise_std=0.05, flux_scale=(0.5, 1.5))
+    a = aug(images(), torch.Generator().manual_seed(3))
+    b = aug(images(), torch.Generator().manual_seed(3))
+    assert torch.equal(a, b) and a.min() >= 0 and a.max() <= 1
+
+
+def test_bad_settings():
+    with pytest.raises(PrlearnError, match="optim.augment.flux_scale"):
+        Augmentation(flux_scale=(1.2, 0.8))
