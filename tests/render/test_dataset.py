@@ -122,3 +122,13 @@ def test_unknown_object_fails_before_anything_is_written(tiny_spec):
     with pytest.raises(PrlearnError, match="deathstar"):
         render_dataset(spec, progress=False)
     assert not spec.path.exists()
+
+
+@pytest.mark.parametrize("overwrite", [False, True])
+def test_a_foreign_folder_is_neither_written_nor_deleted(tiny_spec, overwrite):
+    spec = tiny_spec()
+    spec.path.mkdir(parents=True)
+    (spec.path / "thesis.tex").write_text("years of work")
+    with pytest.raises(PrlearnError, match="exists and is not a prlearn dataset"):
+        render_dataset(spec, overwrite=overwrite, progress=False)
+    assert sorted(p.name for p in spec.path.iterdir()) == ["thesis.tex"]

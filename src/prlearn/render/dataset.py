@@ -148,6 +148,9 @@ def make_renderer(obj: CatalogObject, camera: PinholeCamera, spp: int, variant: 
 def _check_lock(spec: DatasetSpec, lock: dict, overwrite: bool) -> None:
     """Create the dataset folder with its lock, or check an existing one's lock against this job's."""
     path = spec.path / "config.yaml"
+    foreign = spec.path.is_dir() and not path.exists() and any(spec.path.iterdir())
+    require(not foreign, f"{spec.path} exists and is not a prlearn dataset (no config.yaml); "
+            "nothing was written or deleted there: choose another dataset.name or paths.renders")
     if overwrite and spec.path.exists():
         shutil.rmtree(spec.path)
     if path.exists():
