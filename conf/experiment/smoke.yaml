@@ -1,5 +1,5 @@
 # @package _global_
-# One to two minutes end to end on a tiny dataset: for tests and for trying the package out.
+# About 20 s end to end on a tiny dataset (6 objects, 32 x 32 px): for tests and for trying the package out.
 experiment_name: smoke
 camera:
   width: 32
@@ -7,7 +7,7 @@ camera:
 dataset:
   name: smoke
   objects: [cassini, hubble, dawn, bennu, eros, itokawa]
-  images_per_object_per_bin: 12
+  images_per_object_per_bin: 40
   extent_px: [8, 24]
   max_offset_px: 2.0
 render:
@@ -17,8 +17,10 @@ model:
   fc: [32, 32, 32]
   num_classes: 6
   head_pool: 2
+data:
+  batch_size: 32
 trainer:
-  max_epochs: 2
+  max_epochs: 8
   log_every_n_steps: 1
 eval:
   extent_sweep: {extent_px: [2, 24], images_per_object_per_bin: 4, seed: 1001}

@@ -42,6 +42,7 @@ def test_pipeline_writes_checkpoints_report_and_onnx(smoke_run):
     assert {r["sensor"] for r in report["accuracy_by_bin"]} == {"crisp", "blurry"}
     assert len(report["accuracy_by_bin"]) == 10
     assert 0.0 <= report["novelty"]["energy"]["auroc"] <= 1.0
+    assert report["accuracy"] > 0.3  # it learns: chance is 1/6 (measured 0.57 on the smoke data)
     for name in ("confusion.png", "accuracy_vs_extent.png", "novelty.png", "confusion.csv",
                  "accuracy_vs_extent.csv", "accuracy_by_object.csv"):
         assert (run / "eval" / name).stat().st_size > 100
@@ -133,7 +134,7 @@ def test_warm_started_bin_begins_from_the_previous_bins_weights(smoke_run):
     import torch
 
     _, run, _ = smoke_run
-    # bin 1 was initialised from bin 0's best weights: after two short epochs they are still close.
+    # bin 1 was initialised from bin 0's best weights: after a few short epochs they are still close.
     w0 = torch.load(run / "bin0" / "checkpoints" / "best.ckpt", weights_only=False)["state_dict"]
     w1 = torch.load(run / "bin1" / "checkpoints" / "best.ckpt", weights_only=False)["state_dict"]
     key = "net.features.0.weight"
