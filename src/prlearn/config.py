@@ -18,13 +18,16 @@ from prlearn.render.spec import SPLITS, DatasetSpec
 
 
 def build(cls, values: dict, where: str):
-    """``cls(**values)`` for a dataclass, with a one-line error naming any unknown or mistyped key."""
+    """``cls(**values)`` for a dataclass, with a one-line error naming any unknown or mistyped key.
+
+    YAML lists become tuples: the library's dataclasses are frozen and hold tuples.
+    """
     require(isinstance(values, dict), f"{where}: must be a mapping")
     known = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(values) - known)
     require(not unknown, f"{where}: unknown key(s) {unknown}; known: {sorted(known)}")
     try:
-        return cls(**values)
+        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
     except TypeError as exc:
         raise PrlearnError(f"{where}: {exc}") from None
 

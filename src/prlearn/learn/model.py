@@ -14,6 +14,7 @@ from dataclasses import asdict, dataclass
 import torch
 from torch import nn
 
+from prlearn.config import build
 from prlearn.errors import require
 
 
@@ -55,7 +56,8 @@ class ModelConfig:
 
     @classmethod
     def from_dict(cls, values: dict) -> ModelConfig:
-        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
+        """From the ``model`` config group or a checkpoint's stored dict (one-line error on a bad key)."""
+        return build(cls, values, "model")
 
 
 class InputNormalization(nn.Module):

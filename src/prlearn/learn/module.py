@@ -9,6 +9,7 @@ import torch
 import torchmetrics
 from torch import nn
 
+from prlearn.config import build
 from prlearn.errors import require
 from prlearn.learn.augment import Augmentation
 from prlearn.learn.model import FiveConvNet, ModelConfig
@@ -35,6 +36,13 @@ class Recipe:
         require(self.schedule in SCHEDULES, f"optim.schedule: must be one of {SCHEDULES}, got {self.schedule!r}")
         require(self.lr > 0, f"optim.lr: must be > 0, got {self.lr}")
 
+    @classmethod
+    def from_dict(cls, values: dict) -> Recipe:
+        """From the ``optim`` config group or a checkpoint's stored dict (one-line error on a bad key)."""
+        values = dict(values)
+        augment = build(Augmentation, values.pop("augment", None) or {}, "optim.augment")
+        return build(cls, {**values, "augment": augment}, "optim")
+
 
 class RecognizerModule(L.LightningModule):
     """Trains a :class:`FiveConvNet` on one phase bin; hyper-parameters travel in the checkpoint."""
@@ -45,7 +53,7 @@ class RecognizerModule(L.LightningModule):
         self.model_config = ModelConfig.from_dict(model)
         require(self.model_config.num_classes == len(class_names),
                 f"model.num_classes is {self.model_config.num_classes} but the dataset has {len(class_names)} objects")
-        self.recipe = Recipe(**{**recipe, "augment": Augmentation(**recipe.get("augment", {}))})
+        self.recipe = Recipe.from_dict(recipe)
         self.net = FiveConvNet(self.model_config).to(memory_format=torch.channels_last)
         self.loss = nn.CrossEntropyLoss(label_smoothing=self.recipe.label_smoothing)
         metric = lambda: torchmetrics.Accuracy(task="multiclass", num_classes=len(class_names))  # noqa: E731

@@ -20,9 +20,8 @@ import torch
 from lightning.pytorch.callbacks import ModelCheckpoint
 from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
 
-from prlearn.config import build, dataset_spec
+from prlearn.config import dataset_spec
 from prlearn.errors import PrlearnError, require
-from prlearn.learn.augment import Augmentation
 from prlearn.learn.data import RecognitionDataModule, class_names, read_manifest
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe, RecognizerModule
@@ -31,17 +30,13 @@ from prlearn.render import render_dataset
 
 
 def model_config(cfg: dict) -> ModelConfig:
-    values = {k: tuple(v) if isinstance(v, list) else v for k, v in cfg["model"].items()}
-    return build(ModelConfig, values, "model")
+    return ModelConfig.from_dict(cfg["model"])
 
 
 def recipe_dict(cfg: dict) -> dict:
     """The ``optim`` group, validated (as a plain dict, the form checkpoints store)."""
-    values = dict(cfg["optim"])
-    augment = values.pop("augment", {}) or {}
-    build(Augmentation, {k: tuple(v) if isinstance(v, list) else v for k, v in augment.items()}, "optim.augment")
-    build(Recipe, values, "optim")
-    return {**values, "augment": augment}
+    Recipe.from_dict(cfg["optim"])
+    return dict(cfg["optim"])
 
 
 def ensure_dataset(cfg: dict, progress: bool = True, **dataset_overrides) -> Path:
