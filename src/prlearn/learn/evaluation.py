@@ -9,7 +9,8 @@ Three test sets, all rendered with other seeds than training (image seeds hash t
   trained on, scored by max-softmax, energy and the Mahalanobis distance of the bin
   network's features (``prlearn.learn.novelty``, fit on the bin's training images).
 Predictions come from the checkpoints (``source=checkpoint``) or the exported
-``recognizer.onnx`` (``source=onnx``), each image routed by its phase angle.
+``recognizer.onnx`` (``source=onnx``), each image routed by its phase angle; the
+Mahalanobis score always uses the checkpoints' features (the ONNX graph outputs logits only).
 """
 
 from __future__ import annotations

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from prlearn.config import dataset_spec
 from prlearn.files import read_png
 from prlearn.learn.data import read_manifest
 from prlearn.learn.evaluation import load_recognizer
@@ -38,7 +39,7 @@ def export_run(run_dir: str | Path, parity_images: int = 64) -> dict:
     run_dir = Path(run_dir)
     cfg = load_run_config(run_dir)
     recognizer = load_recognizer(run_dir)
-    dataset = ensure_dataset(cfg, progress=False)
+    dataset = dataset_spec(cfg).path  # the run's own dataset: it exists, nothing to render
     test = [r for r in read_manifest(dataset) if r["split"] == "test"]
     rows = [test[i] for i in np.linspace(0, len(test) - 1, min(parity_images, len(test))).astype(int)]
     sensor = cfg["data"]["sensors"][0]
