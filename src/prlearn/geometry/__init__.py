@@ -6,6 +6,7 @@ from prlearn.geometry.phase import (
     PhaseBin,
     bin_for_phase,
     phase_angle,
+    projected_sun_direction,
     sun_direction_at_phase,
 )
 from prlearn.geometry.rotations import (
@@ -21,6 +22,7 @@ __all__ = [
     "SEED_BINS",
     "bin_for_phase",
     "phase_angle",
+    "projected_sun_direction",
     "sun_direction_at_phase",
     "quat_to_matrix",
     "matrix_to_quat",

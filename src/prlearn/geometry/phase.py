@@ -87,3 +87,18 @@ def sun_direction_at_phase(
     a = np.asarray(azimuth_rad, dtype=float)[..., None]
     return np.cos(g) * c + np.sin(g) * (np.cos(a) * e1 + np.sin(a) * e2)
 
+
+def projected_sun_direction(pos_cam: np.ndarray, sun_cam: np.ndarray) -> np.ndarray:
+    """Unit image direction [..., 2] (u, v) in which the sun lies from the projected point ``pos_cam``.
+
+    Both arguments are camera-frame vectors [..., 3]. The derivative of the pinhole
+    projection at ``pos_cam`` along ``sun_cam`` is
+    d(u, v) ∝ (s_x z - x s_z, s_y z - y s_z); zero-length at phase 0 or 180 deg gives (0, 0).
+    """
+    p = np.asarray(pos_cam, dtype=float)
+    s = np.asarray(sun_cam, dtype=float)
+    du = s[..., 0] * p[..., 2] - p[..., 0] * s[..., 2]
+    dv = s[..., 1] * p[..., 2] - p[..., 1] * s[..., 2]
+    d = np.stack([du, dv], axis=-1)
+    n = np.linalg.norm(d, axis=-1, keepdims=True)
+    return np.where(n > 1e-12 * np.linalg.norm(p, axis=-1, keepdims=True), d / np.maximum(n, 1e-300), 0.0)

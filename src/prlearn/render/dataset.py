@@ -34,13 +34,14 @@ from prlearn.catalog import CatalogObject, load_catalog, select_objects
 from prlearn.errors import require
 from prlearn.files import atomic_write_text, atomic_writer, remove_stale_temporaries, write_csv, write_png
 from prlearn.geometry.camera import PinholeCamera
+from prlearn.geometry.phase import projected_sun_direction
 from prlearn.geometry.rotations import matrix_to_quat
 from prlearn.render.raycast import RenderedViews, render_views_batched
 from prlearn.render.reference import ReferenceRenderer
 from prlearn.render.scene import object_scene
 from prlearn.render.spec import SPLITS, DatasetSpec
 from prlearn.render.variant import is_vectorized, use_variant
-from prlearn.render.views import ViewBatch, ViewSampling, projected_sun_direction, sample_view
+from prlearn.render.views import ViewBatch, ViewSampling, sample_view
 
 MANIFEST_COLUMNS = [
     "file", "object", "label", "kind", "bin", "split", "index", "phase_deg", "range_m", "extent_px",
@@ -93,7 +94,7 @@ def manifest_rows(spec: DatasetSpec, chunk, seeds: list[int], views: ViewBatch, 
     """Manifest rows for a rendered chunk: identity, geometry (camera frame), COI of the clean render."""
     cam = spec.camera
     center = cam.project(views.pos_cam)
-    sun_uv = projected_sun_direction(cam, views.pos_cam, views.sun_cam)
+    sun_uv = projected_sun_direction(views.pos_cam, views.sun_cam)
     coi = centre_of_intensity(rendered.radiance)
     quats = matrix_to_quat(views.r_cam_obj)
     ranges = np.linalg.norm(views.pos_cam, axis=1)

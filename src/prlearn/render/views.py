@@ -68,17 +68,3 @@ def sample_view(rng: np.random.Generator, seed: int, sampling: ViewSampling, cam
     phase = np.radians(rng.uniform(*sampling.phase_deg))
     sun = sun_direction_at_phase(-pos, phase, rng.uniform(0.0, 2 * np.pi))
     return ViewBatch(r[None], pos[None], sun[None], np.array([seed], dtype=np.uint64))
-
-
-def projected_sun_direction(camera: PinholeCamera, pos_cam: np.ndarray, sun_cam: np.ndarray) -> np.ndarray:
-    """Unit image direction [N, 2] (u, v) in which the sun lies from the projected object origin.
-
-    The derivative of the projection at ``pos_cam`` along ``sun_cam``:
-    d(u, v) ∝ (s_x z - x s_z, s_y z - y s_z); zero-length at phase 0 or 180 deg gives (0, 0).
-    """
-    x, y, z = pos_cam[:, 0], pos_cam[:, 1], pos_cam[:, 2]
-    du = sun_cam[:, 0] * z - x * sun_cam[:, 2]
-    dv = sun_cam[:, 1] * z - y * sun_cam[:, 2]
-    d = np.stack([du, dv], axis=1)
-    n = np.linalg.norm(d, axis=1, keepdims=True)
-    return np.where(n > 1e-12, d / np.maximum(n, 1e-300), 0.0)
