@@ -57,17 +57,22 @@ def angle_between(a, b) -> np.ndarray:
     return np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), np.sum(np.asarray(a) * np.asarray(b), axis=-1))
 
 
-def corrected_bearing(camera: PinholeCamera, coi_uv, sun_cam, radius_m, range_m, law: Law) -> np.ndarray:
+def corrected_bearing(camera: PinholeCamera, coi_uv, sun_cam, radius_m, range_m, law: Law,
+                      iterations: int = 2) -> np.ndarray:
     """Bias-corrected bearing [..., 3] from a COI, the sun direction (camera frame) and a range estimate.
 
-    The phase angle, the sun's image direction and the apparent radius are evaluated at
-    the COI's own line of sight (the bias is small against the range, so this is first-order
-    exact); ``radius_m`` is the target's (equivalent-sphere) radius.
+    The phase angle, the sun's image direction and the apparent radius depend on the line
+    of sight itself; they are evaluated at the COI's ray, then re-evaluated at the corrected
+    ray (``iterations`` fixed-point passes; each shrinks the error by a factor ~ bias/range).
+    ``radius_m`` is the target's (equivalent-sphere) radius.
     """
-    ray = bearing(camera, coi_uv)
     sun = np.asarray(sun_cam, dtype=float)
     sun = sun / np.linalg.norm(sun, axis=-1, keepdims=True)
-    pos = ray * np.asarray(range_m, dtype=float)[..., None]
-    phase = phase_angle(sun, -ray)
+    range_m = np.asarray(range_m, dtype=float)
     radius_px = camera.extent_px(radius_m, range_m) / 2.0
-    return bearing(camera, correct(coi_uv, projected_sun_direction(pos, sun), radius_px, phase, law))
+    ray = bearing(camera, coi_uv)
+    for _ in range(iterations):
+        pos = ray * range_m[..., None]
+        centre = correct(coi_uv, projected_sun_direction(pos, sun), radius_px, phase_angle(sun, -ray), law)
+        ray = bearing(camera, centre)
+    return ray

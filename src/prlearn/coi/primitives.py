@@ -23,7 +23,9 @@ affine maps carry centroids of uniform regions to centroids, hence
     offset = P_xy( A * u(g') * unit(s'_perp) ),   g' = angle(v', s'),
 
 with u the uniform sphere offset 4 (1 - cos g') / (3 pi) and s'_perp the part of s'
-perpendicular to v'. :func:`ellipsoid_uniform_offset` implements it; the tests check the
+perpendicular to v'. Since A s' = s and A v' is parallel to v, A s'_perp projects onto the
+sun's image direction: a uniformly bright ellipsoid's COI always lies on the sun line, at
+any attitude (the Lambert and Lommel-Seeliger ones leave it). :func:`ellipsoid_uniform_offset` implements it; the tests check the
 ray-cast quadrature against it.
 """
 

@@ -104,32 +104,40 @@ def lunar_lambert(lunar_fraction: float) -> dict[str, float]:
     return {"lommel_seeliger": 2.0 * lunar_fraction, "lambert": 1.0 - lunar_fraction}
 
 
-def _lambert_bracket(g: np.ndarray) -> np.ndarray:
-    """sin g + (pi - g) cos g, accurate to the last bits near g = pi."""
-    eps = np.pi - g
+def _lambert_bracket(g: np.ndarray, eps: np.ndarray) -> np.ndarray:
+    """sin g + (pi - g) cos g = sin eps - eps cos eps (eps = pi - g), by its series where eps < 0.5."""
     series = np.zeros_like(g)
     for k in range(1, 9):
         series += (-1) ** (k + 1) * 2 * k * eps ** (2 * k + 1) / math.factorial(2 * k + 1)
     return np.where(eps < 0.5, series, np.sin(g) + eps * np.cos(g))
 
 
-def _lommel_seeliger_bracket(g: np.ndarray) -> np.ndarray:
-    """1 - sin(g/2) tan(g/2) ln cot(g/4) = 1 - (1 - c^2) artanh(c)/c with c = cos(g/2); 1 at g = 0."""
-    c = np.cos(g / 2)
+def _lommel_seeliger_bracket(g: np.ndarray, cos_half: np.ndarray) -> np.ndarray:
+    """1 - sin(g/2) tan(g/2) ln cot(g/4): directly, 1 at g = 0, by its series in c = cos(g/2) where c < 0.3."""
+    c = cos_half
     series = np.zeros_like(g)
     for k in range(1, 25):
         series += 2 * c ** (2 * k) / (4 * k * k - 1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        direct = 1.0 - (1.0 - c * c) * np.arctanh(np.minimum(c, 1.0)) / c
+        direct = 1.0 + np.sin(g / 2) * np.tan(g / 2) * np.log(np.tan(g / 4))
     return np.where(c < 0.3, series, np.where(g == 0, 1.0, direct))
 
 
 def _law_moments(g: np.ndarray, name: str) -> tuple[np.ndarray, np.ndarray]:
+    # Every trigonometric term comes from one eps = pi - g near pi, so that flux and moment,
+    # both O(eps^3) there, carry the same rounding and their ratio stays exact.
+    eps = np.pi - g
+    far = g > np.pi / 2
+    sin_g = np.where(far, np.sin(eps), np.sin(g))
+    cos_half = np.where(far, np.sin(eps / 2), np.cos(g / 2))
+    one_plus_cos = 2 * cos_half**2
     if name == "uniform":
-        return 0.5 * np.pi * (1 + np.cos(g)), (2.0 / 3.0) * np.sin(g) ** 2
+        return 0.5 * np.pi * one_plus_cos, (2.0 / 3.0) * sin_g**2
+    lam = _lambert_bracket(g, eps)
     if name == "lambert":
-        return (2.0 / 3.0) * _lambert_bracket(g), (np.pi / 8) * np.sin(g) * 2 * np.cos(g / 2) ** 2
-    return 0.5 * np.pi * _lommel_seeliger_bracket(g), np.tan(g / 2) * _lambert_bracket(g) / 3.0
+        return (2.0 / 3.0) * lam, (np.pi / 8) * sin_g * one_plus_cos
+    tan_half = np.where(far, 1.0 / np.tan(np.maximum(eps, 1e-300) / 2), np.tan(g / 2))
+    return 0.5 * np.pi * _lommel_seeliger_bracket(g, cos_half), tan_half * lam / 3.0
 
 
 def sphere_moments(phase_rad, law: Law) -> tuple[np.ndarray, np.ndarray]:
