@@ -48,9 +48,14 @@ def bins_from_config(raw: list) -> tuple[PhaseBin, ...]:
                  for i, b in enumerate(raw))
 
 
-def dataset_spec(cfg: dict) -> DatasetSpec:
-    """The DatasetSpec of a composed render config (groups: paths, camera, bins, sensor, catalog, dataset, render)."""
-    ds = dict(cfg["dataset"])
+def dataset_spec(cfg: dict, **overrides) -> DatasetSpec:
+    """The DatasetSpec of a composed render config (groups: paths, camera, bins, sensor, catalog, dataset, render).
+
+    ``overrides`` replace ``dataset.*`` keys (``catalog_path`` replaces ``catalog.path``), so
+    one config names several related datasets (a test-only sweep, the novel objects).
+    """
+    catalog_path = overrides.pop("catalog_path", cfg.get("catalog", {}).get("path"))
+    ds = {**dict(cfg["dataset"]), **overrides}
     render = dict(cfg["render"])
     splits = ds.pop("splits", {"train": 0.7, "val": 0.15, "test": 0.15})
     require(isinstance(splits, dict) and set(splits) == set(SPLITS),
@@ -61,7 +66,7 @@ def dataset_spec(cfg: dict) -> DatasetSpec:
         "name": str(ds.pop("name")),
         "root": Path(cfg["paths"]["renders"]),
         "objects": tuple(ds.pop("objects", None) or ()),
-        "catalog_path": cfg.get("catalog", {}).get("path"),
+        "catalog_path": catalog_path,
         "images_per_object_per_bin": ds.pop("images_per_object_per_bin"),
         "split_fractions": tuple(float(splits[s]) for s in SPLITS),
         "bins": bins_from_config(cfg["bins"]),

@@ -3,7 +3,14 @@
 import numpy as np
 import pytest
 
-from prlearn.coi import angle_between, bearing, center_of_intensity, centroid_offset, correct, corrected_bearing
+from prlearn.coi import (
+    angle_between,
+    bearing,
+    center_of_intensity,
+    centroid_offset,
+    correct,
+    corrected_bearing,
+)
 from prlearn.errors import PrlearnError
 from prlearn.geometry import PinholeCamera, projected_sun_direction
 

@@ -3,8 +3,15 @@
 import numpy as np
 import pytest
 
-from prlearn.coi import Box, Cylinder, Ellipsoid, OffsetTable, centroid_offset, ellipsoid_uniform_offset
-from prlearn.coi import primitive_offset
+from prlearn.coi import (
+    Box,
+    Cylinder,
+    Ellipsoid,
+    OffsetTable,
+    centroid_offset,
+    ellipsoid_uniform_offset,
+    primitive_offset,
+)
 from prlearn.coi.primitives import cast
 from prlearn.errors import PrlearnError
 from prlearn.geometry import random_rotations

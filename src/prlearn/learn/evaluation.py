@@ -22,7 +22,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from prlearn.config import bins_from_config
+from prlearn.config import bins_from_config, dataset_spec
 from prlearn.errors import PrlearnError, require
 from prlearn.files import write_csv
 from prlearn.learn import metrics
@@ -32,7 +32,8 @@ from prlearn.learn.module import RecognizerModule
 from prlearn.learn.novelty import ClassGaussians, embed_all
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
 from prlearn.learn.run import checkpoint_path, load_run_config, trained_bins, write_json
-from prlearn.learn.training import ensure_dataset, model_config
+from prlearn.learn.training import model_config
+from prlearn.render import ensure_dataset
 from prlearn.viz.recognition import plot_accuracy_vs_extent, plot_confusion, plot_novelty
 
 Predictor = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (images [N,1,H,W] float32, phase_deg [N]) -> logits
@@ -103,10 +104,10 @@ def _eval_datasets(cfg: dict, progress: bool) -> dict[str, Path]:
     test_only = {"train": 0.0, "val": 0.0, "test": 1.0}
     sweep, novelty = cfg["eval"]["extent_sweep"], cfg["eval"]["novelty"]
     return {
-        "test": ensure_dataset(cfg, progress),
-        "extent": ensure_dataset(cfg, progress, name=f"{name}_extent", splits=test_only, **sweep),
-        "novel": ensure_dataset(cfg, progress, name=f"{name}_novel", splits=test_only, objects=[],
-                                catalog_path="novel", **novelty),
+        "test": ensure_dataset(dataset_spec(cfg), progress),
+        "extent": ensure_dataset(dataset_spec(cfg, name=f"{name}_extent", splits=test_only, **sweep), progress),
+        "novel": ensure_dataset(dataset_spec(cfg, name=f"{name}_novel", splits=test_only, objects=[],
+                                             catalog_path="novel", **novelty), progress),
     }
 
 

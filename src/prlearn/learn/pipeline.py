@@ -17,7 +17,8 @@ from prlearn.learn.data import read_manifest
 from prlearn.learn.evaluation import load_recognizer
 from prlearn.learn.export import export_recognizer
 from prlearn.learn.run import load_run_config, save_run_config
-from prlearn.learn.training import bins_to_train, ensure_dataset, model_config, recipe_dict, train_bin
+from prlearn.learn.training import bins_to_train, model_config, recipe_dict, train_bin
+from prlearn.render import ensure_dataset
 
 
 def train_run(cfg: dict, run_dir: str | Path) -> Path:
@@ -26,7 +27,7 @@ def train_run(cfg: dict, run_dir: str | Path) -> Path:
     model_config(cfg), recipe_dict(cfg)  # fail on a config typo before rendering anything
     bins = bins_to_train(cfg)
     save_run_config(run_dir, {**cfg, "bin": "all"})
-    dataset = ensure_dataset(cfg, progress=cfg.get("progress", True))
+    dataset = ensure_dataset(dataset_spec(cfg), progress=cfg.get("progress", True))
     for k in bins:
         metrics = train_bin(cfg, run_dir, k, dataset, progress=cfg.get("progress", True))
         print(f"bin {k}: val accuracy {metrics['val_acc']:.4f} after {metrics['epochs']} epochs "

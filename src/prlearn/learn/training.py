@@ -9,7 +9,6 @@ trainer.strategy=ddp``); CPU is the default.
 
 from __future__ import annotations
 
-import copy
 import importlib.util
 import json
 import time
@@ -20,13 +19,11 @@ import torch
 from lightning.pytorch.callbacks import ModelCheckpoint
 from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
 
-from prlearn.config import dataset_spec
 from prlearn.errors import PrlearnError, require
 from prlearn.learn.data import RecognitionDataModule, class_names, read_manifest
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe, RecognizerModule
 from prlearn.learn.run import bin_dir, checkpoint_path, done_path, write_json
-from prlearn.render import render_dataset
 
 
 def model_config(cfg: dict) -> ModelConfig:
@@ -37,23 +34,6 @@ def recipe_dict(cfg: dict) -> dict:
     """The ``optim`` group, validated (as a plain dict, the form checkpoints store)."""
     Recipe.from_dict(cfg["optim"])
     return dict(cfg["optim"])
-
-
-def ensure_dataset(cfg: dict, progress: bool = True, **dataset_overrides) -> Path:
-    """The dataset a config names, rendered first if it is missing or unfinished; returns its folder.
-
-    An existing dataset is only used when its ``config.yaml`` matches the config (otherwise
-    the render step's one-line error says what differs).
-    """
-    cfg = copy.deepcopy(cfg)
-    catalog = dataset_overrides.pop("catalog_path", cfg.get("catalog", {}).get("path"))
-    cfg["catalog"] = {"path": catalog}
-    cfg["dataset"] = {**cfg["dataset"], **dataset_overrides}
-    spec = dataset_spec(cfg)
-    report = render_dataset(spec, progress=progress)  # checks the lock; finished chunks are skipped
-    if report.rendered:
-        print(f"rendered {report.rendered} images into {spec.path}")
-    return spec.path
 
 
 def _loggers(folder: Path) -> list:

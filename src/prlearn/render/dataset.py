@@ -236,3 +236,15 @@ def merge_manifest(spec: DatasetSpec, num_chunks: int) -> bool:
                 next(f)  # each part's own header
                 out.writelines(f)
     return True
+
+
+def ensure_dataset(spec: DatasetSpec, progress: bool = True) -> Path:
+    """The dataset of ``spec``, rendered first if it is missing or unfinished; returns its folder.
+
+    An existing dataset is only used when its ``config.yaml`` matches the spec (otherwise
+    the render step's one-line error says what differs); finished chunks are skipped.
+    """
+    report = render_dataset(spec, progress=progress)
+    if report.rendered:
+        print(f"rendered {report.rendered} images into {spec.path}")
+    return spec.path
