@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import io
+import json
 import os
 import tempfile
 from pathlib import Path
@@ -91,6 +92,11 @@ def read_png(path: Path) -> np.ndarray:
     except (OSError, ValueError) as exc:
         raise PrlearnError(f"cannot read image {path}: {exc}") from None
     return array.astype(np.uint16) if array.dtype.kind in "iu" and array.dtype.itemsize > 1 else array
+
+
+def write_json(path: Path, value) -> None:
+    """Write ``value`` as indented JSON, atomically."""
+    atomic_write_text(path, json.dumps(value, indent=2) + "\n")
 
 
 def write_csv(path: Path, rows: list[dict], columns: list[str]) -> None:

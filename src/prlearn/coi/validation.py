@@ -64,7 +64,8 @@ def render_sphere_offsets(law: str, phase_deg, size_px: float = 160.0, range_ove
     focal_px = size_px / 2 * np.sqrt(range_over_radius**2 - 1)  # limb radius = fx R / sqrt(d^2 - R^2)
     camera = PinholeCamera(width=width, height=width, focal_length_m=focal_px * 1e-5, pixel_pitch_m=1e-5)
     scene = sphere_scene(law, camera, spp)
-    phases = np.atleast_1d(check_phase(np.radians(phase_deg), "phase_deg"))
+    degrees = np.atleast_1d(np.asarray(phase_deg, dtype=float))
+    phases = check_phase(np.radians(degrees), "phase_deg")
     rendered = []
     for i, g in enumerate(phases):
         set_reference_view(scene, np.eye(3), np.array([0.0, 0.0, range_over_radius]),
@@ -72,4 +73,4 @@ def render_sphere_offsets(law: str, phase_deg, size_px: float = 160.0, range_ove
         image = np.asarray(mi.render(scene, seed=i), dtype=float).mean(axis=-1)
         u = np.arange(camera.width) - camera.cx
         rendered.append((image.sum(axis=0) @ u) / image.sum() / (size_px / 2))
-    return RenderedSphereCheck(law, np.degrees(phases), np.array(rendered), centroid_offset(phases, law))
+    return RenderedSphereCheck(law, degrees, np.array(rendered), centroid_offset(phases, law))

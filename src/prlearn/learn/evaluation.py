@@ -24,14 +24,14 @@ from tqdm import tqdm
 
 from prlearn.config import bins_from_config, dataset_spec
 from prlearn.errors import PrlearnError, require
-from prlearn.files import write_csv
+from prlearn.files import write_csv, write_json
 from prlearn.learn import metrics
 from prlearn.learn.data import BinImages, load_bin
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import RecognizerModule
 from prlearn.learn.novelty import ClassGaussians, embed_all
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
-from prlearn.learn.run import checkpoint_path, load_run_config, trained_bins, write_json
+from prlearn.learn.run import checkpoint_path, load_run_config, trained_bins
 from prlearn.learn.training import model_config
 from prlearn.render import ensure_dataset
 from prlearn.viz.recognition import plot_accuracy_vs_extent, plot_confusion, plot_novelty

@@ -21,9 +21,8 @@ import onnx
 import torch
 
 from prlearn.errors import require
-from prlearn.files import atomic_write_bytes
+from prlearn.files import atomic_write_bytes, write_json
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
-from prlearn.learn.run import write_json
 
 OPSET = 17
 INPUT_CONVENTION = "image: stored 16-bit image / 65535, float32 [N, 1, H, W]; phase_deg: float32 [N], degrees"

@@ -10,7 +10,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import yaml
@@ -41,10 +40,6 @@ def load_run_config(run_dir: Path) -> dict:
     require(path.is_file(), f"run_dir: {run_dir} is not a training run (no config.yaml); "
             "pass the folder scripts/train.py printed")
     return yaml.safe_load(path.read_text())
-
-
-def write_json(path: Path, value: dict) -> None:
-    atomic_write_text(path, json.dumps(value, indent=2) + "\n")
 
 
 def trained_bins(run_dir: Path, num_bins: int) -> list[int]:

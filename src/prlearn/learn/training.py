@@ -20,10 +20,11 @@ from lightning.pytorch.callbacks import ModelCheckpoint
 from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
 
 from prlearn.errors import PrlearnError, require
+from prlearn.files import write_json
 from prlearn.learn.data import RecognitionDataModule, class_names, read_manifest
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe, RecognizerModule
-from prlearn.learn.run import bin_dir, checkpoint_path, done_path, write_json
+from prlearn.learn.run import bin_dir, checkpoint_path, done_path
 
 
 def model_config(cfg: dict) -> ModelConfig:

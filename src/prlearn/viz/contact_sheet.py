@@ -11,6 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from prlearn.files import read_csv, read_png  # noqa: E402
+from prlearn.viz.figure import save_figure  # noqa: E402
 
 
 def _pick(rows: list[dict]) -> dict[tuple[str, int], dict]:
@@ -53,9 +54,4 @@ def contact_sheet(dataset: Path, folder: str = "crisp", out: Path | None = None)
                 ax.set_xlabel(f"bin {b}", fontsize=8)
     fig.suptitle(f"{dataset.name} ({folder})", fontsize=9)
     fig.tight_layout()
-    out = Path(out) if out else dataset / "contact_sheet.png"
-    tmp = out.with_name(f".{out.name}.tmp.png")
-    fig.savefig(tmp, dpi=80)
-    plt.close(fig)
-    tmp.replace(out)
-    return out
+    return save_figure(fig, Path(out) if out else dataset / "contact_sheet.png", dpi=80)

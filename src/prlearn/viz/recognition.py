@@ -2,24 +2,12 @@
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from prlearn.files import atomic_write_bytes  # noqa: E402
-
-
-def _save(fig, path: Path) -> Path:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    atomic_write_bytes(Path(path), buf.getvalue())
-    return Path(path)
+from prlearn.viz.figure import save_figure
 
 
 def plot_confusion(confusion: np.ndarray, names: tuple[str, ...], path: Path) -> Path:
@@ -38,7 +26,7 @@ def plot_confusion(confusion: np.ndarray, names: tuple[str, ...], path: Path) ->
                         color="black" if rates[i, j] > 0.5 else "white")
     fig.colorbar(im, ax=ax, label="fraction of true object")
     ax.set_title("Test confusion (all bins, all sensors), %")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_accuracy_vs_extent(rows: list[dict], path: Path, num_classes: int) -> Path:
@@ -55,7 +43,7 @@ def plot_accuracy_vs_extent(rows: list[dict], path: Path, num_classes: int) -> P
     ax.grid(alpha=0.3)
     ax.legend()
     ax.set_title("Recognition versus apparent size")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_novelty(known: np.ndarray, novel: np.ndarray, path: Path, score: str = "energy") -> Path:
@@ -68,4 +56,4 @@ def plot_novelty(known: np.ndarray, novel: np.ndarray, path: Path, score: str = 
     ax.set_ylabel("density")
     ax.legend()
     ax.set_title("Novelty detection")
-    return _save(fig, path)
+    return save_figure(fig, path)
