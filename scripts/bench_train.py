@@ -26,7 +26,6 @@ import yaml
 from torch.utils.data import DataLoader
 
 from prlearn.learn.data import BinImages
-
 from prlearn.learn.model import ModelConfig, training_flops_per_image
 from prlearn.learn.module import RecognizerModule
 

@@ -14,8 +14,13 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from prlearn.cli import plain, user_errors_exit
-from prlearn.coi.report import PrimitiveTableConfig, RenderCheckConfig, analytic_outputs, catalog_outputs
-from prlearn.coi.report import primitive_outputs
+from prlearn.coi.report import (
+    PrimitiveTableConfig,
+    RenderCheckConfig,
+    analytic_outputs,
+    catalog_outputs,
+    primitive_outputs,
+)
 from prlearn.coi.study import StudyConfig
 from prlearn.config import build, dataset_spec
 from prlearn.files import write_json

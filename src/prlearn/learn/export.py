@@ -3,10 +3,10 @@
 Inputs are the stored 16-bit images divided by 65535 (``image`` [N, 1, H, W] float32, rows
 first) and, for the combined model, ``phase_deg`` [N] float32; the output is ``logits``
 [N, C]. Input normalisation (background, peak, scale-normalised crop) is part of each
-graph, the batch axis is dynamic (the image size is fixed to the training camera's), and the metadata holds the class names, the bins, the
-model config and the input convention. The combined model evaluates every bin network and
-keeps, per image, the one whose operational range holds its phase angle (NaN logits
-outside every range). TorchScript exporter (``dynamo=False``), opset 17.
+graph, the batch axis is dynamic (the image size is fixed to the training camera's), and
+the metadata holds the class names, the bins, the model config and the input convention.
+The combined model evaluates every bin network and keeps, per image, the one whose
+operational range holds its phase angle (NaN logits outside every range). TorchScript exporter (``dynamo=False``), opset 17.
 """
 
 from __future__ import annotations
