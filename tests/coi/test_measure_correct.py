@@ -94,3 +94,11 @@ def test_corrected_bearing_recovers_the_true_line_of_sight():
     fixed = angle_between(corrected_bearing(camera, coi, sun, radius_m, np.linalg.norm(pos), law), truth)
     assert raw > 1e-4 and fixed < 1e-3 * raw
     np.testing.assert_allclose(np.linalg.norm(bearing(camera, coi)), 1.0)
+
+
+def test_core_imports_neither_mitsuba_nor_torch():
+    import subprocess
+    import sys
+
+    code = "import sys, prlearn.coi; print(sorted(m for m in ('mitsuba', 'torch', 'drjit') if m in sys.modules))"
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip() == "[]"
