@@ -1,0 +1,111 @@
+"""Scale-space ladder, DoG extrema of known bumps, Harris3D on a cube, repeatability metrics, keypoint files."""
+
+import numpy as np
+import pytest
+import trimesh
+
+from prlearn.errors import PrlearnError
+from prlearn.keypoints import DogConfig, Keypoints, ScaleSpaceConfig, build_scale_space, detect, harris3d, harris3d_mesh
+from prlearn.keypoints.repeatability import ball_overlap_ratio, repeatability
+from prlearn.mesh import clean_mesh, laplacian, mean_edge_length
+
+
+@pytest.fixture(scope="module")
+def sphere():
+    m = trimesh.creation.icosphere(subdivisions=5)
+    return np.asarray(m.vertices), np.asarray(m.faces)
+
+
+@pytest.fixture(scope="module")
+def cube():
+    box = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
+    v, f = trimesh.remesh.subdivide_to_size(box.vertices, box.faces, 0.05)
+    v, f, _ = clean_mesh(v, f)
+    return v, f
+
+
+def test_ladder_times_and_solvers(sphere):
+    config = ScaleSpaceConfig(octaves=2, levels_per_octave=3)
+    edge = mean_edge_length(*sphere)
+    times = config.times(edge)
+    assert len(times) == 7
+    np.testing.assert_allclose(times[1:] / times[:-1], 2 ** (2 / 3))
+    assert times[0] == pytest.approx(edge**2 / 2)  # sigma_0 = one mean edge, t = sigma^2 / 2
+    stiffness, mass = laplacian(*sphere, "cotangent")
+    signal = np.random.default_rng(0).normal(size=len(sphere[0]))
+    cg = build_scale_space(stiffness, mass, signal, times, "cg")
+    lu = build_scale_space(stiffness, mass, signal, times, "lu")
+    np.testing.assert_allclose(cg.levels, lu.levels, atol=1e-6)
+    np.testing.assert_allclose(cg.sigmas, np.sqrt(2 * times))
+    areas = mass.diagonal()
+    np.testing.assert_allclose(lu.levels @ areas, signal @ areas, rtol=1e-10)  # heat is conserved
+    np.testing.assert_allclose(cg.levels @ areas, signal @ areas, rtol=1e-6)   # (to the CG tolerance)
+    assert np.all(np.diff(np.ptp(cg.levels, axis=1)) < 0)                      # and spreads out
+
+
+def test_dog_finds_each_bump_at_its_scale(sphere):
+    v, f = sphere
+    centres = np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]])
+    widths = np.array([0.08, 0.16, 0.32])  # standard deviations on the unit sphere (lengths)
+    angle = np.arccos(np.clip(v @ centres.T, -1, 1))
+    signal = np.exp(-0.5 * (angle / widths) ** 2).sum(axis=1)
+    kp = detect(v, f, "cotangent", signal, ScaleSpaceConfig(octaves=4, levels_per_octave=3), DogConfig(contrast=0.2))
+    for c, w in zip(centres, widths):
+        near = np.linalg.norm(kp.positions - c, axis=1) < w / 2
+        assert near.any(), f"no keypoint at the bump of width {w}"
+        best = np.argmax(np.abs(kp.responses) * near)
+        assert w / 2 ** (2 / 3) <= kp.scales[best] <= w * 2 ** (2 / 3), (w, kp.scales[best])
+
+
+def test_detect_defaults_to_mean_curvature_and_returns_lengths():
+    m = trimesh.creation.icosphere(subdivisions=4)
+    rng = np.random.default_rng(1)
+    v = m.vertices * (1 + 0.05 * rng.normal(size=(len(m.vertices), 1)))
+    kp = detect(v, m.faces, "mesh")
+    assert len(kp) > 0 and np.all(kp.scales > 0) and np.all(kp.levels >= 1)
+    np.testing.assert_array_equal(kp.positions, v[kp.indices])
+    with pytest.raises(PrlearnError, match="one value per vertex"):
+        detect(v, m.faces, "cotangent", signal=np.ones(3))
+
+
+def test_harris3d_finds_the_eight_corners_of_a_cube(cube):
+    corners = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)])
+    for normals, tolerance in (("mesh", 1e-6), ("pca", 0.04)):
+        kp = harris3d(*cube, radius=0.15, threshold=1e-6, normals=normals)
+        assert len(kp) == 8, normals
+        distance = np.linalg.norm(kp.positions[:, None] - corners[None], axis=2)
+        assert np.all(distance.min(axis=1) < tolerance) and np.all(distance.min(axis=0) < tolerance), normals
+        assert np.all(kp.scales == 0.15)
+
+
+def test_sipiran_bustos_top_eight_are_the_corners(cube):
+    kp = harris3d_mesh(*cube, rings=2, fraction=8 / len(cube[0]))
+    corners = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)])
+    distance = np.linalg.norm(kp.positions[:, None] - corners[None], axis=2)
+    assert len(kp) == 8 and np.all(distance.min(axis=0) < 0.06)
+
+
+def test_repeatability_on_hand_made_sets():
+    model = Keypoints(np.arange(3), np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0.0]]), np.array([0.2, 0.2, 0.2]),
+                      np.ones(3))
+    scene = Keypoints(np.arange(3), np.array([[0, 0, 0], [1.05, 0, 0], [0, 3, 0.0]]), np.array([0.2, 0.1, 0.2]),
+                      np.ones(3))
+    r = repeatability(model, scene)  # l_d = s / 2 = 0.1: the first two repeat
+    assert (r.absolute, r.relative) == (2, pytest.approx(2 / 3))
+    assert r.scale == pytest.approx((1.0 + ball_overlap_ratio(0.05, 0.2, 0.1)) / 2)
+    assert repeatability(model, scene, "edges", mean_edge=0.01).absolute == 1  # l_d = 0.02
+    assert ball_overlap_ratio(0.0, 0.2, 0.1) == pytest.approx(1 / 8)  # nested: (r2 / r1)^3
+    assert ball_overlap_ratio(0.5, 0.2, 0.1) == 0.0
+    assert repeatability(model, Keypoints(np.zeros(0, int), np.zeros((0, 3)), np.zeros(0), np.zeros(0))).relative == 0
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".ply"])
+def test_keypoint_files_round_trip(tmp_path, suffix):
+    kp = Keypoints(np.array([3, 7]), np.array([[0.1, 0.2, 0.3], [1, 2, 3.0]]), np.array([0.5, 0.25]),
+                   np.array([1e-6, -2.0]), np.array([2, 4]))
+    back = Keypoints.load(kp.save(tmp_path / f"k{suffix}"))
+    for name in ("indices", "positions", "scales", "responses", "levels"):
+        np.testing.assert_allclose(getattr(back, name), getattr(kp, name))
+    (tmp_path / "bad.csv").write_text("a,b\n1,2\n")
+    with pytest.raises(PrlearnError, match="header"):
+        Keypoints.load(tmp_path / "bad.csv")
