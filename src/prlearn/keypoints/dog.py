@@ -4,7 +4,8 @@ D_n = u_{n+1} - u_n approximates (k^2 - 1) t Delta u, the scale-normalised Lapla
 responses compare across levels. A vertex i is a keypoint at level n (0 < n < N - 1) when
 D_n(i) is a strict extremum over its 1-ring at level n and over itself and its 1-ring at
 levels n - 1 and n + 1 (the mesh analogue of the 26-neighbour test), and |D_n(i)| is at
-least ``contrast`` x max_i |D_n(i)|. Its scale is sigma_n = sqrt(2 t_n), a length.
+least ``contrast`` x the level's robust maximum (the 99.5th percentile of |D_n|, so that a
+few noise spikes do not silence the rest of the level). Its scale is sigma_n = sqrt(2 t_n), a length.
 Optionally, edge-like extrema are rejected with ``edge_ratio`` r: the DoG's Hessian in the
 tangent plane (a quadric fitted over the 2-ring) must satisfy tr^2 / det < (r + 1)^2 / r.
 """
@@ -23,10 +24,13 @@ from prlearn.mesh.clean import check_arrays
 from prlearn.mesh.curvature import mean_curvature, vertex_normals
 from prlearn.mesh.operators import laplacian, mean_edge_length
 
+#: Percentile of |DoG| over a level that stands for its maximum in the contrast test.
+ROBUST_MAX_PERCENTILE = 99.5
+
 
 @dataclass(frozen=True)
 class DogConfig:
-    """Detection thresholds: ``contrast`` (fraction of the level's max |DoG|), ``edge_ratio`` (None: off)."""
+    """Detection thresholds: ``contrast`` (fraction of the level's robust max |DoG|), ``edge_ratio`` (None: off)."""
 
     contrast: float = 0.03
     edge_ratio: float | None = None
@@ -45,7 +49,7 @@ def dog_extrema(space: ScaleSpace, faces: np.ndarray, config: DogConfig = DogCon
         below = np.minimum(np.minimum(dog[n - 1], dog[n + 1]), np.minimum(row_min(ring, dog[n - 1]),
                                                                          row_min(ring, dog[n + 1])))
         extremum = ((d > ring_max) & (d > above)) | ((d < ring_min) & (d < below))
-        strong = np.abs(d) >= config.contrast * np.abs(d).max()
+        strong = np.abs(d) >= config.contrast * np.percentile(np.abs(d), ROBUST_MAX_PERCENTILE)
         idx = np.flatnonzero(extremum & strong)
         found.append((idx, np.full(len(idx), n), d[idx]))
     if not found:

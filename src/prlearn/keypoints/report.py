@@ -1,0 +1,67 @@
+"""What ``scripts/repeatability.py`` writes: result tables, the Fig. 3 curves, a Fig. 2 picture, report.json."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from prlearn.files import write_csv, write_json
+from prlearn.keypoints.dog import detect
+from prlearn.keypoints.study import RESULT_COLUMNS, RepeatabilityConfig, median_table, run_repeatability, study_meshes
+from prlearn.viz.keypoints import render_keypoints
+from prlearn.viz.repeatability import plot_repeatability
+
+
+@dataclass(frozen=True)
+class KeypointPictureConfig:
+    """The Fig. 2-like picture (``picture`` in ``conf/repeatability.yaml``)."""
+
+    mesh: str = "bunny"
+    operator: str = "mesh"
+    size_px: int = 512
+    spp: int = 32
+    variant: str = "auto"
+
+
+def _headline(table: list[dict]) -> list[str]:
+    lines = []
+    for experiment in ("signal", "vertex"):
+        sel = [r for r in table if r["experiment"] == experiment]
+        for detector in sorted({r["detector"] for r in sel}):
+            curve = sorted((r for r in sel if r["detector"] == detector), key=lambda r: r["level"])
+            values = ", ".join(f"{r['median_relative']:.2f}" for r in curve)
+            levels = ", ".join(f"{r['level']:g}" for r in curve)
+            lines.append(f"{experiment} noise, {detector}: relative repeatability {values} (levels {levels})")
+    return lines
+
+
+def picture_outputs(study: RepeatabilityConfig, picture: KeypointPictureConfig, out: Path) -> dict:
+    """Detect on the picture's mesh and render it; the keypoints also go to ``keypoints.ply``."""
+    candidates = (picture.mesh, *(m for m in study.meshes if m != picture.mesh))
+    mesh = study_meshes(replace(study, meshes=candidates))[0]  # the bunny is skipped without pymeshlab
+    keypoints = detect(mesh.vertices, mesh.faces, picture.operator)
+    keypoints.save(out / "keypoints.ply")
+    render_keypoints(mesh.vertices, mesh.faces, keypoints, out / "keypoints.png", picture.size_px, picture.spp,
+                     variant=picture.variant)
+    return {"mesh": mesh.name, "operator": picture.operator, "keypoints": len(keypoints),
+            "scales": [float(np.min(keypoints.scales)), float(np.max(keypoints.scales))] if len(keypoints) else []}
+
+
+def repeatability_outputs(study: RepeatabilityConfig, picture: KeypointPictureConfig, out: Path,
+                          progress: bool = True) -> dict:
+    """Run the study and the picture; write every output into ``out``; return the report."""
+    rows = run_repeatability(study, progress)
+    write_csv(out / "results.csv", rows, RESULT_COLUMNS)
+    tables = {t: median_table(rows, t) for t in ("half_scale", "edges")}
+    write_csv(out / "median.csv", tables["half_scale"] + tables["edges"], list(tables["half_scale"][0]))
+    plot_repeatability(tables["half_scale"], out / "repeatability_half_scale.png",
+                       "Keypoint repeatability, l_d = sigma / 2 (median over meshes and trials)")
+    plot_repeatability(tables["edges"], out / "repeatability_edges.png",
+                       "Keypoint repeatability, l_d = 2 mean edges (median over meshes and trials)")
+    report = {"meshes": sorted({(r["mesh"], r["vertices"]) for r in rows}), "median": tables,
+              "picture": picture_outputs(study, picture, out), "headline": _headline(tables["half_scale"])}
+    write_json(out / "report.json", report)
+    return report
+
