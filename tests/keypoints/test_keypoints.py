@@ -43,18 +43,28 @@ def test_ladder_times_and_solvers(sphere):
     assert np.all(np.diff(np.ptp(cg.levels, axis=1)) < 0)                      # and spreads out
 
 
-def test_dog_finds_each_bump_at_its_scale(sphere):
+@pytest.mark.parametrize("edge_ratio", [None, 10.0])
+def test_dog_finds_each_bump_at_its_scale(sphere, edge_ratio):
     v, f = sphere
     centres = np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]])
     widths = np.array([0.08, 0.16, 0.32])  # standard deviations on the unit sphere (lengths)
     angle = np.arccos(np.clip(v @ centres.T, -1, 1))
     signal = np.exp(-0.5 * (angle / widths) ** 2).sum(axis=1)
-    kp = detect(v, f, "cotangent", signal, ScaleSpaceConfig(octaves=4, levels_per_octave=3), DogConfig(contrast=0.2))
+    kp = detect(v, f, "cotangent", signal, ScaleSpaceConfig(octaves=4, levels_per_octave=3),
+                DogConfig(contrast=0.2, edge_ratio=edge_ratio))  # round bumps pass the edge filter
     for c, w in zip(centres, widths):
         near = np.linalg.norm(kp.positions - c, axis=1) < w / 2
         assert near.any(), f"no keypoint at the bump of width {w}"
         best = np.argmax(np.abs(kp.responses) * near)
         assert w / 2 ** (2 / 3) <= kp.scales[best] <= w * 2 ** (2 / 3), (w, kp.scales[best])
+
+
+def test_edge_filter_rejects_a_ridge(sphere):
+    v, f = sphere
+    ridge = np.exp(-0.5 * (v[:, 2] / 0.1) ** 2) * (1 + 0.05 * v[:, 0])  # a band around the equator
+    loose = detect(v, f, "cotangent", ridge, dog=DogConfig(contrast=0.1))
+    strict = detect(v, f, "cotangent", ridge, dog=DogConfig(contrast=0.1, edge_ratio=10.0))
+    assert len(loose) > 0 and len(strict) < len(loose) / 2
 
 
 def test_detect_defaults_to_mean_curvature_and_returns_lengths():
