@@ -24,6 +24,8 @@ picture:                       # the seed's Fig. 2: keypoints as red spheres (di
   operator: mesh
   size_px: 512
   spp: 32
+  max_keypoints: 300           # the strongest |response| (all are saved to keypoints.ply)
+  view: [0.4, 0.3, 1.0]        # camera direction from the mesh centre (mesh frame)
   variant: auto
 
 progress: true

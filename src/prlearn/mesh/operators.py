@@ -73,21 +73,24 @@ def barycentric_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
 
 
 def _corner_cotangents(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """cot of the angle at each corner [F, 3] (corner k opposite edge (k+1, k+2))."""
-    cots = np.empty(faces.shape)
-    for k in range(3):
-        a = vertices[faces[:, (k + 1) % 3]] - vertices[faces[:, k]]
-        b = vertices[faces[:, (k + 2) % 3]] - vertices[faces[:, k]]
-        sin = np.linalg.norm(np.cross(a, b), axis=1)
-        cots[:, k] = np.einsum("ij,ij->i", a, b) / np.maximum(sin, 1e-300)
-    return cots
+    """cot of the angle at each corner [F, 3] (corner k opposite edge (k+1, k+2)).
+
+    cot = (a . b) / |a x b|, and |a x b| is twice the face area at all three corners.
+    """
+    p0, p1, p2 = vertices[faces[:, 0]], vertices[faces[:, 1]], vertices[faces[:, 2]]
+    e0, e1, e2 = p2 - p1, p0 - p2, p1 - p0  # the edge opposite corner 0, 1, 2
+    double_area = np.maximum(np.linalg.norm(np.cross(e1, e2), axis=1), 1e-300)
+    dots = np.stack([-np.einsum("ij,ij->i", e2, e1), -np.einsum("ij,ij->i", e0, e2),
+                     -np.einsum("ij,ij->i", e1, e0)], axis=1)
+    return dots / double_area[:, None]
 
 
 def _symmetric_stiffness(rows: np.ndarray, cols: np.ndarray, weights: np.ndarray, n: int) -> sparse.csr_matrix:
     """L with L_ij = -w_ij (both orders) and L_ii = sum_j w_ij, from one entry per unordered pair."""
-    off = sparse.coo_matrix((-weights, (rows, cols)), shape=(n, n))
-    off = (off + off.T).tocsr()
-    return (off - sparse.diags(np.asarray(off.sum(axis=1)).ravel())).tocsr()
+    diagonal = np.bincount(rows, weights=weights, minlength=n) + np.bincount(cols, weights=weights, minlength=n)
+    r = np.concatenate([rows, cols, np.arange(n)])
+    c = np.concatenate([cols, rows, np.arange(n)])
+    return sparse.csr_matrix((np.concatenate([-weights, -weights, diagonal]), (r, c)), shape=(n, n))
 
 
 def cotangent_stiffness(vertices: np.ndarray, faces: np.ndarray) -> sparse.csr_matrix:
