@@ -40,15 +40,14 @@ def dog_extrema(space: ScaleSpace, faces: np.ndarray, config: DogConfig = DogCon
     """(vertex indices, levels, responses) of the DoG extrema of ``space``."""
     dog = space.dog()
     ring = ring_adjacency(faces, dog.shape[1])
+    ring_max = np.stack([row_max(ring, d) for d in dog])  # each level's 1-ring max and min, computed once
+    ring_min = np.stack([row_min(ring, d) for d in dog])
     found = []
     for n in range(1, len(dog) - 1):
         d = dog[n]
-        ring_max, ring_min = row_max(ring, d), row_min(ring, d)
-        above = np.maximum(np.maximum(dog[n - 1], dog[n + 1]), np.maximum(row_max(ring, dog[n - 1]),
-                                                                         row_max(ring, dog[n + 1])))
-        below = np.minimum(np.minimum(dog[n - 1], dog[n + 1]), np.minimum(row_min(ring, dog[n - 1]),
-                                                                         row_min(ring, dog[n + 1])))
-        extremum = ((d > ring_max) & (d > above)) | ((d < ring_min) & (d < below))
+        above = np.maximum.reduce([dog[n - 1], dog[n + 1], ring_max[n - 1], ring_max[n + 1]])
+        below = np.minimum.reduce([dog[n - 1], dog[n + 1], ring_min[n - 1], ring_min[n + 1]])
+        extremum = ((d > ring_max[n]) & (d > above)) | ((d < ring_min[n]) & (d < below))
         strong = np.abs(d) >= config.contrast * np.percentile(np.abs(d), ROBUST_MAX_PERCENTILE)
         idx = np.flatnonzero(extremum & strong)
         found.append((idx, np.full(len(idx), n), d[idx]))

@@ -60,7 +60,9 @@ def check_arrays(vertices, faces, name: str = "mesh") -> tuple[np.ndarray, np.nd
 def edge_face_counts(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unique undirected edges [E, 2] (sorted pairs) and how many faces use each."""
     e = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
-    return np.unique(e, axis=0, return_counts=True)
+    base = np.int64(e.max()) + 1 if len(e) else np.int64(1)
+    keys, counts = np.unique(e[:, 0] * base + e[:, 1], return_counts=True)  # 1D keys: much faster than axis=0
+    return np.stack([keys // base, keys % base], axis=1), counts
 
 
 def clean_mesh(vertices, faces, merge_tolerance: float = 1e-9) -> tuple[np.ndarray, np.ndarray, CleanReport]:
