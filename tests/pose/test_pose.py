@@ -1,0 +1,124 @@
+"""Pose tracking: scenarios, target and models, features' (u, v) order, EPnP + LM, lost frames, the script."""
+
+import csv
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from prlearn.errors import PrlearnError
+from prlearn.pose.features import image_points
+from prlearn.pose.keyfeatures import KeyFeatureModel, manual_model
+from prlearn.pose.scenario import CameraConfig, ScenarioConfig, ground_truth
+from prlearn.pose.target import deos_like_target
+from prlearn.pose.tracker import TrackerConfig, project, solve_pose
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_camera_is_the_seeds_wfov_at_any_render_width():
+    for width in (2048, 512):
+        cam = CameraConfig(render_width=width).camera()
+        assert np.degrees(2 * np.arctan(1024 * 5.5e-6 / 12.5e-3)) == pytest.approx(np.degrees(cam.fov_x_rad))
+    assert np.degrees(CameraConfig().camera().fov_x_rad) == pytest.approx(48.5, abs=1.5)  # the seed's "47 x 47"
+
+
+def test_scenarios_follow_the_seeds_motions():
+    approach = ground_truth(ScenarioConfig("approach", frame_rate_hz=1.0))
+    ranges = np.linalg.norm(approach.t_cam, axis=1)
+    assert ranges[0] == pytest.approx(10.0) and ranges[-1] == pytest.approx(4.0) and len(ranges) == 301
+    np.testing.assert_allclose(np.diff(ranges), -0.02)
+    fly = ScenarioConfig("flyaround", frame_rate_hz=1.0)
+    _, azimuth = fly.range_and_azimuth(fly.times())
+    assert (azimuth[0], azimuth.min(), azimuth[-1]) == pytest.approx((86.0, 50.0, 77.0))
+    truth = ground_truth(fly)
+    np.testing.assert_allclose(np.linalg.norm(truth.t_cam, axis=1), 5.9)
+    np.testing.assert_allclose(truth.t_cam[:, :2], 0.0, atol=1e-12)  # the camera looks at the target
+    for r in truth.r_cam_obj[::20]:
+        np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-12)
+    step = approach.r_cam_obj[10] @ approach.r_cam_obj[9].T  # camera direction fixed: only the 1 deg/s spin
+    assert np.degrees(np.arccos((np.trace(step) - 1) / 2)) == pytest.approx(1.0)
+
+
+def test_target_and_manual_model():
+    target, geometry = deos_like_target()
+    assert 30_000 < len(target.mesh.vertices) < 80_000
+    assert set(target.material_names) >= {"mli_foil", "solar_cell"}
+    assert len(manual_model(geometry).points) == 35
+    with pytest.raises(PrlearnError, match=">= 4 points"):
+        KeyFeatureModel("tiny", np.zeros((3, 3)))
+
+
+def test_key_feature_models_round_trip(tmp_path):
+    model = KeyFeatureModel("m", np.random.default_rng(0).normal(size=(10, 3)))
+    for suffix in (".csv", ".ply"):
+        back = KeyFeatureModel.load(model.save(tmp_path / f"m{suffix}"))
+        np.testing.assert_allclose(back.points, model.points)
+
+
+def test_features_are_u_v_not_row_col():
+    image = np.full((80, 120), 100.0)
+    image[20:40, 60:100] = 1000.0  # rows 20-39, columns 60-99
+    points = image_points(image)
+    corners = np.array([[60, 20], [99, 20], [60, 39], [99, 39]], dtype=float)  # (u, v)
+    distance = np.linalg.norm(points[:, None] - corners[None], axis=2).min(axis=0)
+    assert np.all(distance < 2.5)
+
+
+def test_epnp_with_lm_refinement_recovers_a_pose_despite_outliers():
+    rng = np.random.default_rng(1)
+    camera = CameraConfig(render_width=1024).camera()
+    points = rng.uniform(-0.5, 0.5, size=(30, 3))
+    r_true = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    r_true *= np.linalg.det(r_true)
+    t_true = np.array([0.1, -0.05, 6.0])
+    uv, _ = project(camera, points, r_true, t_true)
+    uv += rng.normal(0, 0.3, uv.shape)
+    uv[:6] += rng.uniform(20, 60, size=(6, 2))  # six gross outliers
+    r, t, inliers = solve_pose(points, uv, camera, TrackerConfig())
+    assert inliers >= 22
+    assert np.linalg.norm(t - t_true) < 0.01 * 6.0
+    assert np.degrees(np.arccos(np.clip((np.trace(r @ r_true.T) - 1) / 2, -1, 1))) < 0.5
+
+
+def test_too_few_points_is_no_pose_not_an_exception():
+    camera = CameraConfig(render_width=256).camera()
+    assert solve_pose(np.zeros((4, 3)) + np.eye(4, 3), np.full((4, 2), 100.0), camera, TrackerConfig()) is None
+
+
+def _pose_script(tmp_path, *overrides):
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    variant = os.environ.get("PRLEARN_TEST_VARIANT")
+    args = ["camera.render_width=256", "scenario.duration_s=3", "scenario.frame_rate_hz=1", "models=[manual,harris3d]",
+            "tracker.gate_px=6", "render.spp=2", "progress=false", f"hydra.run.dir={tmp_path}/run",
+            *([f"render.variant={variant}"] if variant else []), *overrides]
+    return subprocess.run([sys.executable, str(ROOT / "scripts" / "pose.py"), *args], capture_output=True, text=True,
+                          cwd=tmp_path, env=env, timeout=600)
+
+
+def test_pose_script_runs_both_tests_end_to_end(tmp_path):
+    result = _pose_script(tmp_path)
+    assert result.returncode == 0, result.stderr[-3000:]
+    run = tmp_path / "run"
+    rows = list(csv.DictReader((run / "summary.csv").open()))
+    assert {(r["model"], r["test"]) for r in rows} == {(m, t) for m in ("manual", "harris3d")
+                                                       for t in ("approach", "flyaround", "total")}
+    for r in rows:
+        assert int(r["frames"]) == (8 if r["test"] == "total" else 4)
+        assert 0.0 <= float(r["within_1pct"]) <= 100.0 and int(r["lost"]) <= int(r["frames"])
+    frames = list(csv.DictReader((run / "frames.csv").open()))
+    assert all(r["angle_deg"] == "nan" for r in frames if r["lost"] == "True")  # no fabricated pose
+    assert (run / "approach" / "poses.csv").is_file() and len(list((run / "flyaround" / "frames").glob("*.png"))) == 4
+    for name in ("summary.md", "errors_manual_approach.png", "errors_harris3d_flyaround.png", "model_manual.csv"):
+        assert (run / name).stat().st_size > 50
+    assert "| model |" in result.stdout and "PnP" in result.stdout
+
+
+def test_pose_script_bad_config_is_one_line(tmp_path):
+    result = _pose_script(tmp_path, "tests=[docking]")
+    assert result.returncode == 2 and result.stderr.strip().splitlines()[-1].startswith("error: tests:")
+    result = _pose_script(tmp_path, "models=[sift]", "tests=[approach]")
+    assert result.returncode == 2 and "sift" in result.stderr.strip().splitlines()[-1]
