@@ -89,6 +89,21 @@ def test_too_few_points_is_no_pose_not_an_exception():
     assert solve_pose(np.zeros((4, 3)) + np.eye(4, 3), np.full((4, 2), 100.0), camera, TrackerConfig()) is None
 
 
+def test_a_frame_without_the_target_is_lost_and_the_next_is_reinitialised():
+    from prlearn.pose.tracker import Tracker, Visibility
+    from prlearn.render.scene import object_scene
+    from prlearn.render.variant import use_variant
+
+    use_variant(os.environ.get("PRLEARN_TEST_VARIANT", "auto"))
+    target, geometry = deos_like_target(max_edge_m=0.1)
+    camera = CameraConfig(render_width=128).camera()
+    tracker = Tracker(manual_model(geometry), camera, Visibility(object_scene(target), 0.02))
+    truth = (np.eye(3), np.array([0.0, 0.0, 6.0]))
+    first = tracker.step(np.full((128, 128), 100, dtype=np.uint16), truth)
+    assert first.lost and first.r_cam_obj is None and first.t_cam is None and first.reinitialised
+    assert tracker.step(np.full((128, 128), 100, dtype=np.uint16), truth).reinitialised
+
+
 def _pose_script(tmp_path, *overrides):
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}
     variant = os.environ.get("PRLEARN_TEST_VARIANT")
