@@ -1,0 +1,91 @@
+"""Shape from silhouette (seed 000, section 2.2): sphere carving and a voxel visual hull.
+
+Inputs are binary silhouettes [V, H, W] (True = object) with, per view, the pinhole camera
+and the pose of the object in the camera frame (R_cam_obj [V, 3, 3], t_cam [V, 3]: known
+relative attitude, as in the seed). A point of the object frame is *consistent* when it
+projects inside every silhouette (points projecting outside a frame are inconsistent).
+
+- Sphere carving, for objects whose extent is single-valued along each ray from the
+  origin (star-shaped about the centre of mass): for each direction of an icosphere, the
+  largest radius r such that every point r' d with r' <= r is consistent, found on a
+  ladder of ``radial_steps`` radii up to ``max_radius``; the icosphere's faces make the
+  result a watertight star-shaped mesh.
+- Voxel visual hull, for any shape: the consistent voxel centres of an N^3 grid over
+  [-max_radius, max_radius]^3, and its surface by marching cubes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import trimesh
+from skimage.measure import marching_cubes
+
+from prlearn.errors import require
+from prlearn.geometry.camera import PinholeCamera
+
+
+@dataclass(frozen=True)
+class Views:
+    """Silhouettes [V, H, W] (bool) and the object's pose in each camera frame."""
+
+    masks: np.ndarray
+    r_cam_obj: np.ndarray
+    t_cam: np.ndarray
+    camera: PinholeCamera
+
+    def __post_init__(self) -> None:
+        masks = np.asarray(self.masks, dtype=bool)
+        require(masks.ndim == 3 and len(masks) >= 1, "views: need masks [V, H, W] with at least one view")
+        require(masks.shape[1:] == (self.camera.height, self.camera.width),
+                f"views: masks are {masks.shape[1:]}, the camera is {(self.camera.height, self.camera.width)}")
+        require(self.r_cam_obj.shape == (len(masks), 3, 3) and self.t_cam.shape == (len(masks), 3),
+                "views: one pose (R [3, 3], t [3]) per silhouette")
+        require(bool(np.all(self.t_cam[:, 2] > 0)), "views: the object must be in front of every camera (t_z > 0)")
+        empty = np.flatnonzero(~masks.reshape(len(masks), -1).any(axis=1))
+        require(len(empty) == 0, f"views: silhouette {empty[:5].tolist()} is empty (no object pixel)")
+        orthonormal = np.abs(np.einsum("nij,nkj->nik", self.r_cam_obj, self.r_cam_obj) - np.eye(3)).max() < 1e-6
+        require(bool(orthonormal), "views: R_cam_obj must be rotation matrices")
+        object.__setattr__(self, "masks", masks)
+
+
+def consistent(points: np.ndarray, views: Views) -> np.ndarray:
+    """[P] True where object-frame points [P, 3] project inside every silhouette."""
+    ok = np.ones(len(points), dtype=bool)
+    cam = views.camera
+    for mask, r, t in zip(views.masks, views.r_cam_obj, views.t_cam):
+        p = points[ok] @ r.T + t
+        uv = cam.project(p)
+        col, row = np.rint(uv[:, 0]).astype(int), np.rint(uv[:, 1]).astype(int)
+        inside = (p[:, 2] > 0) & (col >= 0) & (row >= 0) & (col < cam.width) & (row < cam.height)
+        hit = np.zeros(len(p), dtype=bool)
+        hit[inside] = mask[row[inside], col[inside]]
+        ok[np.flatnonzero(ok)[~hit]] = False
+    return ok
+
+
+def sphere_carving(views: Views, max_radius: float, subdivisions: int = 4, radial_steps: int = 256) -> trimesh.Trimesh:
+    """Star-shaped mesh: per icosphere direction, the largest radius consistent with every silhouette."""
+    require(max_radius > 0, f"max_radius: must be > 0, got {max_radius}")
+    sphere = trimesh.creation.icosphere(subdivisions=subdivisions)
+    d = np.asarray(sphere.vertices)
+    radii = max_radius * (np.arange(1, radial_steps + 1) / radial_steps)
+    points = (d[:, None, :] * radii[None, :, None]).reshape(-1, 3)
+    inside = consistent(points, views).reshape(len(d), radial_steps)
+    first_out = np.where(inside.all(axis=1), radial_steps, np.argmin(inside, axis=1))
+    r = np.where(first_out > 0, radii[np.maximum(first_out - 1, 0)], 0.25 * radii[0])
+    return trimesh.Trimesh(d * r[:, None], sphere.faces, process=False)
+
+
+def voxel_hull(views: Views, max_radius: float, resolution: int = 64) -> tuple[np.ndarray, trimesh.Trimesh]:
+    """Occupancy [N, N, N] of the visual hull on a grid over [-R, R]^3 and its marching-cubes surface."""
+    require(resolution >= 8, f"resolution: need >= 8 voxels across, got {resolution}")
+    centres = -max_radius + (np.arange(resolution) + 0.5) * (2 * max_radius / resolution)
+    grid = np.stack(np.meshgrid(centres, centres, centres, indexing="ij"), axis=-1).reshape(-1, 3)
+    occupancy = consistent(grid, views).reshape((resolution,) * 3)
+    require(bool(occupancy.any()), "views: the silhouettes share no point (inconsistent poses?)")
+    padded = np.pad(occupancy, 1).astype(float)
+    spacing = 2 * max_radius / resolution
+    v, f, _, _ = marching_cubes(padded, 0.5, spacing=(spacing,) * 3)
+    return occupancy, trimesh.Trimesh(v - max_radius - 0.5 * spacing, f, process=False)

@@ -1,0 +1,82 @@
+"""Shape from silhouette: ideal silhouettes of a sphere and an ellipsoid, rendered ones, and bad views."""
+
+import numpy as np
+import pytest
+import trimesh
+
+from prlearn.errors import PrlearnError
+from prlearn.geometry import PinholeCamera, random_rotations
+from prlearn.shape import Views, chamfer_fraction, sphere_carving, volumetric_iou, voxel_hull
+
+
+def ideal_views(semi_axes, n: int = 30, size: int = 160, seed: int = 0) -> Views:
+    """Exact silhouettes of an ellipsoid: a pixel is inside when its ray meets the ellipsoid (pinhole camera)."""
+    camera = PinholeCamera(width=size, height=size, focal_length_m=0.1, pixel_pitch_m=10e-6)
+    distance = float(camera.range_for_extent(max(semi_axes), 0.8 * size))
+    v, u = np.mgrid[:size, :size]
+    rays = camera.pixel_rays(u.ravel().astype(float), v.ravel().astype(float))
+    rotations = random_rotations(np.random.default_rng(seed), n)
+    t = np.array([0.0, 0.0, distance])
+    a = np.asarray(semi_axes, dtype=float)
+    masks = []
+    for r in rotations:
+        o, d = (-r.T @ t) / a, (rays @ r) / a  # object frame, scaled to the unit sphere
+        qa, qb, qc = np.sum(d * d, 1), d @ o, o @ o - 1.0
+        masks.append((qb * qb - qa * qc > 0).reshape(size, size))
+    return Views(np.array(masks), rotations, np.tile(t, (n, 1)), camera)
+
+
+def ellipsoid_mesh(semi_axes) -> trimesh.Trimesh:
+    m = trimesh.creation.icosphere(subdivisions=5)
+    m.apply_scale(semi_axes)
+    return m
+
+
+@pytest.fixture(scope="module", params=[(1.0, 1.0, 1.0), (1.0, 0.7, 0.5)], ids=["sphere", "ellipsoid"])
+def case(request):
+    return request.param, ideal_views(request.param)
+
+
+def test_sphere_carving_recovers_the_shape_from_30_ideal_silhouettes(case):
+    axes, views = case
+    carved = sphere_carving(views, max_radius=1.3)
+    assert carved.is_watertight
+    assert volumetric_iou(carved, ellipsoid_mesh(axes), resolution=128) >= 0.97
+    assert chamfer_fraction(carved, ellipsoid_mesh(axes)) < 0.01
+
+
+def test_voxel_hull_agrees(case):
+    axes, views = case
+    occupancy, surface = voxel_hull(views, max_radius=1.3, resolution=64)
+    assert volumetric_iou(surface, ellipsoid_mesh(axes), resolution=96) >= 0.95
+    cell = (2 * 1.3 / 64) ** 3
+    assert occupancy.sum() * cell == pytest.approx(4 / 3 * np.pi * np.prod(axes), rel=0.1)
+
+
+def test_fewer_views_carve_less():
+    axes = (1.0, 0.7, 0.5)
+    truth = ellipsoid_mesh(axes)
+    one = volumetric_iou(sphere_carving(ideal_views(axes, n=1), 1.3), truth, resolution=64)
+    many = volumetric_iou(sphere_carving(ideal_views(axes, n=14), 1.3), truth, resolution=64)
+    assert one < 0.8 < many
+
+
+def test_bad_views_are_one_line_errors():
+    camera = PinholeCamera(width=16, height=16)
+    good = np.zeros((2, 16, 16), dtype=bool)
+    good[:, 6:10, 6:10] = True
+    r, t = np.tile(np.eye(3), (2, 1, 1)), np.tile([0.0, 0.0, 5.0], (2, 1))
+    with pytest.raises(PrlearnError, match="empty"):
+        Views(np.zeros((2, 16, 16), dtype=bool), r, t, camera)
+    with pytest.raises(PrlearnError, match="one pose"):
+        Views(good, r[:1], t, camera)
+    with pytest.raises(PrlearnError, match="rotation matrices"):
+        Views(good, 2 * r, t, camera)
+    with pytest.raises(PrlearnError, match="in front"):
+        Views(good, r, -t, camera)
+    opposite = good.copy()
+    opposite[1] = False
+    opposite[1, 0:2, 0:2] = True  # the two silhouettes share no point
+    shifted = np.stack([np.eye(3), np.eye(3)])
+    with pytest.raises(PrlearnError, match="share no point"):
+        voxel_hull(Views(opposite, shifted, t, camera), max_radius=1.0, resolution=16)
