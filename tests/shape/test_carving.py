@@ -80,3 +80,29 @@ def test_bad_views_are_one_line_errors():
     shifted = np.stack([np.eye(3), np.eye(3)])
     with pytest.raises(PrlearnError, match="share no point"):
         voxel_hull(Views(opposite, shifted, t, camera), max_radius=1.0, resolution=16)
+
+
+def test_sfs_script_writes_results_and_figure(tmp_path):
+    import csv
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    variant = os.environ.get("PRLEARN_TEST_VARIANT")
+    args = ["sfs.objects=[bennu,fuse]", "sfs.views=[1,4]", "sfs.extent_px=[16]", "sfs.spp=4", "sfs.iou_resolution=40",
+            "sfs.radial_steps=48", "sfs.sphere_subdivisions=3", "sfs.voxel_resolution=32", "progress=false",
+            f"hydra.run.dir={tmp_path}/run", *([f"sfs.variant={variant}"] if variant else [])]
+    result = subprocess.run([sys.executable, str(root / "scripts" / "sfs.py"), *args], capture_output=True, text=True,
+                            cwd=tmp_path, env=env, timeout=600)
+    assert result.returncode == 0, result.stderr[-3000:]
+    rows = list(csv.DictReader((tmp_path / "run" / "results.csv").open()))
+    assert len(rows) == 2 * 2 * 2 and set(rows[0]) >= {"object", "kind", "method", "views", "extent_px", "iou", "chamfer"}
+    bennu = {(r["method"], r["views"]): float(r["iou"]) for r in rows if r["object"] == "bennu"}
+    assert bennu[("sphere", "4")] > bennu[("sphere", "1")]
+    assert (tmp_path / "run" / "iou_vs_views.png").stat().st_size > 1000
+    bad = subprocess.run([sys.executable, str(root / "scripts" / "sfs.py"), "sfs.objects=[tardis]",
+                          f"hydra.run.dir={tmp_path}/bad"], capture_output=True, text=True, cwd=tmp_path, env=env)
+    assert bad.returncode == 2 and "tardis" in bad.stderr.strip().splitlines()[-1]

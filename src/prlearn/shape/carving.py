@@ -3,7 +3,11 @@
 Inputs are binary silhouettes [V, H, W] (True = object) with, per view, the pinhole camera
 and the pose of the object in the camera frame (R_cam_obj [V, 3, 3], t_cam [V, 3]: known
 relative attitude, as in the seed). A point of the object frame is *consistent* when it
-projects inside every silhouette (points projecting outside a frame are inconsistent).
+projects inside every silhouette (points projecting outside a frame are inconsistent);
+"inside" is the mask bilinearly interpolated at the projection being >= 1/2, which puts
+the boundary halfway between inside and outside pixel centres rather than snapping it to
+a pixel (with nearest-pixel sampling, every extra view erodes the shape by up to half a
+pixel, and IoU fell from 14 to 50 views at 48 px).
 
 - Sphere carving, for objects whose extent is single-valued along each ray from the
   origin (star-shaped about the centre of mass): for each direction of an icosphere, the
@@ -50,17 +54,25 @@ class Views:
         object.__setattr__(self, "masks", masks)
 
 
+def _bilinear(mask: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Mask [H, W] (as 0/1) interpolated at (u, v) pixels; zero outside the frame."""
+    h, w = mask.shape
+    padded = np.pad(mask.astype(float), 1)
+    x, y = np.clip(u + 1, 0, w), np.clip(v + 1, 0, h)
+    x0, y0 = np.floor(x).astype(int), np.floor(y).astype(int)
+    fx, fy = x - x0, y - y0
+    x1, y1 = np.minimum(x0 + 1, w + 1), np.minimum(y0 + 1, h + 1)
+    return ((1 - fx) * (1 - fy) * padded[y0, x0] + fx * (1 - fy) * padded[y0, x1]
+            + (1 - fx) * fy * padded[y1, x0] + fx * fy * padded[y1, x1])
+
+
 def consistent(points: np.ndarray, views: Views) -> np.ndarray:
     """[P] True where object-frame points [P, 3] project inside every silhouette."""
     ok = np.ones(len(points), dtype=bool)
-    cam = views.camera
     for mask, r, t in zip(views.masks, views.r_cam_obj, views.t_cam):
         p = points[ok] @ r.T + t
-        uv = cam.project(p)
-        col, row = np.rint(uv[:, 0]).astype(int), np.rint(uv[:, 1]).astype(int)
-        inside = (p[:, 2] > 0) & (col >= 0) & (row >= 0) & (col < cam.width) & (row < cam.height)
-        hit = np.zeros(len(p), dtype=bool)
-        hit[inside] = mask[row[inside], col[inside]]
+        uv = views.camera.project(p)
+        hit = (p[:, 2] > 0) & (_bilinear(mask, uv[:, 0], uv[:, 1]) >= 0.5)
         ok[np.flatnonzero(ok)[~hit]] = False
     return ok
 

@@ -1,0 +1,80 @@
+"""The shape-from-silhouette study: accuracy versus number of views and apparent extent (seed 000, Fig. 4 progression).
+
+For each object, method (``sphere`` carving, ``voxel`` hull), extent and number of views,
+the silhouettes are the first ``views`` of one seeded set rendered at that extent, so
+more views only ever add constraints.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from tqdm import tqdm
+
+from prlearn.catalog import load_catalog
+from prlearn.errors import require
+from prlearn.shape.carving import Views, sphere_carving, voxel_hull
+from prlearn.shape.metrics import chamfer_fraction, volumetric_iou
+from prlearn.shape.silhouettes import silhouette_views
+
+METHODS = ("sphere", "voxel")
+RESULT_COLUMNS = ["object", "kind", "method", "views", "extent_px", "iou", "chamfer"]
+
+
+@dataclass(frozen=True)
+class SfsConfig:
+    """Settings of ``scripts/sfs.py`` (``conf/sfs.yaml``)."""
+
+    objects: tuple[str, ...] = ("bennu", "itokawa", "eros", "ryugu", "cassini", "hubble")
+    methods: tuple[str, ...] = METHODS
+    views: tuple[int, ...] = (1, 3, 14, 30, 50)
+    extent_px: tuple[float, ...] = (16.0, 32.0, 48.0)
+    seed: int = 0
+    spp: int = 16
+    variant: str = "auto"
+    sphere_subdivisions: int = 4
+    radial_steps: int = 160
+    voxel_resolution: int = 64
+    iou_resolution: int = 96
+
+    def __post_init__(self) -> None:
+        require(set(self.methods) <= set(METHODS), f"sfs.methods: must be among {METHODS}, got {self.methods}")
+        require(all(v >= 1 for v in self.views), "sfs.views: at least one view")
+
+
+def _subset(views: Views, n: int) -> Views:
+    return Views(views.masks[:n], views.r_cam_obj[:n], views.t_cam[:n], views.camera)
+
+
+def reconstruct(views: Views, method: str, max_radius: float, config: SfsConfig):
+    if method == "sphere":
+        return sphere_carving(views, max_radius, config.sphere_subdivisions, config.radial_steps)
+    return voxel_hull(views, max_radius, config.voxel_resolution)[1]
+
+
+def run_sfs(config: SfsConfig, progress: bool = True) -> list[dict]:
+    """All result rows (``RESULT_COLUMNS``)."""
+    catalog = {o.name: o for o in load_catalog()}
+    unknown = sorted(set(config.objects) - set(catalog))
+    require(not unknown, f"sfs.objects: unknown {unknown}; known: {sorted(catalog)}")
+    rows = []
+    jobs = [(o, e) for o in config.objects for e in config.extent_px]
+    for name, extent in tqdm(jobs, desc="shape from silhouette", disable=not progress):
+        obj = catalog[name]
+        all_views = silhouette_views(obj, max(config.views), extent, config.seed, config.spp, config.variant)
+        for n in config.views:
+            for method in config.methods:
+                mesh = reconstruct(_subset(all_views, n), method, 1.25 * obj.bounding_radius_m, config)
+                rows.append({"object": name, "kind": obj.kind, "method": method, "views": n, "extent_px": extent,
+                             "iou": volumetric_iou(mesh, obj.mesh, config.iou_resolution),
+                             "chamfer": chamfer_fraction(mesh, obj.mesh)})
+    return rows
+
+
+def median_by(rows: list[dict], kind: str, method: str, extent: float) -> tuple[list[int], list[float]]:
+    """Views and median IoU over the objects of ``kind``."""
+    views = sorted({r["views"] for r in rows})
+    med = [float(np.median([r["iou"] for r in rows if (r["kind"], r["method"], r["extent_px"], r["views"])
+                            == (kind, method, extent, v)] or [np.nan])) for v in views]
+    return views, med
