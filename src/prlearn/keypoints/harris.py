@@ -28,6 +28,7 @@ local maxima over the 1-ring are ranked and the top ``fraction`` of the vertex c
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from prlearn.errors import require
 from prlearn.keypoints.keypoint_set import Keypoints
@@ -72,8 +73,6 @@ def harris_response(normals: np.ndarray, neighbours, method: str = "harris", var
 def refine_corners(points: np.ndarray, normals: np.ndarray, starts: np.ndarray, radius: float,
                    iterations: int = 10) -> np.ndarray:
     """Move each start [K, 3] to the least-squares intersection of the tangent planes within ``radius``."""
-    from scipy.spatial import cKDTree
-
     tree = cKDTree(points)
     out = np.array(starts, dtype=float)
     for k in range(len(out)):
@@ -109,8 +108,6 @@ def harris3d(vertices, faces, radius: float, threshold: float = 1e-6, method: st
     idx = np.flatnonzero(keep)
     positions = v[idx]
     if refine and len(idx):
-        from scipy.spatial import cKDTree
-
         positions = refine_corners(v, n, positions, radius)
         snapped = cKDTree(v).query(positions)[1]
         order = np.argsort(-response[idx])
