@@ -1,0 +1,59 @@
+"""Keypoint-graph recognition: every catalog object from its own keypoints under rigid motion, and no false confidence."""
+
+import numpy as np
+import pytest
+
+from prlearn.catalog import BUILTIN_NAMES
+from prlearn.geometry import random_rotations
+from prlearn.keypoints.graphs import GraphCatalog, KeypointGraph, MatchConfig, graph_from_mesh, kabsch
+from prlearn.keypoints.study import RepeatabilityConfig, study_meshes
+
+
+@pytest.fixture(scope="module")
+def catalog():
+    meshes = study_meshes(RepeatabilityConfig(meshes=tuple(BUILTIN_NAMES), max_edge_fraction=0.06))
+    graphs = [graph_from_mesh(m.name, m.vertices, m.faces) for m in meshes]
+    return graphs, GraphCatalog(graphs, MatchConfig())
+
+
+def moved(graph: KeypointGraph, rng, drop=0.2, spurious=5, noise=0.01):
+    r, t = random_rotations(rng, 1)[0], rng.normal(size=3) * 5
+    keep = rng.random(len(graph.positions)) > drop
+    p = graph.positions[keep] @ r.T + t + rng.normal(0, noise, (keep.sum(), 3))
+    extra = t + rng.uniform(-2, 2, (spurious, 3))
+    return KeypointGraph("measured", np.vstack([p, extra]),
+                         np.concatenate([graph.scales[keep], rng.uniform(0.05, 0.3, spurious)])), keep, r, t
+
+
+def test_every_catalog_object_is_identified_from_its_own_keypoints_under_rigid_motion(catalog):
+    graphs, index = catalog
+    rng = np.random.default_rng(0)
+    precision = []
+    for graph in graphs:
+        measured, keep, r, t = moved(graph, rng)
+        result = index.match(measured)
+        assert result.name == graph.name, (graph.name, result.name, result.score)
+        assert result.score > 0.5
+        measured_of = {c: m for m, c in enumerate(np.flatnonzero(keep))}  # catalog index -> measured index
+        precision.append(np.mean([measured_of.get(c) == m for m, c in result.pairs]))
+        np.testing.assert_allclose(result.rotation, r, atol=0.05)  # the relative pose from the rigid fit
+    assert min(precision) > 0.75 and np.mean(precision) > 0.9, precision
+
+
+def test_fewer_than_three_points_and_random_points_are_no_match(catalog):
+    _, index = catalog
+    two = KeypointGraph("two", np.zeros((2, 3)), np.ones(2))
+    assert index.match(two).name is None
+    rng = np.random.default_rng(3)
+    noise = KeypointGraph("noise", rng.uniform(-3, 3, (25, 3)), rng.uniform(0.05, 0.5, 25))
+    result = index.match(noise)
+    assert result.name is None or result.score < 0.5
+
+
+def test_kabsch_recovers_a_proper_rotation():
+    rng = np.random.default_rng(5)
+    src = rng.normal(size=(6, 3))
+    r = random_rotations(rng, 1)[0]
+    fitted_r, fitted_t = kabsch(src, src @ r.T + [1.0, 2.0, 3.0])
+    np.testing.assert_allclose(fitted_r, r, atol=1e-10)
+    np.testing.assert_allclose(fitted_t, [1.0, 2.0, 3.0], atol=1e-10)
