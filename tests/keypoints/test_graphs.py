@@ -5,7 +5,7 @@ import pytest
 
 from prlearn.catalog import BUILTIN_NAMES
 from prlearn.geometry import random_rotations
-from prlearn.keypoints.graphs import GraphCatalog, KeypointGraph, MatchConfig, graph_from_mesh, kabsch
+from prlearn.keypoints.graphs import GraphCatalog, KeypointGraph, MatchConfig, graph_from_mesh, graph_size, kabsch
 from prlearn.keypoints.study import RepeatabilityConfig, study_meshes
 
 
@@ -16,13 +16,15 @@ def catalog():
     return graphs, GraphCatalog(graphs, MatchConfig())
 
 
-def moved(graph: KeypointGraph, rng, drop=0.2, spurious=5, noise=0.01):
-    r, t = random_rotations(rng, 1)[0], rng.normal(size=3) * 5
+def moved(graph: KeypointGraph, rng, drop=0.2, spurious=5, noise=0.005):
+    """Rigid motion, 20 % dropped, 5 spurious points inside the object's extent, noise as a fraction of its size."""
+    size = graph_size(graph)
+    r, t = random_rotations(rng, 1)[0], rng.normal(size=3) * 5 * size
     keep = rng.random(len(graph.positions)) > drop
-    p = graph.positions[keep] @ r.T + t + rng.normal(0, noise, (keep.sum(), 3))
-    extra = t + rng.uniform(-2, 2, (spurious, 3))
-    return KeypointGraph("measured", np.vstack([p, extra]),
-                         np.concatenate([graph.scales[keep], rng.uniform(0.05, 0.3, spurious)])), keep, r, t
+    p = graph.positions[keep] @ r.T + t + rng.normal(0, noise * size, (keep.sum(), 3))
+    extra = t + rng.uniform(-1.5 * size, 1.5 * size, (spurious, 3))
+    scales = rng.uniform(graph.scales.min(), graph.scales.max(), spurious)
+    return KeypointGraph("measured", np.vstack([p, extra]), np.concatenate([graph.scales[keep], scales])), keep, r, t
 
 
 def test_every_catalog_object_is_identified_from_its_own_keypoints_under_rigid_motion(catalog):
@@ -45,9 +47,12 @@ def test_fewer_than_three_points_and_random_points_are_no_match(catalog):
     two = KeypointGraph("two", np.zeros((2, 3)), np.ones(2))
     assert index.match(two).name is None
     rng = np.random.default_rng(3)
-    noise = KeypointGraph("noise", rng.uniform(-3, 3, (25, 3)), rng.uniform(0.05, 0.5, 25))
-    result = index.match(noise)
-    assert result.name is None or result.score < 0.5
+    for graph in catalog[0][::4]:  # random points of each object's size and scale range
+        size = graph_size(graph)
+        noise = KeypointGraph("noise", rng.uniform(-1.5 * size, 1.5 * size, (25, 3)),
+                              rng.uniform(graph.scales.min(), graph.scales.max(), 25))
+        result = index.match(noise)
+        assert result.name is None or result.score < 0.5
 
 
 def test_kabsch_recovers_a_proper_rotation():

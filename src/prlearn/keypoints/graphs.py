@@ -7,12 +7,15 @@ measured set against a catalog follows star-tracker and LIDAR-reflector identifi
 1. Invariant features. Every triangle of (up to ``max_points``) keypoints gives its sorted
    side lengths and the scales of its vertices, ordered by the opposite side. These six
    numbers are invariant to rotation and translation.
-2. Voting. Each measured triangle looks up the catalog triangles within ``distance_tol``
-   (and ``scale_tol`` on scales) with a KD-tree. Each hit votes for its object and proposes
-   three correspondences.
-3. Consistency. For the objects with the most votes, up to ``hypotheses`` proposals are
+2. Voting. Tolerances are fractions of each catalog graph's size s (the RMS distance of its
+   keypoints from their centroid), because the catalog spans 4 m spacecraft to a 290 km
+   asteroid. Each graph has its own KD-tree of triangles in units of s. A measured triangle,
+   in metres (the range is known, so sizes are metric), is divided by each graph's s and
+   looked up within ``distance_tol`` (and ``scale_tol`` on scales). Each hit votes for that
+   graph and proposes three correspondences.
+3. Consistency. For the graphs with the most votes, up to ``hypotheses`` proposals are
    turned into a rigid motion (Kabsch fit on the three pairs). The proposal that brings the
-   most catalog keypoints within ``distance_tol`` of a measured one wins.
+   most catalog keypoints within ``distance_tol`` x s of a measured one wins.
 
 The score is that inlier count over min(measured, catalog) size. Below ``min_score`` (or
 with fewer than 3 measured points) the answer is an explicit "no match". Triangles make
@@ -58,10 +61,10 @@ class GraphMatch:
 
 @dataclass(frozen=True)
 class MatchConfig:
-    """Matcher tolerances (lengths in the graphs' unit) and budget."""
+    """Matcher tolerances (fractions of a catalog graph's size) and budget."""
 
-    distance_tol: float = 0.05
-    scale_tol: float = 0.5
+    distance_tol: float = 0.03
+    scale_tol: float = 0.1
     max_points: int = 30
     candidates: int = 3
     hypotheses: int = 300
@@ -90,55 +93,58 @@ def kabsch(source: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return r, ct - r @ cs
 
 
+def graph_size(graph: KeypointGraph) -> float:
+    """RMS distance of the keypoints from their centroid (a length)."""
+    p = graph.positions
+    return float(np.sqrt(np.mean(np.sum((p - p.mean(0)) ** 2, axis=1))))
+
+
 class GraphCatalog:
-    """Triangle index over a catalog of keypoint graphs."""
+    """Per-graph triangle indices over a catalog of keypoint graphs."""
 
     def __init__(self, graphs: list[KeypointGraph], config: MatchConfig = MatchConfig()):
         require(len(graphs) > 0, "catalog: no keypoint graphs")
         self.graphs, self.config = graphs, config
-        features, self.owner, self.vertices = [], [], []
-        for g, graph in enumerate(graphs):
+        self.sizes, self.vertices, self.trees = [], [], []
+        for graph in graphs:
             require(len(graph.positions) >= 3, f"catalog: graph {graph.name!r} has fewer than 3 keypoints")
-            f, tri = _triangles(graph, config.max_points)
-            features.append(f)
+            size = graph_size(graph)
+            require(size > 0, f"catalog: graph {graph.name!r} has all its keypoints at one point")
+            features, tri = _triangles(graph, config.max_points)
+            self.sizes.append(size)
             self.vertices.append(tri)
-            self.owner.append(np.full(len(f), g))
-        self.owner, self.vertices = np.concatenate(self.owner), np.concatenate(self.vertices)
-        self.tree = cKDTree(self._normalise(np.concatenate(features)))
+            self.trees.append(cKDTree(self._normalise(features, size)))
 
-    def _normalise(self, features: np.ndarray) -> np.ndarray:
+    def _normalise(self, features: np.ndarray, size: float) -> np.ndarray:
         c = self.config
-        return np.column_stack([features[:, :3] / c.distance_tol, features[:, 3:] / c.scale_tol])
+        return np.column_stack([features[:, :3] / (c.distance_tol * size), features[:, 3:] / (c.scale_tol * size)])
 
-    def _score(self, measured: KeypointGraph, graph: KeypointGraph, r: np.ndarray, t: np.ndarray):
-        moved = graph.positions @ r.T + t
+    def _score(self, measured: KeypointGraph, g: int, r: np.ndarray, t: np.ndarray):
+        moved = self.graphs[g].positions @ r.T + t
         distance, nearest = cKDTree(measured.positions).query(moved)
-        inlier = distance <= self.config.distance_tol
+        inlier = distance <= self.config.distance_tol * self.sizes[g]
         pairs = np.column_stack([nearest[inlier], np.flatnonzero(inlier)])
-        return len(np.unique(pairs[:, 0])) / min(len(measured.positions), len(graph.positions)), pairs
+        return len(np.unique(pairs[:, 0])) / min(len(measured.positions), len(self.graphs[g].positions)), pairs
 
     def match(self, measured: KeypointGraph) -> GraphMatch:
-        """Identify ``measured`` (positions in any frame); an explicit no-match below ``min_score``."""
+        """Identify ``measured`` (positions in any frame, metric); an explicit no-match below ``min_score``."""
         none = GraphMatch(None, 0.0, np.zeros((0, 2), dtype=int), np.eye(3), np.zeros(3))
         if len(measured.positions) < 3:
             return none
         features, tri = _triangles(measured, self.config.max_points)
-        hits = self.tree.query_ball_point(self._normalise(features), r=1.0)
-        query = np.repeat(np.arange(len(hits)), [len(h) for h in hits])
-        catalog = np.concatenate([np.asarray(h, dtype=int) for h in hits]) if len(query) else np.zeros(0, int)
-        if not len(catalog):
-            return none
-        votes = np.bincount(self.owner[catalog], minlength=len(self.graphs))
+        hits = []
+        for g, tree in enumerate(self.trees):
+            found = tree.query_ball_point(self._normalise(features, self.sizes[g]), r=1.0)
+            query = np.repeat(np.arange(len(found)), [len(h) for h in found])
+            hits.append((query, np.concatenate([np.asarray(h, dtype=int) for h in found]) if len(query) else query))
+        votes = np.array([len(q) for q, _ in hits])
         best = none
         rng = np.random.default_rng(0)
         for g in np.argsort(-votes)[: self.config.candidates]:
-            mine = np.flatnonzero(self.owner[catalog] == g)
-            if not len(mine):
-                continue
-            for k in rng.permutation(mine)[: self.config.hypotheses]:
-                src = self.graphs[g].positions[self.vertices[catalog[k]]]
-                r, t = kabsch(src, measured.positions[tri[query[k]]])
-                score, pairs = self._score(measured, self.graphs[g], r, t)
+            query, catalog = hits[g]
+            for k in rng.permutation(len(query))[: self.config.hypotheses]:
+                r, t = kabsch(self.graphs[g].positions[self.vertices[g][catalog[k]]], measured.positions[tri[query[k]]])
+                score, pairs = self._score(measured, g, r, t)
                 if score > best.score:
                     best = GraphMatch(self.graphs[g].name, score, pairs, r, t)
         if best.score < self.config.min_score:
