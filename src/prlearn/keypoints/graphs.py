@@ -68,7 +68,7 @@ class MatchConfig:
     max_points: int = 30
     candidates: int = 3
     hypotheses: int = 300
-    min_score: float = 0.3
+    min_score: float = 0.65
 
 
 def _triangles(graph: KeypointGraph, max_points: int) -> tuple[np.ndarray, np.ndarray]:
