@@ -62,3 +62,27 @@ def test_kabsch_recovers_a_proper_rotation():
     fitted_r, fitted_t = kabsch(src, src @ r.T + [1.0, 2.0, 3.0])
     np.testing.assert_allclose(fitted_r, r, atol=1e-10)
     np.testing.assert_allclose(fitted_t, [1.0, 2.0, 3.0], atol=1e-10)
+
+
+def test_recognition_script_writes_results_and_summary(tmp_path):
+    import csv
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    variant = os.environ.get("PRLEARN_TEST_VARIANT")
+    args = ["recognition.objects=[bennu,fuse]", "recognition.trials=1", "recognition.vertex_levels=[0.01]",
+            "recognition.sfs_extents_px=[16]", "recognition.sfs_views=4", "recognition.sfs_methods=[voxel]",
+            "progress=false", f"hydra.run.dir={tmp_path}/run", *([f"recognition.variant={variant}"] if variant else [])]
+    result = subprocess.run([sys.executable, str(root / "scripts" / "recognition.py"), *args], capture_output=True,
+                            text=True, cwd=tmp_path, env=env, timeout=600)
+    assert result.returncode == 0, result.stderr[-3000:]
+    rows = list(csv.DictReader((tmp_path / "run" / "results.csv").open()))
+    assert {r["case"] for r in rows} == {"rigid", "vertex_noise", "remeshed", "sfs_voxel"} and len(rows) == 2 * 4
+    rigid = [r for r in rows if r["case"] == "rigid"]
+    assert all(r["recognised"] == "True" for r in rigid)  # a two-object catalog, own keypoints
+    summary = list(csv.DictReader((tmp_path / "run" / "summary.csv").open()))
+    assert {"case", "level", "recognised", "wrong", "cnn_accuracy"} <= set(summary[0])

@@ -1,0 +1,137 @@
+"""The classical image-to-identity chain, evaluated: keypoint-graph recognition on clean, noisy, re-meshed and
+silhouette-reconstructed versions of the catalog objects (seed 000, sections 2.2 and 3.1).
+
+Cases (rows of ``results.csv``):
+
+- ``rigid``: the catalog graph itself under a random rigid motion, 20 % of its keypoints
+  dropped, 5 spurious points inside its extent, 0.5 %-of-size noise (correspondences known:
+  precision reported);
+- ``vertex_noise``: Gaussian noise of ``level`` x mean edge on the mesh's vertices,
+  keypoints detected again;
+- ``remeshed``: the original mesh subdivided to ``remesh_edge_fraction`` of its radius
+  instead of the catalog graphs' edge fraction, keypoints detected again;
+- ``sfs_<method>``: the mesh carved from ``sfs_views`` rendered silhouettes at ``level`` px
+  extent (the full classical chain).
+
+The CNN column of the summary comes from a trained run's ``eval/accuracy_vs_extent.csv``
+(``cnn_run``): its crisp accuracy in the 2-px extent bin just below each silhouette extent.
+The CNN is evaluated on the run's own test images of the same 14 objects, not on the
+silhouettes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import trimesh
+from tqdm import tqdm
+
+from prlearn.catalog import load_catalog
+from prlearn.errors import require
+from prlearn.files import read_csv
+from prlearn.geometry.rotations import random_rotations
+from prlearn.keypoints.graphs import GraphCatalog, KeypointGraph, MatchConfig, graph_from_mesh, graph_size
+from prlearn.keypoints.study import RepeatabilityConfig, study_meshes
+from prlearn.mesh.clean import clean_mesh
+from prlearn.mesh.operators import mean_edge_length
+from prlearn.shape.carving import sphere_carving, voxel_hull
+from prlearn.shape.silhouettes import silhouette_views
+
+RESULT_COLUMNS = ["object", "kind", "case", "level", "trial", "predicted", "recognised", "wrong", "score",
+                  "precision"]
+
+
+@dataclass(frozen=True)
+class RecognitionConfig:
+    """Settings of ``scripts/recognition.py`` (``conf/recognition.yaml``)."""
+
+    objects: tuple[str, ...] = ()
+    edge_fraction: float = 0.06
+    remesh_edge_fraction: float = 0.045
+    trials: int = 3
+    vertex_levels: tuple[float, ...] = (0.01, 0.02, 0.05, 0.1)
+    sfs_extents_px: tuple[float, ...] = (16.0, 32.0, 48.0)
+    sfs_views: int = 30
+    sfs_methods: tuple[str, ...] = ("sphere", "voxel")
+    seed: int = 0
+    variant: str = "auto"
+    cnn_run: str | None = None
+
+
+def _row(obj, kind, case, level, trial, result, truth, precision=float("nan")) -> dict:
+    return {"object": obj, "kind": kind, "case": case, "level": level, "trial": trial,
+            "predicted": result.name or "", "recognised": result.name == truth,
+            "wrong": result.name is not None and result.name != truth, "score": result.score, "precision": precision}
+
+
+def _rigid(graph: KeypointGraph, rng) -> tuple[KeypointGraph, np.ndarray]:
+    size = graph_size(graph)
+    r, t = random_rotations(rng, 1)[0], rng.normal(size=3) * 5 * size
+    keep = rng.random(len(graph.positions)) > 0.2
+    p = graph.positions[keep] @ r.T + t + rng.normal(0, 0.005 * size, (keep.sum(), 3))
+    extra = t + rng.uniform(-1.5 * size, 1.5 * size, (5, 3))
+    scales = np.concatenate([graph.scales[keep], rng.uniform(graph.scales.min(), graph.scales.max(), 5)])
+    return KeypointGraph("measured", np.vstack([p, extra]), scales), np.flatnonzero(keep)
+
+
+def run_recognition(config: RecognitionConfig, progress: bool = True) -> list[dict]:
+    """Every case x level x trial for every object; the catalog is all configured objects."""
+    catalog_objects = {o.name: o for o in load_catalog()}
+    names = tuple(config.objects) or tuple(catalog_objects)
+    meshes = study_meshes(RepeatabilityConfig(meshes=names, max_edge_fraction=config.edge_fraction))
+    graphs = [graph_from_mesh(m.name, m.vertices, m.faces) for m in meshes]
+    index = GraphCatalog(graphs, MatchConfig())
+    rng = np.random.default_rng(config.seed)
+    rows = []
+    for mesh, graph in tqdm(list(zip(meshes, graphs)), desc="recognition", disable=not progress):
+        obj = catalog_objects[mesh.name]
+        for trial in range(config.trials):
+            measured, kept = _rigid(graph, rng)
+            result = index.match(measured)
+            truth_of = {c: m for m, c in enumerate(kept)}
+            precision = float(np.mean([truth_of.get(c) == m for m, c in result.pairs])) if len(result.pairs) else 0.0
+            rows.append(_row(mesh.name, mesh.kind, "rigid", 0.0, trial, result, mesh.name, precision))
+            edge = mean_edge_length(mesh.vertices, mesh.faces)
+            for level in config.vertex_levels:
+                noisy = mesh.vertices + rng.normal(0, level * edge, mesh.vertices.shape)
+                result = index.match(graph_from_mesh("x", noisy @ random_rotations(rng, 1)[0].T, mesh.faces))
+                rows.append(_row(mesh.name, mesh.kind, "vertex_noise", level, trial, result, mesh.name))
+        v, f = trimesh.remesh.subdivide_to_size(obj.mesh.vertices, obj.mesh.faces,
+                                                config.remesh_edge_fraction * obj.bounding_radius_m)
+        v, f, _ = clean_mesh(v, f)
+        result = index.match(graph_from_mesh("x", v @ random_rotations(rng, 1)[0].T, f))
+        rows.append(_row(mesh.name, mesh.kind, "remeshed", config.remesh_edge_fraction, 0, result, mesh.name))
+        for extent in config.sfs_extents_px:
+            views = silhouette_views(obj, config.sfs_views, extent, config.seed, variant=config.variant)
+            for method in config.sfs_methods:
+                radius = 1.25 * obj.bounding_radius_m
+                carved = sphere_carving(views, radius) if method == "sphere" else voxel_hull(views, radius, 64)[1]
+                cv, cf, _ = clean_mesh(carved.vertices, carved.faces)
+                result = index.match(graph_from_mesh("x", cv, cf))
+                rows.append(_row(mesh.name, mesh.kind, f"sfs_{method}", extent, 0, result, mesh.name))
+    return rows
+
+
+def cnn_accuracy(run_dir: Path, extent_px: float) -> float:
+    """Crisp accuracy of a trained run in the 2-px extent bin ending at ``extent_px`` (its eval CSV)."""
+    path = Path(run_dir) / "eval" / "accuracy_vs_extent.csv"
+    require(path.is_file(), f"cnn_run: {path} is missing; run scripts/evaluate.py run_dir={run_dir} first")
+    rows = [r for r in read_csv(path) if r["sensor"] == "crisp"
+            and float(r["extent_lo_px"]) < extent_px <= float(r["extent_hi_px"])]
+    return float(rows[0]["accuracy"]) if rows else float("nan")
+
+
+def summary(rows: list[dict], config: RecognitionConfig) -> list[dict]:
+    """Recognition and wrong-answer rates per case and level (and the CNN at the silhouettes' extents)."""
+    out = []
+    for case, level in sorted({(r["case"], r["level"]) for r in rows}, key=lambda k: (k[0], k[1])):
+        sel = [r for r in rows if (r["case"], r["level"]) == (case, level)]
+        precision = [r["precision"] for r in sel if r["recognised"] and np.isfinite(r["precision"])]
+        cnn = cnn_accuracy(Path(config.cnn_run), level) if config.cnn_run and case.startswith("sfs") else float("nan")
+        out.append({"case": case, "level": level, "n": len(sel),
+                    "recognised": float(np.mean([r["recognised"] for r in sel])),
+                    "wrong": float(np.mean([r["wrong"] for r in sel])),
+                    "precision": float(np.mean(precision)) if precision else float("nan"), "cnn_accuracy": cnn})
+    return out
