@@ -17,8 +17,10 @@ measured set against a catalog follows star-tracker and LIDAR-reflector identifi
    turned into a rigid motion (Kabsch fit on the three pairs). The proposal that brings the
    most catalog keypoints within ``distance_tol`` x s of a measured one wins.
 
-The score is that inlier count over min(measured, catalog) size. Below ``min_score`` (or
-with fewer than 3 measured points) the answer is an explicit "no match". Triangles make
+The score is that inlier count over min(measured, catalog) size. Below ``min_score``, with
+fewer than ``min_inliers`` consistent pairs (three pairs always fit a rigid motion exactly,
+so a tiny measured set would otherwise score 1), or with fewer than 3 measured points, the
+answer is an explicit "no match". Triangles make
 the vote robust to missing and spurious keypoints; the rigid check then rejects the chance
 triangle matches that voting alone would count. This is the same two-stage design as
 star-tracker lost-in-space algorithms.
@@ -69,6 +71,7 @@ class MatchConfig:
     candidates: int = 3
     hypotheses: int = 300
     min_score: float = 0.65
+    min_inliers: int = 6
 
 
 def _triangles(graph: KeypointGraph, max_points: int) -> tuple[np.ndarray, np.ndarray]:
@@ -147,7 +150,7 @@ class GraphCatalog:
                 score, pairs = self._score(measured, g, r, t)
                 if score > best.score:
                     best = GraphMatch(self.graphs[g].name, score, pairs, r, t)
-        if best.score < self.config.min_score:
+        if best.score < self.config.min_score or len(np.unique(best.pairs[:, 0])) < self.config.min_inliers:
             return GraphMatch(None, best.score, best.pairs, best.rotation, best.translation)
         return best
 
