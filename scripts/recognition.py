@@ -1,8 +1,9 @@
 """Keypoint-graph recognition study: ``python scripts/recognition.py [recognition.cnn_run=RUN]``.
 
-Writes ``results.csv`` (object, kind, case, level, trial, predicted, recognised, wrong, score,
-precision), ``summary.csv`` (rates per case and level, with the CNN's accuracy at the
-silhouette extents when ``cnn_run`` is given) and ``report.json`` into the run folder.
+Writes into the run folder: ``results.csv`` (object, kind, case, level, trial, predicted,
+recognised, wrong, score, precision), ``graphs.npz`` (the catalog of keypoint graphs, for
+``load_graphs``), ``summary.csv`` (rates per case and level, with the CNN's accuracy at the
+silhouette extents when ``cnn_run`` is given) and ``report.json``.
 """
 
 from pathlib import Path
@@ -14,6 +15,7 @@ from omegaconf import DictConfig
 from prlearn.cli import plain, user_errors_exit
 from prlearn.config import build
 from prlearn.files import write_csv, write_json
+from prlearn.keypoints.graphs import save_graphs
 from prlearn.shape.recognition import RESULT_COLUMNS, RecognitionConfig, run_recognition, summary
 
 
@@ -23,7 +25,8 @@ def main(cfg: DictConfig) -> None:
     c = plain(cfg)
     out = Path(HydraConfig.get().runtime.output_dir)
     config = build(RecognitionConfig, c["recognition"], "recognition")
-    rows = run_recognition(config, c["progress"])
+    rows, graphs = run_recognition(config, c["progress"])
+    save_graphs(out / "graphs.npz", graphs)  # the catalog of keypoint graphs, reusable with load_graphs
     table = summary(rows, config)
     write_csv(out / "results.csv", rows, RESULT_COLUMNS)
     write_csv(out / "summary.csv", table, list(table[0]))

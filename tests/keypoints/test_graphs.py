@@ -55,6 +55,19 @@ def test_fewer_than_three_points_and_random_points_are_no_match(catalog):
         assert result.name is None or result.score < 0.5
 
 
+def test_graph_catalog_files_round_trip(tmp_path, catalog):
+    from prlearn.errors import PrlearnError
+    from prlearn.keypoints.graphs import load_graphs, save_graphs
+
+    graphs, _ = catalog
+    back = load_graphs(save_graphs(tmp_path / "graphs.npz", graphs))
+    assert [g.name for g in back] == [g.name for g in graphs]
+    np.testing.assert_array_equal(back[3].positions, graphs[3].positions)
+    (tmp_path / "bad.npz").write_bytes(b"nope")
+    with pytest.raises(PrlearnError, match="not a keypoint-graph catalog"):
+        load_graphs(tmp_path / "bad.npz")
+
+
 def test_kabsch_recovers_a_proper_rotation():
     rng = np.random.default_rng(5)
     src = rng.normal(size=(6, 3))
@@ -84,5 +97,8 @@ def test_recognition_script_writes_results_and_summary(tmp_path):
     assert {r["case"] for r in rows} == {"rigid", "vertex_noise", "remeshed", "sfs_voxel"} and len(rows) == 2 * 4
     rigid = [r for r in rows if r["case"] == "rigid"]
     assert all(r["recognised"] == "True" for r in rigid)  # a two-object catalog, own keypoints
+    from prlearn.keypoints.graphs import load_graphs
+
+    assert [g.name for g in load_graphs(tmp_path / "run" / "graphs.npz")] == ["bennu", "fuse"]
     summary = list(csv.DictReader((tmp_path / "run" / "summary.csv").open()))
     assert {"case", "level", "recognised", "wrong", "cnn_accuracy"} <= set(summary[0])

@@ -30,11 +30,13 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from scipy.spatial import cKDTree
 
-from prlearn.errors import require
+from prlearn.errors import PrlearnError, require
+from prlearn.files import atomic_writer
 
 
 @dataclass(frozen=True)
@@ -162,3 +164,25 @@ def graph_from_mesh(name: str, vertices, faces, operator: str = "cotangent", max
     kp = detect(vertices, faces, operator)
     keep = np.argsort(-np.abs(kp.responses), kind="stable")[:max_points]
     return KeypointGraph(name, kp.positions[keep], kp.scales[keep])
+
+
+def save_graphs(path, graphs: list[KeypointGraph]):
+    """Write a catalog of keypoint graphs to one ``.npz`` (atomically); returns the path."""
+    path = Path(path)
+    counts = np.array([len(g.positions) for g in graphs])
+    with atomic_writer(path) as f:
+        np.savez(f, names=np.array([g.name for g in graphs]), counts=counts,
+                 positions=np.concatenate([g.positions for g in graphs]), scales=np.concatenate([g.scales for g in graphs]))
+    return path
+
+
+def load_graphs(path) -> list[KeypointGraph]:
+    """Read a catalog written by :func:`save_graphs`; a one-line error for anything else."""
+    path = Path(path)
+    try:
+        with np.load(path) as data:
+            bounds = np.concatenate([[0], np.cumsum(data["counts"])])
+            return [KeypointGraph(str(n), data["positions"][a:b], data["scales"][a:b])
+                    for n, a, b in zip(data["names"], bounds[:-1], bounds[1:])]
+    except (OSError, KeyError, ValueError) as exc:
+        raise PrlearnError(f"{path}: not a keypoint-graph catalog ({exc})") from None

@@ -76,8 +76,8 @@ def _rigid(graph: KeypointGraph, rng) -> tuple[KeypointGraph, np.ndarray]:
     return KeypointGraph("measured", np.vstack([p, extra]), scales), np.flatnonzero(keep)
 
 
-def run_recognition(config: RecognitionConfig, progress: bool = True) -> list[dict]:
-    """Every case x level x trial for every object; the catalog is all configured objects."""
+def run_recognition(config: RecognitionConfig, progress: bool = True) -> tuple[list[dict], list[KeypointGraph]]:
+    """Every case x level x trial for every object, and the catalog of graphs (all configured objects)."""
     catalog_objects = {o.name: o for o in load_catalog()}
     names = tuple(config.objects) or tuple(catalog_objects)
     meshes = study_meshes(RepeatabilityConfig(meshes=names, max_edge_fraction=config.edge_fraction))
@@ -111,7 +111,7 @@ def run_recognition(config: RecognitionConfig, progress: bool = True) -> list[di
                 cv, cf, _ = clean_mesh(carved.vertices, carved.faces)
                 result = index.match(graph_from_mesh("x", cv, cf))
                 rows.append(_row(mesh.name, mesh.kind, f"sfs_{method}", extent, 0, result, mesh.name))
-    return rows
+    return rows, graphs
 
 
 def cnn_accuracy(run_dir: Path, extent_px: float) -> float:
