@@ -75,6 +75,21 @@ def _tangent_hessians(vertices, faces, values, indices) -> np.ndarray:
     return out
 
 
+def space_keypoints(space: ScaleSpace, vertices: np.ndarray, faces: np.ndarray, dog: DogConfig = DogConfig()) -> Keypoints:
+    """Keypoints of a built scale space: DoG extrema, the optional edge test, scales as sigma (lengths)."""
+    idx, level, response = dog_extrema(space, faces, dog)
+    if dog.edge_ratio is not None and len(idx):
+        require(dog.edge_ratio > 1, f"dog.edge_ratio: must be > 1, got {dog.edge_ratio}")
+        keep = np.zeros(len(idx), dtype=bool)
+        for n in np.unique(level):
+            at = level == n
+            hess = _tangent_hessians(vertices, faces, space.dog()[n], idx[at])
+            tr, det = hess[:, 0, 0] + hess[:, 1, 1], np.linalg.det(hess)
+            keep[at] = (det > 0) & (tr**2 / np.where(det > 0, det, 1) < (dog.edge_ratio + 1) ** 2 / dog.edge_ratio)
+        idx, level, response = idx[keep], level[keep], response[keep]
+    return Keypoints(idx, vertices[idx], space.sigmas[level], response, level)
+
+
 def detect(vertices, faces, operator: str = "mesh", signal=None, scale_space: ScaleSpaceConfig = ScaleSpaceConfig(),
            dog: DogConfig = DogConfig(), **operator_params) -> Keypoints:
     """DoG keypoints of ``signal`` (default: mean curvature) diffused with the LBO ``operator``.
@@ -88,14 +103,4 @@ def detect(vertices, faces, operator: str = "mesh", signal=None, scale_space: Sc
     stiffness, mass = laplacian(v, f, operator, **operator_params)
     space = build_scale_space(stiffness, mass, u, scale_space.times(mean_edge_length(v, f)), scale_space.solver,
                               scale_space.rtol)
-    idx, level, response = dog_extrema(space, f, dog)
-    if dog.edge_ratio is not None and len(idx):
-        require(dog.edge_ratio > 1, f"dog.edge_ratio: must be > 1, got {dog.edge_ratio}")
-        keep = np.zeros(len(idx), dtype=bool)
-        for n in np.unique(level):
-            at = level == n
-            hess = _tangent_hessians(v, f, space.dog()[n], idx[at])
-            tr, det = hess[:, 0, 0] + hess[:, 1, 1], np.linalg.det(hess)
-            keep[at] = (det > 0) & (tr**2 / np.where(det > 0, det, 1) < (dog.edge_ratio + 1) ** 2 / dog.edge_ratio)
-        idx, level, response = idx[keep], level[keep], response[keep]
-    return Keypoints(idx, v[idx], space.sigmas[level], response, level)
+    return space_keypoints(space, v, f, dog)

@@ -37,6 +37,7 @@ from scipy.spatial import cKDTree
 
 from prlearn.errors import PrlearnError, require
 from prlearn.files import atomic_writer
+from prlearn.keypoints.dog import detect
 
 
 @dataclass(frozen=True)
@@ -159,11 +160,8 @@ class GraphCatalog:
 
 def graph_from_mesh(name: str, vertices, faces, operator: str = "cotangent", max_points: int = 30) -> KeypointGraph:
     """The keypoint graph of a mesh: its ``max_points`` strongest DoG keypoints (mean curvature, ``operator``)."""
-    from prlearn.keypoints.dog import detect
-
-    kp = detect(vertices, faces, operator)
-    keep = np.argsort(-np.abs(kp.responses), kind="stable")[:max_points]
-    return KeypointGraph(name, kp.positions[keep], kp.scales[keep])
+    kp = detect(vertices, faces, operator).strongest(max_points)
+    return KeypointGraph(name, kp.positions, kp.scales)
 
 
 def save_graphs(path, graphs: list[KeypointGraph]):

@@ -38,6 +38,12 @@ class Keypoints:
     def __len__(self) -> int:
         return len(self.indices)
 
+    def strongest(self, count: int) -> Keypoints:
+        """The ``count`` keypoints of largest |response|, in their original order."""
+        keep = np.sort(np.argsort(-np.abs(self.responses), kind="stable")[:count])
+        return Keypoints(self.indices[keep], self.positions[keep], self.scales[keep], self.responses[keep],
+                         self.levels[keep])
+
     def table(self) -> np.ndarray:
         return np.column_stack([self.indices, self.positions, self.scales, self.responses, self.levels])
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from prlearn.files import write_csv, write_json
 from prlearn.keypoints.dog import detect
-from prlearn.keypoints.study import RESULT_COLUMNS, RepeatabilityConfig, median_table, run_repeatability, strongest, study_meshes
+from prlearn.keypoints.study import RESULT_COLUMNS, RepeatabilityConfig, median_table, run_repeatability, study_meshes
 from prlearn.viz.keypoints import render_keypoints
 from prlearn.viz.repeatability import plot_repeatability
 
@@ -45,7 +45,7 @@ def picture_outputs(study: RepeatabilityConfig, picture: KeypointPictureConfig, 
     mesh = study_meshes(replace(study, meshes=candidates))[0]  # the bunny is skipped without pymeshlab
     keypoints = detect(mesh.vertices, mesh.faces, picture.operator)
     keypoints.save(out / "keypoints.ply")
-    render_keypoints(mesh.vertices, mesh.faces, strongest(keypoints, picture.max_keypoints), out / "keypoints.png",
+    render_keypoints(mesh.vertices, mesh.faces, keypoints.strongest(picture.max_keypoints), out / "keypoints.png",
                      picture.size_px, picture.spp, picture.view, picture.variant)
     return {"mesh": mesh.name, "operator": picture.operator, "keypoints": len(keypoints),
             "scales": [float(np.min(keypoints.scales)), float(np.max(keypoints.scales))] if len(keypoints) else []}

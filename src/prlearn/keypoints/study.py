@@ -32,7 +32,7 @@ from tqdm import tqdm
 
 from prlearn.catalog import load_catalog
 from prlearn.errors import require
-from prlearn.keypoints.dog import DogConfig, dog_extrema
+from prlearn.keypoints.dog import DogConfig, space_keypoints
 from prlearn.keypoints.harris import harris3d, harris3d_mesh
 from prlearn.keypoints.keypoint_set import Keypoints
 from prlearn.keypoints.repeatability import THRESHOLDS, repeatability
@@ -121,20 +121,12 @@ class DogDetector:
     def __call__(self, vertices: np.ndarray, signal: np.ndarray, operator=None) -> Keypoints:
         stiffness, mass, times = operator or self.clean
         space = build_scale_space(stiffness, mass, signal, times)
-        idx, level, response = dog_extrema(space, self.faces, DogConfig(self.config.contrast))
-        return Keypoints(idx, vertices[idx], space.sigmas[level], response, level)
-
-
-def strongest(keypoints: Keypoints, count: int) -> Keypoints:
-    """The ``count`` keypoints of largest |response|."""
-    keep = np.sort(np.argsort(-np.abs(keypoints.responses), kind="stable")[:count])
-    return Keypoints(keypoints.indices[keep], keypoints.positions[keep], keypoints.scales[keep],
-                     keypoints.responses[keep], keypoints.levels[keep])
+        return space_keypoints(space, vertices, self.faces, DogConfig(self.config.contrast))
 
 
 def _compare(model: Keypoints, scene: Keypoints, clean_vertices: np.ndarray, edge: float, match_count: bool) -> dict:
     if match_count:
-        scene = strongest(scene, len(model))
+        scene = scene.strongest(len(model))
     model, scene = (Keypoints(k.indices, clean_vertices[k.indices], k.scales, k.responses, k.levels)
                     for k in (model, scene))  # both at their vertices' clean positions
     out = {}
