@@ -17,6 +17,15 @@ def test_auroc_agrees_with_pair_counting():
     assert metrics.auroc(known, novel) == pytest.approx(pairs, abs=1e-12)
 
 
+def test_auroc_by_group_scores_each_novel_object_against_all_known():
+    known = np.array([0.0, 0.1, 0.2, 0.3])
+    novel = np.array([0.9, 0.8, 0.05, 0.15])
+    groups = np.array(["easy", "easy", "hard", "hard"])
+    by_group = metrics.auroc_by_group(known, novel, groups)
+    assert by_group == {"easy": 1.0, "hard": pytest.approx(metrics.auroc(known, novel[2:]))}
+    assert by_group["hard"] == 0.375  # 3 of the 8 (known, novel) pairs have the novel image higher
+
+
 def test_rejection_at_recall():
     known = np.linspace(0, 1, 101)
     novel = np.array([0.9, 0.96, 0.99, 2.0])

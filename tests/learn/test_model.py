@@ -45,6 +45,13 @@ def test_normalization_ignores_exposure_bias_and_position():
     assert torch.allclose(reference, shifted, atol=2e-3)
 
 
+def test_background_is_the_lower_pixel_quantile():
+    norm = InputNormalization(size=32, quantile=0.25, gamma=0.5, crop_scale=2.5)
+    flat = torch.rand(5, 37 * 41)
+    expected = torch.quantile(flat, 0.25, dim=1, keepdim=True, interpolation="lower")
+    assert torch.equal(norm.background(flat), expected)
+
+
 def test_normalization_gives_one_scale_whatever_the_extent():
     norm = InputNormalization(size=32, quantile=0.25, gamma=1.0, crop_scale=2.5)
     small, large = norm(blob(sigma=3.0)), norm(blob(sigma=6.0))

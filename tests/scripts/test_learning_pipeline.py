@@ -42,9 +42,10 @@ def test_pipeline_writes_checkpoints_report_and_onnx(smoke_run):
     assert {r["sensor"] for r in report["accuracy_by_bin"]} == {"crisp", "blurry"}
     assert len(report["accuracy_by_bin"]) == 10
     assert 0.0 <= report["novelty"]["energy"]["auroc"] <= 1.0
+    assert set(report["novelty"]["energy"]["auroc_by_object"]) == set(report["novelty"]["novel_objects"])
     assert report["accuracy"] > 0.3  # it learns: chance is 1/6 (measured 0.57 on the smoke data)
     for name in ("confusion.png", "accuracy_vs_extent.png", "novelty.png", "confusion.csv",
-                 "accuracy_vs_extent.csv", "accuracy_by_object.csv"):
+                 "accuracy_vs_extent.csv", "accuracy_by_object.csv", "novelty_by_object.csv"):
         assert (run / "eval" / name).stat().st_size > 100
     extents = np.loadtxt(run / "eval" / "accuracy_vs_extent.csv", delimiter=",", skiprows=1, usecols=1)
     assert extents.min() <= 2.0  # the sweep reaches down to 2 px

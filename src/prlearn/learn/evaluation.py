@@ -163,12 +163,21 @@ def mahalanobis_scores(recognizer: PhaseBinnedRecognizer, train: dict[int, BinIm
     return out
 
 
-def _novelty(known_logits: np.ndarray, novel_logits: np.ndarray, known_extra: dict, novel_extra: dict) -> dict:
+def _novelty(known_logits: np.ndarray, novel_logits: np.ndarray, known_extra: dict, novel_extra: dict,
+             novel_objects: np.ndarray) -> dict:
+    """AUROC, rejection at 95 % recall of known images, and AUROC per held-out object, for every score."""
     known = {**metrics.novelty_scores(known_logits), **known_extra}
     novel = {**metrics.novelty_scores(novel_logits), **novel_extra}
     return {name: {"auroc": metrics.auroc(known[name], novel[name]),
-                   "rejected_at_95_recall": metrics.rejection_at_recall(known[name], novel[name], 0.95)}
+                   "rejected_at_95_recall": metrics.rejection_at_recall(known[name], novel[name], 0.95),
+                   "auroc_by_object": metrics.auroc_by_group(known[name], novel[name], novel_objects)}
             for name in known}
+
+
+def _novelty_table(novelty: dict) -> list[dict]:
+    """Rows (score, object, auroc) of the per-object novelty AUROC, for ``novelty_by_object.csv``."""
+    return [{"score": name, "object": obj, "auroc": value}
+            for name, result in novelty.items() for obj, value in result["auroc_by_object"].items()]
 
 
 def _write_tables(out: Path, tables: dict[str, list[dict]], confusion: np.ndarray, names: tuple[str, ...]) -> None:
@@ -215,6 +224,9 @@ def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool
     _write_tables(out, tables, confusion, names)
     train = {k: load_bin(sets["test"], k, "train", sensors, classes=names) for k in range(len(recognizer.bins))}
     known_m, novel_m = mahalanobis_scores(recognizer, train, [data["test"], data["novel"]])
+    novelty = _novelty(logits["test"], logits["novel"], {"mahalanobis": known_m}, {"mahalanobis": novel_m},
+                       data["novel"].objects)
+    write_csv(out / "novelty_by_object.csv", _novelty_table(novelty), ["score", "object", "auroc"])
     report = {
         "run_dir": str(run_dir), "source": source, "test_images": len(data["test"]),
         "accuracy": float(correct["test"].mean()),
@@ -223,7 +235,7 @@ def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool
                                                                          data["test"].labels),
         "novelty": {"known_images": len(data["test"]), "novel_images": len(data["novel"]),
                     "novel_objects": sorted(set(data["novel"].objects)),
-                    **_novelty(logits["test"], logits["novel"], {"mahalanobis": known_m}, {"mahalanobis": novel_m})},
+                    **novelty},
         "figures": _figures(out, confusion, names, tables["accuracy_vs_extent"], logits["test"], logits["novel"]),
     }
     write_json(out / "report.json", report)

@@ -55,6 +55,11 @@ def rejection_at_recall(known: np.ndarray, novel: np.ndarray, recall: float = 0.
     return float((novel > threshold).mean())
 
 
+def auroc_by_group(known: np.ndarray, novel: np.ndarray, groups: np.ndarray) -> dict[str, float]:
+    """AUROC of each group of novel images (e.g. each held-out object) against all known images."""
+    return {str(g): auroc(known, novel[groups == g]) for g in np.unique(groups)}
+
+
 def grouped_accuracy(correct: np.ndarray, groups: np.ndarray) -> dict:
     """Accuracy and count per group value."""
     return {str(g): {"accuracy": float(correct[groups == g].mean()), "count": int((groups == g).sum())}

@@ -1,0 +1,1 @@
+- {train_deg: [104, 138], operational_deg: [108, 134]}
