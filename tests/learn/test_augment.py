@@ -2,7 +2,7 @@ import pytest
 import torch
 
 from prlearn.errors import PrlearnError
-from prlearn.learn.augment import Augmentation
+from prlearn.learn.augment import Augmentation, cyclic_shifts, quarter_turns
 
 
 def images(n=16, size=12):
@@ -20,6 +20,19 @@ def test_rotations_are_exact_quarter_turns_of_each_image():
     out = Augmentation(rot90=True, shift_px=0)(x, torch.Generator().manual_seed(2))
     turns = [next(k for k in range(4) if torch.equal(torch.rot90(x[i], k, dims=(1, 2)), out[i])) for i in range(len(x))]
     assert len(set(turns)) > 1  # not all the same turn
+
+
+def test_shifts_are_cyclic_rolls_of_each_image():
+    x = images(n=5, size=9)
+    shifts = torch.tensor([[0, 0], [1, -2], [-1, 3], [2, 2], [-2, -1]])
+    out = cyclic_shifts(x, shifts)
+    for i, (dy, dx) in enumerate(shifts.tolist()):
+        assert torch.equal(out[i], torch.roll(x[i], (dy, dx), dims=(1, 2)))
+
+
+def test_quarter_turns_need_square_images():
+    with pytest.raises(PrlearnError, match="optim.augment.rot90"):
+        quarter_turns(torch.zeros(2, 1, 8, 6), torch.tensor([1, 0]))
 
 
 def test_same_generator_seed_same_batch():

@@ -36,14 +36,13 @@ class Augmentation:
         n = images.shape[0]
         if self.rot90:
             turns = torch.randint(0, 4, (n,), generator=generator)
-            images = torch.stack([torch.rot90(im, int(k), dims=(1, 2)) for im, k in zip(images, turns)])
+            images = quarter_turns(images, turns)
         if self.flip:
             mirrored = torch.rand(n, generator=generator) < 0.5
             images = torch.where(mirrored.reshape(-1, 1, 1, 1), torch.flip(images, dims=(3,)), images)
         if self.shift_px:
             shifts = torch.randint(-self.shift_px, self.shift_px + 1, (n, 2), generator=generator)
-            images = torch.stack([torch.roll(im, (int(dy), int(dx)), dims=(1, 2))
-                                  for im, (dy, dx) in zip(images, shifts)])
+            images = cyclic_shifts(images, shifts)
         lo, hi = self.flux_scale
         if hi > lo or lo != 1.0:
             images = images * (lo + (hi - lo) * torch.rand(n, 1, 1, 1, generator=generator))
@@ -52,3 +51,20 @@ class Augmentation:
             sigma = self.noise_std * torch.rand(n, 1, 1, 1, generator=generator) * peak
             images = images + sigma * torch.randn(images.shape, generator=generator)
         return images.clamp(0.0, 1.0)
+
+
+def quarter_turns(images: torch.Tensor, turns: torch.Tensor) -> torch.Tensor:
+    """Image i of square images [N, C, H, H] turned by ``turns[i]`` quarter turns (``torch.rot90`` sense), no loop."""
+    require(images.shape[2] == images.shape[3],
+            f"optim.augment.rot90: quarter turns need square images, got {tuple(images.shape[2:])}; set rot90=false")
+    candidates = torch.stack([torch.rot90(images, k, dims=(2, 3)) for k in range(4)])
+    return candidates[turns, torch.arange(images.shape[0])]
+
+
+def cyclic_shifts(images: torch.Tensor, shifts: torch.Tensor) -> torch.Tensor:
+    """Image i of [N, C, H, W] rolled by ``shifts[i] = (rows, columns)`` pixels (``torch.roll`` sense), by gathering."""
+    n, c, h, w = images.shape
+    rows = (torch.arange(h)[None, :] - shifts[:, :1]) % h  # [N, H]
+    cols = (torch.arange(w)[None, :] - shifts[:, 1:]) % w  # [N, W]
+    index = (rows[:, :, None] * w + cols[:, None, :]).reshape(n, 1, h * w).expand(n, c, h * w)
+    return torch.gather(images.reshape(n, c, h * w), 2, index).reshape(n, c, h, w)
