@@ -3,6 +3,7 @@
 experiment_name: quick
 dataset:
   name: quick
-  images_per_object_per_bin: 400   # 280 train / 60 val / 60 test per object and bin
+  images_per_object_per_bin: 800   # 640 train / 80 val / 80 test per object and bin
+  splits: {train: 0.8, val: 0.1, test: 0.1}
 trainer:
-  max_epochs: 14
+  max_epochs: 5                    # more views, fewer epochs: better in the same time (docs/recognition.md)

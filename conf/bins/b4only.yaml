@@ -1,1 +1,0 @@
-- {train_deg: [104, 138], operational_deg: [108, 134]}
