@@ -7,7 +7,9 @@
   spacecraft are close to mirror-symmetric, asteroids are not, so this is a choice.
 - Integer shifts: the object's offset from the image centre is a nuisance, not identity.
 - Flux scaling and added Gaussian noise: exposure and read noise vary between cameras.
-All act on images [N, 1, H, W] (raw / 65535) before the network's own normalisation.
+All act on images [N, 1, H, W] (raw / 65535) before the network's own normalisation, which
+centres, orients and peak-normalises the crop: turns, shifts and flux scaling then change
+what the network sees only by resampling; the added noise and the flips remain.
 """
 
 from __future__ import annotations
