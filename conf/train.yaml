@@ -16,6 +16,7 @@ bin: all
 seed: 0
 progress: true
 warm_start: true             # bin k starts from bin k-1's best weights (bins train in order); false: from scratch
+warm_epochs: null            # epochs of a warm-started bin (null: trainer.max_epochs, like bin 0)
 
 render:
   variant: auto

@@ -44,12 +44,22 @@ def _loggers(folder: Path) -> list:
     return loggers
 
 
-def _trainer(cfg: dict, folder: Path, progress: bool) -> L.Trainer:
+def trainer_settings(cfg: dict, bin_index: int) -> dict:
+    """The ``trainer`` mapping for one bin: a warm-started bin trains ``warm_epochs`` epochs when that is set."""
+    settings = dict(cfg["trainer"])
+    warm_epochs = cfg.get("warm_epochs")
+    if warm_epochs is not None and cfg.get("warm_start", False) and bin_index > 0:
+        require(isinstance(warm_epochs, int) and warm_epochs > 0, f"warm_epochs: must be a positive integer, got {warm_epochs!r}")
+        settings["max_epochs"] = warm_epochs
+    return settings
+
+
+def _trainer(cfg: dict, folder: Path, progress: bool, bin_index: int) -> L.Trainer:
     checkpoint = ModelCheckpoint(dirpath=folder / "checkpoints", filename="best", monitor="val_acc", mode="max",
                                  save_last=True)
     try:
         return L.Trainer(default_root_dir=folder, logger=_loggers(folder), callbacks=[checkpoint],
-                         enable_progress_bar=progress, enable_model_summary=False, **cfg["trainer"])
+                         enable_progress_bar=progress, enable_model_summary=False, **trainer_settings(cfg, bin_index))
     except (TypeError, ValueError) as exc:  # Lightning's own message names the bad argument
         raise PrlearnError(f"trainer: {exc}".splitlines()[0]) from None
 
@@ -68,7 +78,7 @@ def train_bin(cfg: dict, run_dir: Path, bin_index: int, dataset: Path, progress:
                                        data.get("in_memory", "auto"), int(data.get("num_workers", 0)), seed)
     module = RecognizerModule(model_config(cfg).as_dict(), recipe_dict(cfg), list(names), bin_index, seed)
     folder = bin_dir(run_dir, bin_index)
-    trainer = _trainer(cfg, folder, progress)
+    trainer = _trainer(cfg, folder, progress, bin_index)
     last = checkpoint_path(run_dir, bin_index, "last")
     if cfg.get("warm_start", False) and bin_index > 0 and not last.is_file():
         warm_start(module, run_dir, bin_index)
