@@ -18,7 +18,7 @@ def test_without_warm_start_or_warm_epochs_every_bin_trains_max_epochs():
     assert trainer_settings({**CFG, "warm_epochs": None}, 3)["max_epochs"] == 9
 
 
-@pytest.mark.parametrize("bad", [0, -2, 2.5, "four"])
+@pytest.mark.parametrize("bad", [0, -2, 2.5, "four", True])
 def test_bad_warm_epochs_is_a_one_line_error(bad):
     with pytest.raises(PrlearnError, match="warm_epochs"):
         trainer_settings({**CFG, "warm_epochs": bad}, 1)

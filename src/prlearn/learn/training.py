@@ -49,7 +49,8 @@ def trainer_settings(cfg: dict, bin_index: int) -> dict:
     settings = dict(cfg["trainer"])
     warm_epochs = cfg.get("warm_epochs")
     if warm_epochs is not None and cfg.get("warm_start", False) and bin_index > 0:
-        require(isinstance(warm_epochs, int) and warm_epochs > 0, f"warm_epochs: must be a positive integer, got {warm_epochs!r}")
+        require(isinstance(warm_epochs, int) and not isinstance(warm_epochs, bool) and warm_epochs > 0,
+                f"warm_epochs: must be a positive integer, got {warm_epochs!r}")
         settings["max_epochs"] = warm_epochs
     return settings
 
