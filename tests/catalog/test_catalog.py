@@ -3,6 +3,7 @@ import pytest
 import trimesh
 
 from prlearn.catalog import BUILTIN_NAMES, load_catalog, select_objects
+from prlearn.catalog.descriptor import d2_descriptor
 from prlearn.errors import PrlearnError
 
 
@@ -52,20 +53,9 @@ def test_catalog_is_deterministic(catalog):
         np.testing.assert_array_equal(a.mesh.vertices, b.mesh.vertices)
 
 
-def _d2_descriptor(mesh: trimesh.Trimesh, seed: int) -> np.ndarray:
-    """Osada et al. (2002) D2 shape distribution, scale-normalised by the bounding radius, plus axis ratios."""
-    rng = np.random.default_rng(seed)
-    pts, _ = trimesh.sample.sample_surface(mesh, 4000, seed=seed)
-    pts = pts / np.linalg.norm(mesh.vertices, axis=1).max()
-    i = rng.integers(0, len(pts), (200000, 2))
-    h, _ = np.histogram(np.linalg.norm(pts[i[:, 0]] - pts[i[:, 1]], axis=1), bins=32, range=(0, 2))
-    axes = np.sqrt(np.sort(np.linalg.eigvalsh(np.cov(pts.T))))
-    return np.concatenate([h / h.sum(), axes / axes[-1]])
-
-
 def test_objects_are_distinct_in_shape(catalog):
-    a = np.array([_d2_descriptor(o.mesh, 0) for o in catalog])
-    b = np.array([_d2_descriptor(o.mesh, 1) for o in catalog])
+    a = np.array([d2_descriptor(o.mesh, 0) for o in catalog])
+    b = np.array([d2_descriptor(o.mesh, 1) for o in catalog])
     resampling = np.abs(a - b).sum(1).max()
     between = np.abs(a[:, None] - a[None]).sum(-1) + np.eye(len(a)) * 1e9
     assert between.min() > 3 * resampling

@@ -17,7 +17,9 @@ import trimesh
 import yaml
 
 from prlearn.catalog.asteroids import ASTEROIDS
+from prlearn.catalog.descriptor import d2_descriptor
 from prlearn.catalog.novel import NOVEL_ASTEROIDS, NOVEL_SATELLITES
+from prlearn.catalog.outliers import OUTLIER_NAMES, outlier_object
 from prlearn.catalog.parts import assemble
 from prlearn.catalog.satellites import SATELLITES
 from prlearn.errors import PrlearnError, require
@@ -63,6 +65,8 @@ _ASTEROID_BUILDERS = {**ASTEROIDS, **NOVEL_ASTEROIDS}
 
 
 def _builtin(name: str) -> tuple[str, trimesh.Trimesh, np.ndarray, tuple[str, ...]]:
+    if name.startswith("outlier_"):
+        return outlier_object(name, _object_seed(name), _reference_descriptors())
     if name in _SATELLITE_BUILDERS:
         mesh, face_material, names = assemble(_SATELLITE_BUILDERS[name]())
         return "satellite", mesh, face_material, names
@@ -74,11 +78,19 @@ def _builtin(name: str) -> tuple[str, trimesh.Trimesh, np.ndarray, tuple[str, ..
 BUILTIN_NAMES = tuple(SATELLITES) + tuple(ASTEROIDS)
 #: The held-out objects of ``prlearn.catalog.novel`` (``catalog.path: novel``), never in training.
 NOVEL_NAMES = tuple(NOVEL_SATELLITES) + tuple(NOVEL_ASTEROIDS)
+#: Named sets ``catalog.path`` may give instead of a YAML file.
+NAMED_CATALOGS = {"novel": NOVEL_NAMES, "outliers": OUTLIER_NAMES}
 
 
 @functools.lru_cache(maxsize=None)
 def _builtin_cached(name: str):
     return _builtin(name)
+
+
+@functools.lru_cache(maxsize=None)
+def _reference_descriptors() -> np.ndarray:
+    """D2 signatures of the catalog and held-out objects, which outlier objects must keep away from."""
+    return np.stack([d2_descriptor(_builtin_cached(n)[1]) for n in BUILTIN_NAMES + NOVEL_NAMES])
 
 
 def builtin_objects(names: tuple[str, ...] = BUILTIN_NAMES) -> list[CatalogObject]:
@@ -141,7 +153,8 @@ def _read_yaml(path: Path) -> dict:
 
 def load_catalog(path: str | Path | None = None) -> list[CatalogObject]:
     """The object catalog: the 14 built-ins (``None``), the held-out novelty objects (``"novel"``,
-    labelled in NOVEL_NAMES order), or those of a user catalog YAML.
+    labelled in NOVEL_NAMES order), the random outlier-exposure objects (``"outliers"``,
+    :mod:`prlearn.catalog.outliers`), or those of a user catalog YAML.
 
     A YAML has a top-level ``objects:`` list of entries with ``name``, ``kind``
     (satellite/asteroid), ``mesh`` (any format trimesh reads, relative to the YAML) and
@@ -152,8 +165,8 @@ def load_catalog(path: str | Path | None = None) -> list[CatalogObject]:
     """
     if path is None:
         return builtin_objects()
-    if str(path) == "novel":
-        return builtin_objects(NOVEL_NAMES)
+    if str(path) in NAMED_CATALOGS:
+        return builtin_objects(NAMED_CATALOGS[str(path)])
     path = Path(path)
     doc = _read_yaml(path)
     objects = builtin_objects() if doc.get("include_builtin", True) else []
