@@ -28,6 +28,9 @@ data:
   batch_size: 128
   in_memory: auto            # auto: hold a bin's uint16 images in RAM when they fit in half the free RAM
   num_workers: 0             # > 0 when images are read lazily from disk
+  outliers:                  # outlier exposure (when optim.outlier_weight > 0): random objects of catalog.path=outliers,
+    images_per_object_per_bin: 20   # rendered like the dataset into <dataset.name>_outliers, all train split
+    seed: 3003
 
 trainer:                     # passed to lightning.Trainer as is
   max_epochs: 20

@@ -8,6 +8,7 @@ render:
   batch_size: 256
 data:
   batch_size: 256
+  outliers: {images_per_object_per_bin: 100}
 trainer:
   max_epochs: 40
   accelerator: auto

@@ -19,6 +19,7 @@ model:
   head_pool: 2
 data:
   batch_size: 32
+  outliers: {images_per_object_per_bin: 2}
 trainer:
   max_epochs: 8
   log_every_n_steps: 1

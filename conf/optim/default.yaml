@@ -6,6 +6,7 @@ momentum: 0.9
 weight_decay: 1.0e-4
 schedule: onecycle
 label_smoothing: 0.05
+outlier_weight: 0.2      # outlier exposure (Hendrycks et al. 2019) on data.outliers; 0: off (docs/recognition.md)
 augment:
   rot90: true          # roll about the boresight by multiples of 90 deg
   shift_px: 2

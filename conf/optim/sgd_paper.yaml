@@ -6,6 +6,7 @@ momentum: 0.0
 weight_decay: 0.0
 schedule: constant
 label_smoothing: 0.0
+outlier_weight: 0.0    # no outlier exposure in the seed recipe
 augment:
   rot90: false
   shift_px: 0

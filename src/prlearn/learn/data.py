@@ -17,7 +17,7 @@ from pathlib import Path
 import lightning as L
 import numpy as np
 import torch
-from torch.utils.data import DataLoader, Dataset
+from torch.utils.data import ConcatDataset, DataLoader, Dataset
 
 from prlearn.errors import PrlearnError, require
 from prlearn.files import read_csv, read_png
@@ -168,14 +168,21 @@ def _read_all(paths: list[Path], keep: bool = True) -> np.ndarray | None:
 
 
 class RecognitionDataModule(L.LightningDataModule):
-    """Train/val/test images of one phase bin, all sensor settings mixed (crisp and blurry)."""
+    """Train/val/test images of one phase bin, all sensor settings mixed (crisp and blurry).
+
+    ``outliers``: a dataset of objects outside the catalog (``catalog.path: outliers``)
+    whose images of this bin join the training set with label -1 (outlier exposure).
+    """
 
     def __init__(self, dataset: str | Path, bin_index: int, sensors: tuple[str, ...] = ("crisp", "blurry"),
-                 batch_size: int = 128, in_memory: str | bool = "auto", num_workers: int = 0, seed: int = 0):
+                 batch_size: int = 128, in_memory: str | bool = "auto", num_workers: int = 0, seed: int = 0,
+                 outliers: str | Path | None = None):
         super().__init__()
         self.dataset, self.bin_index, self.sensors = Path(dataset), bin_index, tuple(sensors)
         self.batch_size, self.in_memory, self.num_workers, self.seed = batch_size, in_memory, num_workers, seed
+        self.outlier_dataset = None if outliers is None else Path(outliers)
         self.splits: dict[str, BinImages] = {}
+        self.outliers: BinImages | None = None
 
     def setup(self, stage: str | None = None) -> None:
         if self.splits:
@@ -183,18 +190,24 @@ class RecognitionDataModule(L.LightningDataModule):
         rows = read_manifest(self.dataset)
         for split in ("train", "val", "test"):
             self.splits[split] = load_bin(self.dataset, self.bin_index, split, self.sensors, self.in_memory, rows)
+        if self.outlier_dataset is not None:
+            self.outliers = load_bin(self.outlier_dataset, self.bin_index, "train", self.sensors, self.in_memory,
+                                     classes=class_names(rows))
+            known = set(class_names(rows)) & set(self.outliers.objects)
+            require(not known, f"{self.outlier_dataset}: outlier dataset holds catalog object(s) {sorted(known)}")
 
-    def _loader(self, split: str, shuffle: bool) -> DataLoader:
+    def _loader(self, data: Dataset, shuffle: bool) -> DataLoader:
         generator = torch.Generator().manual_seed(self.seed)
-        return DataLoader(self.splits[split], batch_size=self.batch_size, shuffle=shuffle, generator=generator,
+        return DataLoader(data, batch_size=self.batch_size, shuffle=shuffle, generator=generator,
                           num_workers=self.num_workers, persistent_workers=self.num_workers > 0,
-                          drop_last=shuffle and len(self.splits[split]) > self.batch_size)
+                          drop_last=shuffle and len(data) > self.batch_size)
 
     def train_dataloader(self) -> DataLoader:
-        return self._loader("train", shuffle=True)
+        train = self.splits["train"]
+        return self._loader(train if self.outliers is None else ConcatDataset([train, self.outliers]), shuffle=True)
 
     def val_dataloader(self) -> DataLoader:
-        return self._loader("val", shuffle=False)
+        return self._loader(self.splits["val"], shuffle=False)
 
     def test_dataloader(self) -> DataLoader:
-        return self._loader("test", shuffle=False)
+        return self._loader(self.splits["test"], shuffle=False)

@@ -164,11 +164,17 @@ def mahalanobis_scores(recognizer: PhaseBinnedRecognizer, train: dict[int, BinIm
 
 
 def _novelty(known_logits: np.ndarray, novel_logits: np.ndarray, known_extra: dict, novel_extra: dict,
-             novel_objects: np.ndarray) -> dict:
-    """AUROC, rejection at 95 % recall of known images, and AUROC per held-out object, for every score."""
+             novel_objects: np.ndarray, known_correct: np.ndarray) -> dict:
+    """AUROC, rejection at 95 % recall of known images, and AUROC per held-out object, for every score.
+
+    ``auroc_correct_known`` compares the novel images with the correctly recognised known
+    images only: misrecognised known images are as unsure as novel ones, so the gap to
+    ``auroc`` is what better recognition alone would add.
+    """
     known = {**metrics.novelty_scores(known_logits), **known_extra}
     novel = {**metrics.novelty_scores(novel_logits), **novel_extra}
     return {name: {"auroc": metrics.auroc(known[name], novel[name]),
+                   "auroc_correct_known": metrics.auroc(known[name][known_correct], novel[name]),
                    "rejected_at_95_recall": metrics.rejection_at_recall(known[name], novel[name], 0.95),
                    "auroc_by_object": metrics.auroc_by_group(known[name], novel[name], novel_objects)}
             for name in known}
@@ -225,7 +231,7 @@ def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool
     train = {k: load_bin(sets["test"], k, "train", sensors, classes=names) for k in range(len(recognizer.bins))}
     known_m, novel_m = mahalanobis_scores(recognizer, train, [data["test"], data["novel"]])
     novelty = _novelty(logits["test"], logits["novel"], {"mahalanobis": known_m}, {"mahalanobis": novel_m},
-                       data["novel"].objects)
+                       data["novel"].objects, correct["test"])
     write_csv(out / "novelty_by_object.csv", _novelty_table(novelty), ["score", "object", "auroc"])
     report = {
         "run_dir": str(run_dir), "source": source, "test_images": len(data["test"]),

@@ -1,4 +1,11 @@
-"""The LightningModule of one bin network: loss, optimiser, schedule, augmentation, metrics."""
+"""The LightningModule of one bin network: loss, optimiser, schedule, augmentation, metrics.
+
+Training batches may hold outlier images (label -1, :mod:`prlearn.catalog.outliers`):
+with ``outlier_weight`` w > 0 the loss is outlier exposure (Hendrycks, Mazeika and
+Dietterich 2019, eq. 1 with the uniform-target cross-entropy of their section 4.2),
+CE(known) + w * mean over outliers of [logsumexp(z) - mean(z)], the cross-entropy from
+the softmax of logits z to the uniform distribution over the classes.
+"""
 
 from __future__ import annotations
 
@@ -29,12 +36,14 @@ class Recipe:
     weight_decay: float = 1e-4
     schedule: str = "onecycle"     # constant | onecycle (peak lr, 20 % warm-up) | cosine
     label_smoothing: float = 0.0
+    outlier_weight: float = 0.0    # outlier exposure (0: off; needs data.outliers)
     augment: Augmentation = field(default_factory=Augmentation)
 
     def __post_init__(self) -> None:
         require(self.optimizer in OPTIMIZERS, f"optim.optimizer: must be one of {OPTIMIZERS}, got {self.optimizer!r}")
         require(self.schedule in SCHEDULES, f"optim.schedule: must be one of {SCHEDULES}, got {self.schedule!r}")
         require(self.lr > 0, f"optim.lr: must be > 0, got {self.lr}")
+        require(self.outlier_weight >= 0, f"optim.outlier_weight: must be >= 0, got {self.outlier_weight}")
 
     @classmethod
     def from_dict(cls, values: dict) -> Recipe:
@@ -42,6 +51,11 @@ class Recipe:
         values = dict(values)
         augment = build(Augmentation, values.pop("augment", None) or {}, "optim.augment")
         return build(cls, {**values, "augment": augment}, "optim")
+
+
+def uniform_cross_entropy(logits: torch.Tensor) -> torch.Tensor:
+    """Mean cross-entropy from softmax(logits) [N, C] to the uniform distribution: logsumexp(z) - mean(z)."""
+    return (torch.logsumexp(logits, dim=1) - logits.mean(dim=1)).mean()
 
 
 class RecognizerModule(L.LightningModule):
@@ -73,7 +87,14 @@ class RecognizerModule(L.LightningModule):
     def _step(self, batch, metric: torchmetrics.Metric, stage: str) -> torch.Tensor:
         images, labels = batch
         logits = self(images)
-        loss = self.loss(logits, labels)
+        known = labels >= 0
+        if bool(known.all()):
+            loss = self.loss(logits, labels)
+        else:  # outlier exposure: outliers (label -1) are pushed toward a uniform softmax
+            logits, labels, outliers = logits[known], labels[known], logits[~known]
+            loss = self.recipe.outlier_weight * uniform_cross_entropy(outliers)
+            if labels.numel():
+                loss = loss + self.loss(logits, labels)
         metric(logits, labels)
         self.log(f"{stage}_loss", loss, prog_bar=stage != "train", on_epoch=True, on_step=False)
         self.log(f"{stage}_acc", metric, prog_bar=True, on_epoch=True, on_step=False)

@@ -17,7 +17,7 @@ from prlearn.learn.data import read_manifest
 from prlearn.learn.evaluation import load_recognizer
 from prlearn.learn.export import export_recognizer
 from prlearn.learn.run import load_run_config, save_run_config
-from prlearn.learn.training import bins_to_train, model_config, recipe_dict, train_bin
+from prlearn.learn.training import bins_to_train, model_config, outlier_spec, recipe_dict, train_bin
 from prlearn.render import ensure_dataset
 
 
@@ -25,11 +25,12 @@ def train_run(cfg: dict, run_dir: str | Path) -> Path:
     """Train the bins ``cfg['bin']`` selects into ``run_dir``; returns the run folder."""
     run_dir = Path(run_dir)
     model_config(cfg), recipe_dict(cfg)  # fail on a config typo before rendering anything
-    bins = bins_to_train(cfg)
+    bins, outliers, progress = bins_to_train(cfg), outlier_spec(cfg), cfg.get("progress", True)
     save_run_config(run_dir, {**cfg, "bin": "all"})
-    dataset = ensure_dataset(dataset_spec(cfg), progress=cfg.get("progress", True))
+    dataset = ensure_dataset(dataset_spec(cfg), progress=progress)
+    outlier_path = None if outliers is None else ensure_dataset(outliers, progress=progress)
     for k in bins:
-        metrics = train_bin(cfg, run_dir, k, dataset, progress=cfg.get("progress", True))
+        metrics = train_bin(cfg, run_dir, k, dataset, progress=progress, outliers=outlier_path)
         print(f"bin {k}: val accuracy {metrics['val_acc']:.4f} after {metrics['epochs']} epochs "
               f"({metrics['train_seconds']:.0f} s)")
     return run_dir

@@ -12,7 +12,8 @@ def summary_lines(report: dict) -> list[str]:
         lines.append(f"{row['bin']:>4} {row['sensor']:>8} {100 * row['accuracy']:6.1f}% {100 * row[large]:17.1f}%")
     novelty = report["novelty"]
     for score in ("mahalanobis", "energy", "max_softmax"):
-        lines.append(f"novelty ({score}): AUROC {novelty[score]['auroc']:.3f}, "
+        lines.append(f"novelty ({score}): AUROC {novelty[score]['auroc']:.3f} "
+                     f"({novelty[score]['auroc_correct_known']:.3f} against correctly recognised known images), "
                      f"{100 * novelty[score]['rejected_at_95_recall']:.1f} % of novel images rejected at 95 % recall")
     lines.append(f"report: {report['run_dir']}/eval/report.json")
     return lines

@@ -19,12 +19,14 @@ import torch
 from lightning.pytorch.callbacks import ModelCheckpoint
 from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
 
+from prlearn.config import dataset_spec
 from prlearn.errors import PrlearnError, require
 from prlearn.files import write_json
 from prlearn.learn.data import RecognitionDataModule, class_names, read_manifest
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe, RecognizerModule
 from prlearn.learn.run import bin_dir, checkpoint_path, done_path
+from prlearn.render.spec import DatasetSpec
 
 
 def model_config(cfg: dict) -> ModelConfig:
@@ -35,6 +37,21 @@ def recipe_dict(cfg: dict) -> dict:
     """The ``optim`` group, validated (as a plain dict, the form checkpoints store)."""
     Recipe.from_dict(cfg["optim"])
     return dict(cfg["optim"])
+
+
+def outlier_spec(cfg: dict) -> DatasetSpec | None:
+    """The outlier-exposure dataset of a run (``data.outliers``), or None when ``optim.outlier_weight`` is 0.
+
+    Rendered like the run's dataset (same camera, sensors, bins, extents), all images in
+    the train split, from the random objects of ``catalog.path: outliers``.
+    """
+    if not float(cfg["optim"].get("outlier_weight", 0.0)):
+        return None
+    settings = cfg["data"].get("outliers")
+    require(isinstance(settings, dict) and settings,
+            "optim.outlier_weight > 0 needs data.outliers: {images_per_object_per_bin: N, seed: S}")
+    return dataset_spec(cfg, name=f"{cfg['dataset']['name']}_outliers", splits={"train": 1.0, "val": 0.0, "test": 0.0},
+                        objects=[], catalog_path="outliers", **settings)
 
 
 def _loggers(folder: Path) -> list:
@@ -65,8 +82,12 @@ def _trainer(cfg: dict, folder: Path, progress: bool, bin_index: int) -> L.Train
         raise PrlearnError(f"trainer: {exc}".splitlines()[0]) from None
 
 
-def train_bin(cfg: dict, run_dir: Path, bin_index: int, dataset: Path, progress: bool = True) -> dict:
-    """Train (or resume, or skip when finished) the network of one bin; returns its final metrics."""
+def train_bin(cfg: dict, run_dir: Path, bin_index: int, dataset: Path, progress: bool = True,
+              outliers: Path | None = None) -> dict:
+    """Train (or resume, or skip when finished) the network of one bin; returns its final metrics.
+
+    ``outliers``: the rendered outlier-exposure dataset (:func:`outlier_spec`), or None.
+    """
     done = done_path(run_dir, bin_index)
     if done.is_file():
         print(f"bin {bin_index}: already trained ({done})")
@@ -76,7 +97,8 @@ def train_bin(cfg: dict, run_dir: Path, bin_index: int, dataset: Path, progress:
     L.seed_everything(seed + bin_index, workers=True, verbose=False)
     data = cfg["data"]
     datamodule = RecognitionDataModule(dataset, bin_index, tuple(data["sensors"]), int(data["batch_size"]),
-                                       data.get("in_memory", "auto"), int(data.get("num_workers", 0)), seed)
+                                       data.get("in_memory", "auto"), int(data.get("num_workers", 0)), seed,
+                                       outliers)
     module = RecognizerModule(model_config(cfg).as_dict(), recipe_dict(cfg), list(names), bin_index, seed)
     folder = bin_dir(run_dir, bin_index)
     trainer = _trainer(cfg, folder, progress, bin_index)
@@ -92,6 +114,7 @@ def train_bin(cfg: dict, run_dir: Path, bin_index: int, dataset: Path, progress:
                               datamodule=datamodule, verbose=False)[0]
     metrics = {"bin": bin_index, "val_acc": float(result["val_acc"]), "epochs": trainer.current_epoch,
                "train_seconds": round(seconds, 1), "train_images": len(datamodule.splits["train"]),
+               "outlier_images": len(datamodule.outliers) if datamodule.outliers is not None else 0,
                "threads": torch.get_num_threads()}
     write_json(done, metrics)
     return metrics
