@@ -43,6 +43,11 @@ def test_pipeline_writes_checkpoints_report_and_onnx(smoke_run):
     assert len(report["accuracy_by_bin"]) == 10
     assert 0.0 <= report["novelty"]["energy"]["auroc"] <= 1.0
     assert 0.0 <= report["novelty"]["energy"]["auroc_correct_known"] <= 1.0
+    assert len(report["temperatures"]) == 5 and all(t > 0 for t in report["temperatures"])
+    for k in range(5):  # temperature scaling, fit on each bin's validation split
+        calibration = json.loads((run / f"bin{k}" / "calibration.json").read_text())
+        assert calibration["temperature"] == pytest.approx(report["temperatures"][k])
+        assert calibration["val_nll_calibrated"] <= calibration["val_nll"] + 1e-9
     done = json.loads((run / "bin0" / "done.json").read_text())
     assert done["outlier_images"] == 48 * 2 * 2  # the default recipe's outlier exposure: 48 objects x 2 views x 2 sensors
     assert set(report["novelty"]["energy"]["auroc_by_object"]) == set(report["novelty"]["novel_objects"])

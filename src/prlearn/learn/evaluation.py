@@ -15,6 +15,7 @@ Mahalanobis score always uses the checkpoints' features (the ONNX graph outputs 
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from pathlib import Path
 
@@ -31,7 +32,7 @@ from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import RecognizerModule
 from prlearn.learn.novelty import ClassGaussians, embed_all
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
-from prlearn.learn.run import checkpoint_path, load_run_config, trained_bins
+from prlearn.learn.run import calibration_path, checkpoint_path, load_run_config, trained_bins
 from prlearn.learn.training import model_config
 from prlearn.render import ensure_dataset
 from prlearn.viz.recognition import plot_accuracy_vs_extent, plot_confusion, plot_novelty
@@ -64,7 +65,19 @@ def load_recognizer(run_dir: str | Path) -> PhaseBinnedRecognizer:
     names = tuple(modules[0].hparams["class_names"])
     require(all(tuple(m.hparams["class_names"]) == names for m in modules),
             f"{run_dir}: the bin networks were trained on different object lists")
+    for k, m in enumerate(modules):
+        m.net.temperature.fill_(temperature(run_dir, k))
     return PhaseBinnedRecognizer([m.net for m in modules], bins, names).eval()
+
+
+def temperature(run_dir: Path, bin_index: int) -> float:
+    """Bin k's softmax temperature (``prlearn.learn.calibration``); 1 for a run trained before calibration."""
+    path = calibration_path(run_dir, bin_index)
+    if not path.is_file():
+        return 1.0
+    value = json.loads(path.read_text()).get("temperature")
+    require(isinstance(value, (int, float)) and value > 0, f"{path}: temperature must be a positive number, got {value!r}")
+    return float(value)
 
 
 def torch_predictor(recognizer: PhaseBinnedRecognizer) -> Predictor:
@@ -239,6 +252,7 @@ def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool
         **tables,
         "expected_calibration_error": metrics.expected_calibration_error(metrics.softmax(logits["test"]),
                                                                          data["test"].labels),
+        "temperatures": [float(net.temperature) for net in recognizer.networks],
         "novelty": {"known_images": len(data["test"]), "novel_images": len(data["novel"]),
                     "novel_objects": sorted(set(data["novel"].objects)),
                     **novelty},

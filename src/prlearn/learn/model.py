@@ -171,10 +171,12 @@ class FiveConvNet(nn.Module):
         for w_in, w_out in zip(widths[:-1], widths[1:]):
             head += [nn.Dropout(config.dropout), nn.Linear(w_in, w_out), nn.ReLU(inplace=True)]
         self.head = nn.Sequential(*head, nn.Linear(widths[-1], config.num_classes))
+        # Temperature scaling (prlearn.learn.calibration): 1 while training; set from a run's calibration.json.
+        self.register_buffer("temperature", torch.ones(()), persistent=False)
 
     def forward(self, image: torch.Tensor) -> torch.Tensor:
-        """Logits [N, num_classes] of images [N, 1, H, W] (16-bit values / 65535)."""
-        return self.head(self.features(self.normalize(image)))
+        """Logits [N, num_classes] of images [N, 1, H, W] (16-bit values / 65535), divided by ``temperature``."""
+        return self.head(self.features(self.normalize(image))) / self.temperature
 
     def embed(self, image: torch.Tensor) -> torch.Tensor:
         """The last hidden layer's activations [N, fc[-1]] (the features novelty detection works on)."""

@@ -4,6 +4,7 @@
     RUN/bin<k>/checkpoints/best.ckpt  best validation accuracy of bin k (last.ckpt: for resuming)
     RUN/bin<k>/logs/                  CSV (and TensorBoard, if installed) logs
     RUN/bin<k>/done.json              written when bin k finished training (its final metrics)
+    RUN/bin<k>/calibration.json       bin k's softmax temperature, fit on its validation split
     RUN/eval/                         report.json, figures and CSVs of scripts/evaluate.py
     RUN/onnx/                         bin<k>.onnx, recognizer.onnx of scripts/export_onnx.py
 """
@@ -28,6 +29,10 @@ def checkpoint_path(run_dir: Path, bin_index: int, which: str = "best") -> Path:
 
 def done_path(run_dir: Path, bin_index: int) -> Path:
     return bin_dir(run_dir, bin_index) / "done.json"
+
+
+def calibration_path(run_dir: Path, bin_index: int) -> Path:
+    return bin_dir(run_dir, bin_index) / "calibration.json"
 
 
 def save_run_config(run_dir: Path, config: dict) -> None:

@@ -22,10 +22,11 @@ from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
 from prlearn.config import dataset_spec
 from prlearn.errors import PrlearnError, require
 from prlearn.files import write_json
-from prlearn.learn.data import RecognitionDataModule, class_names, read_manifest
+from prlearn.learn.calibration import fit_temperature, nll
+from prlearn.learn.data import RecognitionDataModule, class_names, load_bin, read_manifest
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe, RecognizerModule
-from prlearn.learn.run import bin_dir, checkpoint_path, done_path
+from prlearn.learn.run import bin_dir, calibration_path, checkpoint_path, done_path
 from prlearn.render.spec import DatasetSpec
 
 
@@ -89,14 +90,17 @@ def train_bin(cfg: dict, run_dir: Path, bin_index: int, dataset: Path, progress:
     ``outliers``: the rendered outlier-exposure dataset (:func:`outlier_spec`), or None.
     """
     done = done_path(run_dir, bin_index)
+    sensors = tuple(cfg["data"]["sensors"])
     if done.is_file():
         print(f"bin {bin_index}: already trained ({done})")
+        if not calibration_path(run_dir, bin_index).is_file():  # a run from before temperature scaling
+            calibrate_bin(run_dir, bin_index, dataset, sensors)
         return json.loads(done.read_text())
     names = class_names(read_manifest(dataset))
     seed = int(cfg.get("seed", 0))
     L.seed_everything(seed + bin_index, workers=True, verbose=False)
     data = cfg["data"]
-    datamodule = RecognitionDataModule(dataset, bin_index, tuple(data["sensors"]), int(data["batch_size"]),
+    datamodule = RecognitionDataModule(dataset, bin_index, sensors, int(data["batch_size"]),
                                        data.get("in_memory", "auto"), int(data.get("num_workers", 0)), seed,
                                        outliers)
     module = RecognizerModule(model_config(cfg).as_dict(), recipe_dict(cfg), list(names), bin_index, seed)
@@ -116,8 +120,24 @@ def train_bin(cfg: dict, run_dir: Path, bin_index: int, dataset: Path, progress:
                "train_seconds": round(seconds, 1), "train_images": len(datamodule.splits["train"]),
                "outlier_images": len(datamodule.outliers) if datamodule.outliers is not None else 0,
                "threads": torch.get_num_threads()}
+    metrics["temperature"] = calibrate_bin(run_dir, bin_index, dataset, sensors)["temperature"]
     write_json(done, metrics)
     return metrics
+
+
+def calibrate_bin(run_dir: Path, bin_index: int, dataset: Path, sensors: tuple[str, ...]) -> dict:
+    """Fit bin k's softmax temperature on its validation split (``prlearn.learn.calibration``) and save it."""
+    module = RecognizerModule.load_from_checkpoint(checkpoint_path(run_dir, bin_index), map_location="cpu").eval()
+    val = load_bin(dataset, bin_index, "val", sensors)
+    images, labels = val.tensors()
+    with torch.no_grad():
+        logits = torch.cat([module(images[i:i + 512]) for i in range(0, len(images), 512)]).double().numpy()
+    labels = labels.numpy()
+    temperature = fit_temperature(logits, labels)
+    result = {"temperature": temperature, "val_images": len(labels), "val_nll": nll(logits, labels),
+              "val_nll_calibrated": nll(logits, labels, temperature)}
+    write_json(calibration_path(run_dir, bin_index), result)
+    return result
 
 
 def warm_start(module: RecognizerModule, run_dir: Path, bin_index: int) -> None:
