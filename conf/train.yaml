@@ -51,6 +51,7 @@ eval:                        # scripts/evaluate.py
     images_per_object_per_bin: 40
     seed: 2002
   extent_bin_px: 2
+  mahalanobis_fit_images: 4000  # per bin: training images the Mahalanobis Gaussians are fit to (null: all)
 
 hydra:
   run:

@@ -3,8 +3,10 @@ import pytest
 import torch
 
 from prlearn.errors import PrlearnError
+from prlearn.learn.evaluation import mahalanobis_fit_images
 from prlearn.learn.model import FiveConvNet, ModelConfig
 from prlearn.learn.novelty import ClassGaussians, embed_all
+from prlearn.render import render_dataset
 
 
 def test_points_far_from_every_class_score_higher():
@@ -40,3 +42,15 @@ def test_embedding_is_the_last_hidden_layer():
     with torch.no_grad():
         logits = net(torch.from_numpy(images)).numpy()
     assert np.allclose(net.head[-1](torch.from_numpy(features)).detach().numpy(), logits, atol=1e-5)
+
+
+def test_the_mahalanobis_fit_subset_keeps_every_object_and_its_size(tiny_spec):
+    spec = tiny_spec(images_per_object_per_bin=8)  # 4 train views per object and bin
+    render_dataset(spec, progress=False)
+    names = ("voyager", "bennu")
+    subset = mahalanobis_fit_images(spec.path, 2, ("crisp", "blurry"), names, limit=8)
+    for k in (0, 1):
+        assert len(subset[k]) == 2 * 2 * 2  # every 2nd of 4 views, 2 objects, 2 sensors: 8 images
+        assert set(subset[k].objects) == set(names)
+    everything = mahalanobis_fit_images(spec.path, 2, ("crisp", "blurry"), names, limit=None)
+    assert len(everything[0]) == 4 * 2 * 2

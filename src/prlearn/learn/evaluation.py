@@ -27,7 +27,7 @@ from prlearn.config import bins_from_config, dataset_spec
 from prlearn.errors import PrlearnError, require
 from prlearn.files import write_csv, write_json
 from prlearn.learn import metrics
-from prlearn.learn.data import BinImages, load_bin
+from prlearn.learn.data import BinImages, load_bin, read_manifest
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import RecognizerModule
 from prlearn.learn.novelty import ClassGaussians, embed_all
@@ -162,6 +162,21 @@ def _stack(data: BinImages, rows: np.ndarray) -> np.ndarray:
     return np.stack([data.image(i) for i in rows]).astype(np.float32)[:, None] / 65535.0
 
 
+def mahalanobis_fit_images(dataset: Path, num_bins: int, sensors: tuple[str, ...], names: tuple[str, ...],
+                limit: int | None) -> dict[int, BinImages]:
+    """Per bin, the training images the Mahalanobis Gaussians are fit to: about ``limit`` (None: all), every
+    n-th view of each object, so every class keeps its share."""
+    rows = read_manifest(dataset)
+    out = {}
+    for k in range(num_bins):
+        views = [r for r in rows if r["split"] == "train" and int(r["bin"]) == k]
+        stride = 1 if not limit else max(1, -(-len(views) * len(sensors) // int(limit)))
+        chosen = [r for name in dict.fromkeys(r["object"] for r in views)
+                  for r in [v for v in views if v["object"] == name][::stride]]
+        out[k] = load_bin(dataset, k, "train", sensors, rows=chosen, classes=names)
+    return out
+
+
 def mahalanobis_scores(recognizer: PhaseBinnedRecognizer, train: dict[int, BinImages],
                        sets: list[BinImages]) -> list[np.ndarray]:
     """Per image of each set, the Mahalanobis novelty score under its bin network (fit on that bin's train split)."""
@@ -241,7 +256,7 @@ def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool
     out = run_dir / "eval"
     out.mkdir(parents=True, exist_ok=True)
     _write_tables(out, tables, confusion, names)
-    train = {k: load_bin(sets["test"], k, "train", sensors, classes=names) for k in range(len(recognizer.bins))}
+    train = mahalanobis_fit_images(sets["test"], len(recognizer.bins), sensors, names, cfg["eval"].get("mahalanobis_fit_images"))
     known_m, novel_m = mahalanobis_scores(recognizer, train, [data["test"], data["novel"]])
     novelty = _novelty(logits["test"], logits["novel"], {"mahalanobis": known_m}, {"mahalanobis": novel_m},
                        data["novel"].objects, correct["test"])
