@@ -191,9 +191,10 @@ class RecognitionDataModule(L.LightningDataModule):
         for split in ("train", "val", "test"):
             self.splits[split] = load_bin(self.dataset, self.bin_index, split, self.sensors, self.in_memory, rows)
         if self.outlier_dataset is not None:
+            classes = class_names(rows)
             self.outliers = load_bin(self.outlier_dataset, self.bin_index, "train", self.sensors, self.in_memory,
-                                     classes=class_names(rows))
-            known = set(class_names(rows)) & set(self.outliers.objects)
+                                     classes=classes)
+            known = set(classes) & set(self.outliers.objects)
             require(not known, f"{self.outlier_dataset}: outlier dataset holds catalog object(s) {sorted(known)}")
 
     def _loader(self, data: Dataset, shuffle: bool) -> DataLoader:
