@@ -1,5 +1,5 @@
 # @package _global_
-# About 20 s end to end on a tiny dataset (6 objects, 32 x 32 px): for tests and for trying the package out.
+# About 35 s end to end (measured, 2 cores) on a tiny dataset (6 objects, 32 x 32 px): for tests and for trying the package out.
 experiment_name: smoke
 camera:
   width: 32
