@@ -163,7 +163,7 @@ def _stack(data: BinImages, rows: np.ndarray) -> np.ndarray:
 
 
 def mahalanobis_fit_images(dataset: Path, num_bins: int, sensors: tuple[str, ...], names: tuple[str, ...],
-                limit: int | None) -> dict[int, BinImages]:
+                           limit: int | None) -> dict[int, BinImages]:
     """Per bin, the training images the Mahalanobis Gaussians are fit to: about ``limit`` (None: all), every
     n-th view of each object, so every class keeps its share."""
     rows = read_manifest(dataset)
@@ -196,8 +196,8 @@ def _novelty(known_logits: np.ndarray, novel_logits: np.ndarray, known_extra: di
     """AUROC, rejection at 95 % recall of known images, and AUROC per held-out object, for every score.
 
     ``auroc_correct_known`` compares the novel images with the correctly recognised known
-    images only: misrecognised known images are as unsure as novel ones, so the gap to
-    ``auroc`` is what better recognition alone would add.
+    images only: misrecognised known images score about as unsure as novel ones, so the
+    gap to ``auroc`` is the part of the overlap that misrecognition makes.
     """
     known = {**metrics.novelty_scores(known_logits), **known_extra}
     novel = {**metrics.novelty_scores(novel_logits), **novel_extra}
