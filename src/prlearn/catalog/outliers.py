@@ -33,7 +33,8 @@ from prlearn.catalog.parts import Part, assemble, box, cylinder, dish, panel
 from prlearn.errors import PrlearnError
 
 #: Least D2 signature distance from an outlier to every reference object: about 3x the
-#: spread of resampling one mesh (0.05), below the closest pair of catalog objects.
+#: spread of resampling one mesh (up to 0.06), below the closest pair of the 14 catalog
+#: objects (Voyager and Hubble, 0.19).
 MIN_DISTANCE = 0.15
 #: Draws per outlier before giving up (a rejection is rare for spacecraft, common for spinning tops).
 MAX_DRAWS = 50
