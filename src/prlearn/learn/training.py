@@ -23,7 +23,7 @@ from prlearn.config import dataset_spec
 from prlearn.errors import PrlearnError, require
 from prlearn.files import write_json
 from prlearn.learn.calibration import fit_temperature, nll
-from prlearn.learn.data import RecognitionDataModule, class_names, load_bin, read_manifest
+from prlearn.learn.data import BinImages, RecognitionDataModule, class_names, load_bin, read_manifest
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe, RecognizerModule
 from prlearn.learn.run import bin_dir, calibration_path, checkpoint_path, done_path
@@ -94,7 +94,7 @@ def train_bin(cfg: dict, run_dir: Path, bin_index: int, dataset: Path, progress:
     if done.is_file():
         print(f"bin {bin_index}: already trained ({done})")
         if not calibration_path(run_dir, bin_index).is_file():  # a run from before temperature scaling
-            calibrate_bin(run_dir, bin_index, dataset, sensors)
+            calibrate_bin(run_dir, bin_index, load_bin(dataset, bin_index, "val", sensors))
         return json.loads(done.read_text())
     names = class_names(read_manifest(dataset))
     seed = int(cfg.get("seed", 0))
@@ -120,15 +120,14 @@ def train_bin(cfg: dict, run_dir: Path, bin_index: int, dataset: Path, progress:
                "train_seconds": round(seconds, 1), "train_images": len(datamodule.splits["train"]),
                "outlier_images": len(datamodule.outliers) if datamodule.outliers is not None else 0,
                "threads": torch.get_num_threads()}
-    metrics["temperature"] = calibrate_bin(run_dir, bin_index, dataset, sensors)["temperature"]
+    metrics["temperature"] = calibrate_bin(run_dir, bin_index, datamodule.splits["val"])["temperature"]
     write_json(done, metrics)
     return metrics
 
 
-def calibrate_bin(run_dir: Path, bin_index: int, dataset: Path, sensors: tuple[str, ...]) -> dict:
-    """Fit bin k's softmax temperature on its validation split (``prlearn.learn.calibration``) and save it."""
+def calibrate_bin(run_dir: Path, bin_index: int, val: BinImages) -> dict:
+    """Fit bin k's softmax temperature on its validation images (``prlearn.learn.calibration``) and save it."""
     module = RecognizerModule.load_from_checkpoint(checkpoint_path(run_dir, bin_index), map_location="cpu").eval()
-    val = load_bin(dataset, bin_index, "val", sensors)
     images, labels = val.tensors()
     with torch.no_grad():
         logits = torch.cat([module(images[i:i + 512]) for i in range(0, len(images), 512)]).double().numpy()
