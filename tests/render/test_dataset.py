@@ -95,6 +95,22 @@ def test_refuses_to_mix_configs_unless_overwrite(tiny_spec):
     assert report.complete and report.rendered == 16
 
 
+def test_refuses_renders_of_a_mesh_that_has_changed_since(tiny_spec, tmp_path):
+    """The lock holds each object's mesh fingerprint: editing a catalog file never reuses old renders."""
+    import trimesh
+    trimesh.creation.icosphere(subdivisions=2).export(tmp_path / "rock.stl")
+    catalog = tmp_path / "catalog.yaml"
+    write = lambda size: catalog.write_text(  # noqa: E731
+        f"include_builtin: false\nobjects:\n  - {{name: rock, kind: asteroid, mesh: rock.stl, size_m: {size}}}\n")
+    write(500)
+    spec = tiny_spec(objects=(), catalog_path=str(catalog), images_per_object_per_bin=1, split_fractions=(1, 0, 0))
+    render_dataset(spec, progress=False)
+    assert render_dataset(spec, progress=False).rendered == 0  # unchanged mesh: reused
+    write(800)
+    with pytest.raises(PrlearnError, match="differs in: catalog meshes of rock\\); use overwrite=true"):
+        render_dataset(spec, progress=False)
+
+
 def test_shards_render_disjoint_parts_and_merge(tiny_spec, tmp_path):
     spec = tiny_spec()
     first = render_dataset(spec, shard=0, num_shards=2, progress=False)

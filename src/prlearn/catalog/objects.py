@@ -8,6 +8,7 @@ per-face material index and the material names it indexes.
 from __future__ import annotations
 
 import functools
+import hashlib
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -54,6 +55,19 @@ class CatalogObject:
             used, inverse = np.unique(faces, return_inverse=True)
             out[name] = trimesh.Trimesh(self.mesh.vertices[used], inverse.reshape(-1, 3), process=False)
         return out
+
+    def fingerprint(self) -> str:
+        """16 hex digits of SHA-256 over kind, materials, faces and vertices rounded to 1 um.
+
+        A dataset's lock stores it per object, so renders of a mesh that has since changed
+        (a generator, seed or user mesh edited) are never reused as if they were current;
+        rounding keeps it stable against last-bit float differences between library versions.
+        """
+        digest = hashlib.sha256(f"{self.kind}|{'|'.join(self.material_names)}".encode())
+        for array in (np.rint(np.asarray(self.mesh.vertices) * 1e6).astype(np.int64),
+                      np.asarray(self.mesh.faces, dtype=np.int64), np.asarray(self.face_material, dtype=np.int64)):
+            digest.update(np.ascontiguousarray(array).tobytes())
+        return digest.hexdigest()[:16]
 
 
 def _object_seed(name: str) -> np.random.Generator:

@@ -2,7 +2,8 @@
 
 Layout (see ``renders/README.md``)::
 
-    config.yaml            the lock: everything that determines the bytes (resolved variant included)
+    config.yaml            the lock: everything that determines the bytes (resolved variant and
+                           each object's mesh fingerprint included)
     manifest.csv           one row per image (columns: MANIFEST_COLUMNS)
     clean/<file>           16-bit noise-free render, scaled so its brightest pixel is 65535
     mask/<file>            8-bit coverage (fraction of pixel samples that hit the object) x 255
@@ -158,9 +159,19 @@ def _check_lock(spec: DatasetSpec, lock: dict, overwrite: bool) -> None:
         old = yaml.safe_load(path.read_text())
         differing = sorted(k for k in set(old) | set(lock) if old.get(k) != lock.get(k))
         require(not differing, f"dataset {spec.path} was rendered with a different config "
-                f"(differs in: {', '.join(differing)}); use overwrite=true or another dataset.name")
+                f"(differs in: {', '.join(_describe_difference(k, old, lock) for k in differing)}); "
+                "use overwrite=true or another dataset.name")
     else:
         atomic_write_text(path, yaml.safe_dump(lock, sort_keys=True))
+
+
+def _describe_difference(key: str, old: dict, new: dict) -> str:
+    """A lock key that differs; for ``catalog`` also the objects whose meshes differ."""
+    if key != "catalog" or not isinstance(old.get(key), dict):
+        return key
+    before, now = old[key], new[key]
+    changed = sorted(n for n in set(before) | set(now) if before.get(n) != now.get(n))
+    return f"catalog meshes of {', '.join(changed)}"
 
 
 def _chunk_part(spec: DatasetSpec, chunk_id: int) -> Path:
@@ -185,7 +196,8 @@ def render_dataset(spec: DatasetSpec, shard: int = 0, num_shards: int = 1, overw
             f"shard: need 0 <= shard < num_shards, got {shard}/{num_shards}")
     catalog = select_objects(load_catalog(spec.catalog_path), list(spec.objects))
     variant = use_variant(spec.variant)
-    _check_lock(spec, {**spec.lock(), "variant": variant}, overwrite and shard == 0)
+    meshes = {obj.name: obj.fingerprint() for obj in catalog}
+    _check_lock(spec, {**spec.lock(), "variant": variant, "catalog": meshes}, overwrite and shard == 0)
     remove_stale_temporaries(spec.path)
     chunks = plan(spec, catalog)
     mine = [(cid, c) for cid, c in enumerate(chunks) if cid % num_shards == shard]
