@@ -1,6 +1,7 @@
 # python scripts/evaluate.py run_dir=RUN [source=checkpoint|onnx]; python scripts/export_onnx.py run_dir=RUN
 run_dir: ???
 source: checkpoint     # checkpoint: the best checkpoint per bin; onnx: RUN/onnx/recognizer.onnx
+routing: null          # null: the run's (config.yaml); blend | operational (prlearn.learn.recognizer)
 progress: true
 
 hydra:

@@ -17,6 +17,8 @@ seed: 0
 progress: true
 warm_start: true             # bin k starts from bin k-1's best weights (bins train in order); false: from scratch
 warm_epochs: null            # epochs of a warm-started bin (null: trainer.max_epochs, like bin 0)
+routing: blend               # at inference: blend = average the networks trained on an image's phase (both, in
+                             # the 4 deg overlaps); operational = the one network whose operational range holds it
 
 render:
   variant: auto

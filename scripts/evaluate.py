@@ -17,7 +17,7 @@ from prlearn.learn.reporting import summary_lines
 @user_errors_exit
 def main(cfg: DictConfig) -> None:
     c = plain(cfg)
-    report = evaluate_run(c["run_dir"], source=c["source"], progress=c["progress"])
+    report = evaluate_run(c["run_dir"], source=c["source"], progress=c["progress"], routing=c["routing"])
     print("\n".join(summary_lines(report)))
 
 

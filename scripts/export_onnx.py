@@ -15,7 +15,8 @@ from prlearn.learn.pipeline import export_run
 @hydra.main(version_base="1.3", config_path="../conf", config_name="evaluate")
 @user_errors_exit
 def main(cfg: DictConfig) -> None:
-    report = export_run(plain(cfg)["run_dir"])
+    c = plain(cfg)
+    report = export_run(c["run_dir"], routing=c["routing"])
     print(f"wrote {len(report['files'])} ONNX files; max |onnxruntime - torch| = "
           f"{report['max_abs_logit_difference']:.2e}; {report['latency_ms_per_image_1_thread']:.2f} ms per image "
           "on one thread")

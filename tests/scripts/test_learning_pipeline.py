@@ -74,6 +74,14 @@ def test_onnx_matches_torch_and_carries_its_metadata(smoke_run):
     assert logits.shape == (7, 6)  # dynamic batch axis
     outside = session.run(["logits"], {"image": image[:1], "phase_deg": np.array([170.0], np.float32)})[0]
     assert np.isnan(outside).all()
+    assert meta["routing"] == "blend"  # the default: in the overlap of two training ranges, both networks
+    bins = [ort.InferenceSession(str(run / "onnx" / f"bin{k}.onnx"), providers=["CPUExecutionProvider"])
+            for k in (0, 1)]
+    alone = [b.run(["logits"], {"image": image})[0] for b in bins]
+    blended = session.run(["logits"], {"image": image, "phase_deg": np.full(7, 28.0, np.float32)})[0]
+    np.testing.assert_allclose(blended, (alone[0] + alone[1]) / 2, atol=1e-5)
+    only_first = session.run(["logits"], {"image": image, "phase_deg": np.full(7, 10.0, np.float32)})[0]
+    np.testing.assert_allclose(only_first, alone[0], atol=1e-5)
 
 
 def test_evaluating_the_onnx_export_gives_the_checkpoint_accuracy(smoke_run):
@@ -82,7 +90,7 @@ def test_evaluating_the_onnx_export_gives_the_checkpoint_accuracy(smoke_run):
     result = _script("evaluate", tmp, f"run_dir={run}", "source=onnx", "progress=false")
     assert result.returncode == 0, result.stderr[-2000:]
     onnx_report = json.loads((run / "eval" / "report.json").read_text())
-    assert onnx_report["source"] == "onnx"
+    assert onnx_report["source"] == "onnx" and onnx_report["routing"] == torch_report["routing"] == "blend"
     assert onnx_report["accuracy"] == pytest.approx(torch_report["accuracy"], abs=1e-9)
 
 

@@ -54,8 +54,12 @@ def load_network(run_dir: Path, bin_index: int, expected: ModelConfig) -> Recogn
     return module.eval()
 
 
-def load_recognizer(run_dir: str | Path) -> PhaseBinnedRecognizer:
-    """The run's five (or however many) bin networks behind the phase router, in eval mode."""
+def load_recognizer(run_dir: str | Path, routing: str | None = None) -> PhaseBinnedRecognizer:
+    """The run's five (or however many) bin networks behind the phase router, in eval mode.
+
+    ``routing`` (``prlearn.learn.recognizer``): None takes the run config's ``routing``
+    (``"blend"`` for runs from before it existed).
+    """
     run_dir = Path(run_dir)
     cfg = load_run_config(run_dir)
     bins = bins_from_config(cfg["bins"])
@@ -67,7 +71,8 @@ def load_recognizer(run_dir: str | Path) -> PhaseBinnedRecognizer:
             f"{run_dir}: the bin networks were trained on different object lists")
     for k, m in enumerate(modules):
         m.net.temperature.fill_(temperature(run_dir, k))
-    return PhaseBinnedRecognizer([m.net for m in modules], bins, names).eval()
+    routing = routing or cfg.get("routing", "blend")
+    return PhaseBinnedRecognizer([m.net for m in modules], bins, names, routing).eval()
 
 
 def temperature(run_dir: Path, bin_index: int) -> float:
@@ -99,6 +104,14 @@ def onnx_predictor(path: Path, threads: int | None = None) -> Predictor:
     def predict(images: np.ndarray, phase_deg: np.ndarray) -> np.ndarray:
         return session.run(["logits"], {"image": images, "phase_deg": phase_deg.astype(np.float32)})[0]
     return predict
+
+
+def onnx_routing(path: Path) -> str:
+    """The routing an exported ``recognizer.onnx`` was built with (``"operational"`` before it was recorded)."""
+    import onnx
+
+    props = {p.key: p.value for p in onnx.load(str(path), load_external_data=False).metadata_props}
+    return props.get("routing", "operational")
 
 
 def predict_all(predict: Predictor, data: BinImages, batch_size: int, progress: bool, what: str) -> np.ndarray:
@@ -231,12 +244,15 @@ def _figures(out: Path, confusion: np.ndarray, names: tuple[str, ...], by_extent
 
 
 def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool = True,
-                 min_extent_px: float = 16.0) -> dict:
-    """Evaluate a run (see the module docstring); writes ``RUN/eval/`` and returns the report."""
+                 min_extent_px: float = 16.0, routing: str | None = None) -> dict:
+    """Evaluate a run (see the module docstring); writes ``RUN/eval/`` and returns the report.
+
+    ``routing`` applies to ``source=checkpoint`` (None: the run's); an ONNX model has its own.
+    """
     run_dir = Path(run_dir)
     require(source in ("checkpoint", "onnx"), f"source: must be checkpoint or onnx, got {source!r}")
     cfg = load_run_config(run_dir)
-    recognizer = load_recognizer(run_dir)
+    recognizer = load_recognizer(run_dir, routing)
     predict = (torch_predictor(recognizer) if source == "checkpoint"
                else onnx_predictor(run_dir / "onnx" / "recognizer.onnx"))
     sets = _eval_datasets(cfg, progress)
@@ -263,6 +279,7 @@ def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool
     write_csv(out / "novelty_by_object.csv", _novelty_table(novelty), ["score", "object", "auroc"])
     report = {
         "run_dir": str(run_dir), "source": source, "test_images": len(data["test"]),
+        "routing": recognizer.routing if source == "checkpoint" else onnx_routing(run_dir / "onnx" / "recognizer.onnx"),
         "accuracy": float(correct["test"].mean()),
         **tables,
         "expected_calibration_error": metrics.expected_calibration_error(metrics.softmax(logits["test"]),

@@ -5,8 +5,9 @@ first) and, for the combined model, ``phase_deg`` [N] float32; the output is ``l
 [N, C]. Input normalisation (background, peak, scale-normalised crop) is part of each
 graph, the batch axis is dynamic (the image size is fixed to the training camera's), and
 the metadata holds the class names, the bins, the model config and the input convention.
-The combined model evaluates every bin network and keeps, per image, the one whose
-operational range holds its phase angle (NaN logits outside every range). TorchScript exporter (``dynamo=False``), opset 17.
+The combined model evaluates every bin network and combines them per image by its phase
+angle as the recogniser's ``routing`` says (metadata ``routing``; NaN logits outside every
+operational range). TorchScript exporter (``dynamo=False``), opset 17.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ def _metadata(recognizer: PhaseBinnedRecognizer, bin_index: int | None) -> dict[
         "bins": json.dumps([{"index": b.index, "train_deg": list(b.train_deg),
                              "operational_deg": list(b.operational_deg)} for b in recognizer.bins]),
         "bin": "all" if bin_index is None else str(bin_index),
+        "routing": recognizer.routing if bin_index is None else "single bin",
         "model_config": json.dumps(net.config.as_dict()),
         "input": INPUT_CONVENTION,
         "normalization": "inside the graph: per-image background quantile, peak, scale-normalised crop, gamma",

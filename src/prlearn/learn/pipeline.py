@@ -36,11 +36,14 @@ def train_run(cfg: dict, run_dir: str | Path) -> Path:
     return run_dir
 
 
-def export_run(run_dir: str | Path, parity_images: int = 64) -> dict:
-    """Export a trained run to ``RUN/onnx/`` (see ``prlearn.learn.export``), checked on its test images."""
+def export_run(run_dir: str | Path, parity_images: int = 64, routing: str | None = None) -> dict:
+    """Export a trained run to ``RUN/onnx/`` (see ``prlearn.learn.export``), checked on its test images.
+
+    ``routing``: how ``recognizer.onnx`` combines the bins (None: the run config's).
+    """
     run_dir = Path(run_dir)
     cfg = load_run_config(run_dir)
-    recognizer = load_recognizer(run_dir)
+    recognizer = load_recognizer(run_dir, routing)
     dataset = dataset_spec(cfg).path  # the run's own dataset: it exists, nothing to render
     test = [r for r in read_manifest(dataset) if r["split"] == "test"]
     rows = [test[i] for i in np.linspace(0, len(test) - 1, min(parity_images, len(test))).astype(int)]

@@ -4,6 +4,13 @@ Seed 000 section 3.2: appearance changes strongly with phase angle, which a navi
 system almost always knows from its ephemerides, so each of the five bins gets its own
 network, trained on the bin's (overlapping) training range and used on its (disjoint)
 operational range (``prlearn.geometry.phase``).
+
+Routing: ``"operational"`` takes the logits of the one network whose operational range holds
+the phase angle, as the seed does. ``"blend"`` (the default) averages the logits of every
+network whose training range holds it: in the 4 deg on either side of a boundary, where two
+networks were trained on that very phase, it uses both (a two-member ensemble); elsewhere it
+is the operational network alone. On the quick run it lifts test accuracy from 77.9 to
+78.5 % at the same novelty AUROC (docs/recognition.md).
 """
 
 from __future__ import annotations
@@ -15,23 +22,31 @@ from torch import nn
 from prlearn.errors import PrlearnError, require
 from prlearn.geometry.phase import PhaseBin, bin_for_phase
 
+ROUTINGS = ("operational", "blend")
+
 
 class PhaseBinnedRecognizer(nn.Module):
-    """Routes image i to the network of the bin whose operational range holds ``phase_deg[i]``.
+    """Routes image i by ``phase_deg[i]`` to its bin network(s); see the module docstring for ``routing``.
 
-    Ranges are half-open [lo, hi) except the last, which includes its upper end (as
-    :func:`prlearn.geometry.phase.bin_for_phase`). In eager mode a phase angle outside every
-    operational range is an error; in an exported graph its logits are NaN.
+    Operational ranges are half-open [lo, hi) except the last, which includes its upper end
+    (as :func:`prlearn.geometry.phase.bin_for_phase`); training ranges are closed. In eager
+    mode a phase angle outside every operational range is an error; in an exported graph its
+    logits are NaN.
     """
 
-    def __init__(self, networks: list[nn.Module], bins: tuple[PhaseBin, ...], class_names: tuple[str, ...]):
+    def __init__(self, networks: list[nn.Module], bins: tuple[PhaseBin, ...], class_names: tuple[str, ...],
+                 routing: str = "blend"):
         super().__init__()
         require(len(networks) == len(bins), f"recognizer: {len(networks)} networks for {len(bins)} bins")
+        require(routing in ROUTINGS, f"routing: must be one of {ROUTINGS}, got {routing!r}")
         self.networks = nn.ModuleList(networks)
         self.bins = tuple(bins)
         self.class_names = tuple(class_names)
+        self.routing = routing
         self.register_buffer("lo", torch.tensor([b.operational_deg[0] for b in bins], dtype=torch.float32))
         self.register_buffer("hi", torch.tensor([b.operational_deg[1] for b in bins], dtype=torch.float32))
+        self.register_buffer("train_lo", torch.tensor([b.train_deg[0] for b in bins], dtype=torch.float32))
+        self.register_buffer("train_hi", torch.tensor([b.train_deg[1] for b in bins], dtype=torch.float32))
 
     def route(self, phase_deg: np.ndarray) -> np.ndarray:
         """Bin index per phase angle (degrees); a one-line error names the first angle outside all bins."""
@@ -51,18 +66,29 @@ class PhaseBinnedRecognizer(nn.Module):
         first = torch.cumsum(inside.to(torch.int32), dim=1) == 1  # overlapping user bins: the first one wins
         return (inside & first).to(torch.float32)
 
+    def weights(self, phase_deg: torch.Tensor) -> torch.Tensor:
+        """[N, B] weight of each bin network's logits per image; rows sum to 1, or to 0 outside every bin."""
+        masks = self._masks(phase_deg)
+        if self.routing == "operational":
+            return masks
+        g = phase_deg.reshape(-1, 1).to(self.lo.dtype)
+        trained = ((g >= self.train_lo) & (g <= self.train_hi)).to(masks.dtype)
+        used = torch.maximum(trained, masks) * masks.sum(dim=1, keepdim=True)  # nothing outside every bin
+        return used / torch.clamp(used.sum(dim=1, keepdim=True), min=1.0)
+
     def forward(self, image: torch.Tensor, phase_deg: torch.Tensor) -> torch.Tensor:
         """Logits [N, C] of images [N, 1, H, W] (raw / 65535) at phase angles [N] in degrees."""
         exporting = torch.onnx.is_in_onnx_export() or torch.jit.is_tracing()
         if not exporting:
-            index = torch.as_tensor(self.route(phase_deg.detach().cpu().numpy()), device=image.device)
-            out = torch.empty(image.shape[0], len(self.class_names), device=image.device, dtype=image.dtype)
+            self.route(phase_deg.detach().cpu().numpy())  # the one-line error for an angle outside every bin
+            weights = self.weights(phase_deg.to(image.device))
+            out = torch.zeros(image.shape[0], len(self.class_names), device=image.device, dtype=image.dtype)
             for k, net in enumerate(self.networks):
-                rows = torch.nonzero(index == k).flatten()
+                rows = torch.nonzero(weights[:, k] > 0).flatten()
                 if rows.numel():
-                    out[rows] = net(image[rows])
+                    out[rows] += weights[rows, k:k + 1] * net(image[rows])
             return out
-        masks = self._masks(phase_deg)
-        logits = sum(masks[:, k:k + 1] * net(image) for k, net in enumerate(self.networks))
-        routed = masks.sum(dim=1, keepdim=True) > 0
+        weights = self.weights(phase_deg)
+        logits = sum(weights[:, k:k + 1] * net(image) for k, net in enumerate(self.networks))
+        routed = weights.sum(dim=1, keepdim=True) > 0
         return torch.where(routed, logits, torch.full_like(logits, float("nan")))

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 def summary_lines(report: dict) -> list[str]:
     lines = [f"test accuracy {100 * report['accuracy']:.1f} % over {report['test_images']} images "
-             f"(ECE {report['expected_calibration_error']:.3f})"]
+             f"(ECE {report['expected_calibration_error']:.3f}; {report.get('routing', 'operational')} routing)"]
     large = next(k for k in report["accuracy_by_bin"][0] if k.startswith("accuracy_extent_ge"))
     lines.append(f"{'bin':>4} {'sensor':>8} {'all':>7} {large.replace('accuracy_', ''):>18}")
     for row in report["accuracy_by_bin"]:
