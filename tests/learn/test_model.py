@@ -82,3 +82,13 @@ def test_oriented_crop_is_independent_of_roll():
     for theta in (0.7, 2.0, 4.0):
         assert (oriented(elongated(theta)) - reference).abs().max() < 0.02
     assert (plain(elongated(2.0)) - plain(elongated(0.0))).abs().max() > 0.5
+
+
+@pytest.mark.parametrize("rows, cols", [(slice(10, 20), slice(12, 18)), (slice(12, 18), slice(10, 20))])
+def test_oriented_crop_of_an_axis_aligned_blob_is_a_real_crop(rows, cols):
+    """A blob whose major axis is exactly vertical (covariance term 0) once collapsed the crop to a point."""
+    x = torch.zeros(1, 1, 32, 32)
+    x[:, :, rows, cols] = 0.5
+    crop = InputNormalization(32, 0.25, 1.0, 2.5, orient=True)(x)[0, 0]
+    assert crop.max() > 0.9 and crop.min() < 0.01  # the blob and the background around it
+    assert (crop > 0.5).any(dim=0).sum() > (crop > 0.5).any(dim=1).sum()  # major axis along the crop's x

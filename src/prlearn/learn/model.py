@@ -9,6 +9,7 @@ image divided by 65535 ([N, 1, H, W] float32, image rows first) and normalises i
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
 import torch
@@ -86,6 +87,8 @@ class InputNormalization(nn.Module):
         self.orient = orient
         self.size, self.quantile, self.gamma, self.crop_scale = size, quantile, gamma, crop_scale
         self.supersample, self.threshold, self.min_half_px, self.eps = supersample, threshold, min_half_px, eps
+        # Training-only perturbation of the crop pose (prlearn.learn.augment.CropJitter), set by the recipe.
+        self.crop_jitter: Callable[..., tuple[torch.Tensor, ...]] | None = None
         fine = size * supersample
         steps = (2 * torch.arange(fine, dtype=torch.float32) + 1) / fine - 1  # sample centres in [-1, 1]
         self.register_buffer("steps", steps, persistent=False)
@@ -106,6 +109,8 @@ class InputNormalization(nn.Module):
         rg = torch.sqrt((weight * (du**2 + dv**2)).sum(dim=1, keepdim=True) / mass)
         half = torch.clamp(self.crop_scale * rg, min=self.min_half_px)
         cos, sin = self._axis(weight, du, dv) if self.orient else (torch.ones_like(rg), torch.zeros_like(rg))
+        if self.training and self.crop_jitter is not None:
+            uc, vc, half, cos, sin = self.crop_jitter(uc, vc, half, cos, sin)
         fine = self.size * self.supersample
         sx = self.steps.reshape(1, 1, fine)  # along crop columns
         sy = self.steps.reshape(1, fine, 1)  # along crop rows
@@ -135,7 +140,8 @@ class InputNormalization(nn.Module):
         r = torch.sqrt((cuu - cvv) ** 2 + 4 * cuv**2) + self.eps
         cos2, sin2 = (cuu - cvv) / r, 2 * cuv / r
         cos = torch.sqrt(torch.clamp((1 + cos2) / 2, min=0.0))
-        sin = torch.sign(sin2) * torch.sqrt(torch.clamp((1 - cos2) / 2, min=0.0))
+        sign = torch.where(sin2 < 0, -torch.ones_like(sin2), torch.ones_like(sin2))  # not sign(): 0 at 90 deg
+        sin = sign * torch.sqrt(torch.clamp((1 - cos2) / 2, min=0.0))
         norm = torch.sqrt(cos**2 + sin**2) + self.eps
         cos, sin = cos / norm, sin / norm
         skew = (weight * (cos * du + sin * dv) ** 3).sum(1, keepdim=True)
