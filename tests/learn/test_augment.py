@@ -2,8 +2,7 @@ import pytest
 import torch
 
 from prlearn.errors import PrlearnError
-from prlearn.learn.augment import Augmentation, CropJitter, cyclic_shifts, quarter_turns
-from prlearn.learn.model import FiveConvNet, ModelConfig
+from prlearn.learn.augment import Augmentation, cyclic_shifts, quarter_turns
 
 
 def images(n=16, size=12):
@@ -46,34 +45,3 @@ def test_same_generator_seed_same_batch():
 def test_bad_settings():
     with pytest.raises(PrlearnError, match="optim.augment.flux_scale"):
         Augmentation(flux_scale=(1.2, 0.8))
-    with pytest.raises(PrlearnError, match="optim.augment.crop_rotation_deg: must be >= 0"):
-        Augmentation(crop_rotation_deg=-5)
-
-
-def test_crop_jitter_stays_within_its_limits():
-    torch.manual_seed(0)
-    n = 2000
-    angle = torch.rand(n, 1) * 6.28
-    uc, vc, half = torch.full((n, 1), 30.0), torch.full((n, 1), 20.0), torch.full((n, 1), 4.0)
-    u2, v2, h2, c2, s2 = CropJitter(10.0, 0.1, 0.05)(uc, vc, half, torch.cos(angle), torch.sin(angle))
-    turn = torch.rad2deg(torch.remainder(torch.atan2(s2, c2) - angle + torch.pi, 2 * torch.pi) - torch.pi)
-    assert turn.abs().max() <= 10.0 + 1e-3 and turn.abs().max() > 9.0  # fills the range, not beyond it
-    torch.testing.assert_close(c2**2 + s2**2, torch.ones(n, 1))  # still a rotation
-    ratio = h2 / half
-    assert ratio.min() >= torch.exp(torch.tensor(-0.1)) - 1e-6 and ratio.max() <= torch.exp(torch.tensor(0.1)) + 1e-6
-    assert ((u2 - uc) / h2).abs().max() <= 0.05 + 1e-6 and ((v2 - vc) / h2).abs().max() > 0.04
-    assert Augmentation().crop_jitter() is None  # all zero: nothing to do
-
-
-def test_crop_jitter_moves_the_training_crop_only():
-    config = ModelConfig(orient=True, crop_supersample=1)
-    net = FiveConvNet(config)
-    x = torch.zeros(4, 1, 32, 32)
-    x[:, :, 10:20, 12:18] = 0.5  # an elongated blob
-    reference = net.normalize(x)
-    net.normalize.crop_jitter = CropJitter(20.0, 0.1, 0.1)
-    net.eval()
-    assert torch.equal(net.normalize(x), reference)  # evaluation and ONNX export never jitter
-    net.train()
-    torch.manual_seed(1)
-    assert not torch.allclose(net.normalize(x), reference, atol=1e-3)

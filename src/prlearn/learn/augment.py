@@ -10,12 +10,6 @@
 All act on images [N, 1, H, W] (raw / 65535) before the network's own normalisation, which
 centres, orients and peak-normalises the crop: turns, shifts and flux scaling then change
 what the network sees only by resampling; the added noise and the flips remain.
-
-- Crop jitter (:class:`CropJitter`) acts inside that normalisation instead, while training:
-  it perturbs the crop's angle, half-width and centre, which the network otherwise always
-  gets exactly from the blob's moments. Those moments are estimates (noise, blur and a
-  near-symmetric blob move them), and without jitter the network learns the exact canonical
-  crop: turning it by 8 deg costs 4.1-4.4 points of accuracy (docs/recognition.md).
 """
 
 from __future__ import annotations
@@ -34,21 +28,11 @@ class Augmentation:
     shift_px: int = 2                     # uniform integer shift in [-shift_px, shift_px] per axis
     flux_scale: tuple[float, float] = (1.0, 1.0)
     noise_std: float = 0.0                # maximum added noise, as a fraction of each image's peak
-    crop_rotation_deg: float = 0.0        # crop jitter: uniform turn in [-x, x] deg of the crop's axes
-    crop_scale: float = 0.0               # crop jitter: half-width times exp(uniform [-x, x])
-    crop_shift: float = 0.0               # crop jitter: centre moved by uniform [-x, x] half-widths per axis
 
     def __post_init__(self) -> None:
         require(self.shift_px >= 0, f"optim.augment.shift_px: must be >= 0, got {self.shift_px}")
         require(0 < self.flux_scale[0] <= self.flux_scale[1], "optim.augment.flux_scale: need 0 < min <= max")
         require(self.noise_std >= 0, "optim.augment.noise_std: must be >= 0")
-        for name in ("crop_rotation_deg", "crop_scale", "crop_shift"):
-            require(getattr(self, name) >= 0, f"optim.augment.{name}: must be >= 0, got {getattr(self, name)}")
-
-    def crop_jitter(self) -> CropJitter | None:
-        """The jitter of the network's crop this augmentation asks for (None: none)."""
-        jitter = CropJitter(self.crop_rotation_deg, self.crop_scale, self.crop_shift)
-        return jitter if jitter.active else None
 
     def __call__(self, images: torch.Tensor, generator: torch.Generator | None = None) -> torch.Tensor:
         n = images.shape[0]
@@ -69,37 +53,6 @@ class Augmentation:
             sigma = self.noise_std * torch.rand(n, 1, 1, 1, generator=generator) * peak
             images = images + sigma * torch.randn(images.shape, generator=generator)
         return images.clamp(0.0, 1.0)
-
-
-@dataclass(frozen=True)
-class CropJitter:
-    """Random perturbation of the crop pose of :class:`prlearn.learn.model.InputNormalization`.
-
-    Called there while training with the crop centre (u_c, v_c) [N, 1] (pixels), half-width
-    [N, 1] (pixels) and axis (cos, sin) [N, 1]; returns them perturbed: the axis turned by
-    U(-rotation_deg, rotation_deg), the half-width scaled by exp(U(-scale, scale)), the centre
-    moved by U(-shift, shift) half-widths along each image axis. Draws from torch's global
-    generator, which Lightning seeds (as dropout does).
-    """
-
-    rotation_deg: float = 0.0
-    scale: float = 0.0
-    shift: float = 0.0
-
-    @property
-    def active(self) -> bool:
-        return bool(self.rotation_deg or self.scale or self.shift)
-
-    def __call__(self, uc: torch.Tensor, vc: torch.Tensor, half: torch.Tensor, cos: torch.Tensor,
-                 sin: torch.Tensor) -> tuple[torch.Tensor, ...]:
-        def uniform(limit: float) -> torch.Tensor:
-            return limit * (2 * torch.rand(uc.shape, dtype=uc.dtype, device=uc.device) - 1)
-
-        angle = torch.deg2rad(uniform(self.rotation_deg))
-        ca, sa = torch.cos(angle), torch.sin(angle)
-        cos, sin = cos * ca - sin * sa, sin * ca + cos * sa
-        half = half * torch.exp(uniform(self.scale))
-        return uc + uniform(self.shift) * half, vc + uniform(self.shift) * half, half, cos, sin
 
 
 def quarter_turns(images: torch.Tensor, turns: torch.Tensor) -> torch.Tensor:

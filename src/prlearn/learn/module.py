@@ -69,7 +69,6 @@ class RecognizerModule(L.LightningModule):
                 f"model.num_classes is {self.model_config.num_classes} but the dataset has {len(class_names)} objects")
         self.recipe = Recipe.from_dict(recipe)
         self.net = FiveConvNet(self.model_config).to(memory_format=torch.channels_last)
-        self.net.normalize.crop_jitter = self.recipe.augment.crop_jitter()
         self.loss = nn.CrossEntropyLoss(label_smoothing=self.recipe.label_smoothing)
         metric = lambda: torchmetrics.Accuracy(task="multiclass", num_classes=len(class_names))  # noqa: E731
         self.train_acc, self.val_acc, self.test_acc = metric(), metric(), metric()
