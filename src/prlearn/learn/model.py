@@ -9,7 +9,6 @@ image divided by 65535 ([N, 1, H, W] float32, image rows first) and normalises i
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
 import torch
@@ -87,8 +86,6 @@ class InputNormalization(nn.Module):
         self.orient = orient
         self.size, self.quantile, self.gamma, self.crop_scale = size, quantile, gamma, crop_scale
         self.supersample, self.threshold, self.min_half_px, self.eps = supersample, threshold, min_half_px, eps
-        # Training-only perturbation of the crop pose (prlearn.learn.augment.CropJitter), set by the recipe.
-        self.crop_jitter: Callable[..., tuple[torch.Tensor, ...]] | None = None
         fine = size * supersample
         steps = (2 * torch.arange(fine, dtype=torch.float32) + 1) / fine - 1  # sample centres in [-1, 1]
         self.register_buffer("steps", steps, persistent=False)
@@ -109,8 +106,6 @@ class InputNormalization(nn.Module):
         rg = torch.sqrt((weight * (du**2 + dv**2)).sum(dim=1, keepdim=True) / mass)
         half = torch.clamp(self.crop_scale * rg, min=self.min_half_px)
         cos, sin = self._axis(weight, du, dv) if self.orient else (torch.ones_like(rg), torch.zeros_like(rg))
-        if self.training and self.crop_jitter is not None:
-            uc, vc, half, cos, sin = self.crop_jitter(uc, vc, half, cos, sin)
         fine = self.size * self.supersample
         sx = self.steps.reshape(1, 1, fine)  # along crop columns
         sy = self.steps.reshape(1, fine, 1)  # along crop rows
