@@ -27,7 +27,7 @@ render:
 
 data:
   sensors: [crisp, blurry]   # both sensor settings train one network per bin
-  batch_size: 128
+  batch_size: 64             # 128 gave 1.2 points less on bin 0 in the same epochs (docs/recognition.md)
   in_memory: auto            # auto: hold a bin's uint16 images in RAM when they fit in half the free RAM
   num_workers: 0             # > 0 when images are read lazily from disk
   outliers:                  # outlier exposure (when optim.outlier_weight > 0): random objects of catalog.path=outliers,

@@ -1,14 +1,15 @@
 """Training throughput of the default bin network against the machine's matmul limit, in one run.
 
 Prints one JSON line: ``train_images_per_s`` (forward + backward + AdamW step of the
-default ``conf/model/five_conv.yaml`` network with the default augmentation, batch 128,
-64 x 64 uint16 images held in RAM as a bin of ``--bin-images`` items and fed through the
-training DataLoader), ``achieved_gflops`` (3x forward multiply-add FLOPs of the convolutions
-and FC layers per image, ``training_flops_per_image``), ``matmul_gflops`` (float32
-2048 x 2048 matrix products on the same threads) and their ratio ``fraction_of_matmul``,
-plus the peak resident memory with that bin in RAM.
+default ``conf/model/five_conv.yaml`` network with the default augmentation, at the default
+batch size (``data.batch_size`` of ``conf/train.yaml``), 64 x 64 uint16 images held in RAM
+as a bin of ``--bin-images`` items and fed through the training DataLoader),
+``achieved_gflops`` (3x forward multiply-add FLOPs of the convolutions and FC layers per
+image, ``training_flops_per_image``), ``matmul_gflops`` (float32 2048 x 2048 matrix
+products on the same threads) and their ratio ``fraction_of_matmul``, plus the peak
+resident memory with that bin in RAM.
 
-    python scripts/bench_train.py [--batch-size 128] [--steps 30] [--bin-images 100000]
+    python scripts/bench_train.py [--batch-size N] [--steps 60] [--bin-images 100000]
 """
 
 from __future__ import annotations
@@ -40,6 +41,10 @@ def matmul_gflops(size: int = 2048, repeats: int = 10) -> float:
     for _ in range(repeats):
         a @ b
     return 2.0 * size**3 * repeats / (time.perf_counter() - start) / 1e9
+
+
+def default_batch_size() -> int:
+    return int(yaml.safe_load((CONF / "train.yaml").read_text())["data"]["batch_size"])
 
 
 def default_module() -> RecognizerModule:
@@ -77,8 +82,8 @@ def train_images_per_s(module: RecognizerModule, data: BinImages, batch_size: in
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--batch-size", type=int, default=128)
-    parser.add_argument("--steps", type=int, default=30)
+    parser.add_argument("--batch-size", type=int, default=default_batch_size())
+    parser.add_argument("--steps", type=int, default=60)
     parser.add_argument("--bin-images", type=int, default=100_000)
     args = parser.parse_args()
     module = default_module()

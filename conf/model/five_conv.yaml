@@ -5,7 +5,7 @@ kernels: [5, 3, 3, 3, 3]
 fc: [256, 128, 64]
 num_classes: 14
 norm: batch                   # batch | none
-dropout: 0.1
+dropout: 0.0                  # before each FC layer; 0.1 cost 0.6-0.9 points in the quick budget (docs/recognition.md)
 head_pool: 4                  # conv5 features average-pooled to 4 x 4 before the FC layers
 background_quantile: 0.25     # input normalisation inside the graph: subtract this pixel quantile ...
 gamma: 0.5                    # ... divide by the peak, raise to gamma

@@ -28,7 +28,7 @@ class ModelConfig:
     fc: tuple[int, ...] = (256, 128, 64)
     num_classes: int = 14
     norm: str = "batch"          # batch | none
-    dropout: float = 0.1         # before each fully connected hidden layer
+    dropout: float = 0.0         # before each fully connected hidden layer
     head_pool: int = 4           # conv5 features are average-pooled to head_pool x head_pool
     background_quantile: float = 0.25
     gamma: float = 0.5           # brightness compression after peak normalisation
