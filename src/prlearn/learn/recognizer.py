@@ -9,8 +9,8 @@ Routing: ``"operational"`` takes the logits of the one network whose operational
 the phase angle, as the seed does. ``"blend"`` (the default) averages the logits of every
 network whose training range holds it: in the 4 deg on either side of a boundary, where two
 networks were trained on that very phase, it uses both (a two-member ensemble); elsewhere it
-is the operational network alone. On the quick run it lifts test accuracy from 77.9 to
-78.5 % at the same novelty AUROC (docs/recognition.md).
+is the operational network alone. On two quick runs it lifted test accuracy from 77.9 to
+78.5 % and from 79.3 to 79.8 % at the same novelty AUROC (docs/recognition.md).
 """
 
 from __future__ import annotations
