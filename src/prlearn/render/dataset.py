@@ -167,8 +167,10 @@ def _check_lock(spec: DatasetSpec, lock: dict, overwrite: bool) -> None:
 
 def _describe_difference(key: str, old: dict, new: dict) -> str:
     """A lock key that differs; for ``catalog`` also the objects whose meshes differ."""
-    if key != "catalog" or not isinstance(old.get(key), dict):
+    if key != "catalog":
         return key
+    if not isinstance(old.get(key), dict):
+        return "catalog (the dataset predates mesh fingerprints)"
     before, now = old[key], new[key]
     changed = sorted(n for n in set(before) | set(now) if before.get(n) != now.get(n))
     return f"catalog meshes of {', '.join(changed)}"
