@@ -51,7 +51,7 @@ def test_pipeline_writes_checkpoints_report_and_onnx(smoke_run):
     done = json.loads((run / "bin0" / "done.json").read_text())
     assert done["outlier_images"] == 48 * 2 * 2  # the default recipe's outlier exposure: 48 objects x 2 views x 2 sensors
     assert set(report["novelty"]["energy"]["auroc_by_object"]) == set(report["novelty"]["novel_objects"])
-    assert report["accuracy"] > 0.3  # it learns: chance is 1/6 (measured 0.57 on the smoke data)
+    assert report["accuracy"] > 0.3  # it learns: chance is 1/6 (measured 0.62 on the smoke data)
     for name in ("confusion.png", "accuracy_vs_extent.png", "novelty.png", "confusion.csv",
                  "accuracy_vs_extent.csv", "accuracy_by_object.csv", "novelty_by_object.csv"):
         assert (run / "eval" / name).stat().st_size > 100

@@ -61,7 +61,8 @@ class CatalogObject:
 
         A dataset's lock stores it per object, so renders of a mesh that has since changed
         (a generator, seed or user mesh edited) are never reused as if they were current;
-        rounding keeps it stable against last-bit float differences between library versions.
+        rounding makes last-bit float differences between library versions change it only for
+        a vertex coordinate that sits on a rounding boundary.
         """
         digest = hashlib.sha256(f"{self.kind}|{'|'.join(self.material_names)}".encode())
         for array in (np.rint(np.asarray(self.mesh.vertices) * 1e6).astype(np.int64),
