@@ -4,7 +4,7 @@ import torch
 from torch import nn
 
 from prlearn.errors import PrlearnError
-from prlearn.learn.model import FiveConvNet, InputNormalization, ModelConfig, training_flops_per_image
+from prlearn.learn.model import FiveConvNet, InputNormalization, ModelConfig, central_moments, training_flops_per_image
 
 
 def blob(size=64, centre=(30.0, 33.0), sigma=4.0, peak=0.6, bias=0.0015, noise=0.0, seed=0):
@@ -92,3 +92,33 @@ def test_oriented_crop_of_an_axis_aligned_blob_is_a_real_crop(rows, cols):
     crop = InputNormalization(32, 0.25, 1.0, 2.5, orient=True)(x)[0, 0]
     assert crop.max() > 0.9 and crop.min() < 0.01  # the blob and the background around it
     assert (crop > 0.5).any(dim=0).sum() > (crop > 0.5).any(dim=1).sum()  # major axis along the crop's x
+
+
+
+def test_central_moments_equal_direct_sums_about_the_centroid():
+    """The raw-moment product and its binomial expansion give what direct float64 sums give."""
+    h, w = 48, 40
+    weight = (torch.rand(6, h * w) * (torch.rand(6, h * w) > 0.7)).double()
+    weight[:, : h * w // 2] *= 0.2  # lopsided, so the odd moments are far from zero
+    mass, uc, vc, mu = central_moments(weight, h, w)
+    v, u = torch.meshgrid(torch.arange(h, dtype=torch.float64), torch.arange(w, dtype=torch.float64), indexing="ij")
+    du, dv = u.reshape(1, -1) - uc, v.reshape(1, -1) - vc
+    assert torch.allclose(mass[:, 0], weight.sum(1) + 1e-6)
+    assert torch.allclose(uc[:, 0], (weight * u.reshape(1, -1)).sum(1) / mass[:, 0], rtol=1e-12)
+    direct = [(weight * du**p * dv**q).sum(1) for p, q in ((2, 0), (0, 2), (1, 1), (3, 0), (2, 1), (1, 2), (0, 3))]
+    assert torch.allclose(mu, torch.stack(direct, dim=1), rtol=1e-9, atol=1e-9)
+
+
+def test_major_axis_is_the_second_moment_axis_signed_by_the_third_moment():
+    norm = InputNormalization(16, 0.25, 0.5, 2.5, orient=True)
+    h, w = 24, 20
+    weight = torch.rand(5, h * w) * (torch.rand(5, h * w) > 0.6)
+    _, _, _, cos, sin = norm.moments(weight, h, w)
+    _, uc, vc, mu = central_moments(weight, h, w)
+    angle = 0.5 * torch.atan2(2 * mu[:, 2], mu[:, 0] - mu[:, 1])  # the major axis, up to its sign
+    along = cos[:, 0].double() * torch.cos(angle) + sin[:, 0].double() * torch.sin(angle)
+    assert torch.allclose(along.abs(), torch.ones(5, dtype=torch.float64), atol=1e-5)
+    v, u = torch.meshgrid(torch.arange(h, dtype=torch.float64), torch.arange(w, dtype=torch.float64), indexing="ij")
+    du, dv = u.reshape(1, -1) - uc, v.reshape(1, -1) - vc
+    skew = (weight.double() * (cos.double() * du + sin.double() * dv) ** 3).sum(1)
+    assert (skew > 0).all()

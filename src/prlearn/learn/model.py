@@ -22,7 +22,7 @@ from prlearn.errors import require
 class ModelConfig:
     """Architecture of one bin network; ``asdict`` of it is stored in checkpoints and ONNX metadata."""
 
-    input_size: int = 32           # side of the scale-normalised crop the convolutions see
+    input_size: int = 16           # side of the scale-normalised crop the convolutions see
     channels: tuple[int, ...] = (32, 32, 64, 64, 128)
     kernels: tuple[int, ...] = (5, 3, 3, 3, 3)
     fc: tuple[int, ...] = (256, 128, 64)
@@ -96,16 +96,8 @@ class InputNormalization(nn.Module):
         y = torch.clamp(flat - self.background(flat), min=0.0)
         y = y / (y.amax(dim=1, keepdim=True) + self.eps)
         weight = y * (y > self.threshold).to(y.dtype)
-        mass = weight.sum(dim=1, keepdim=True) + self.eps
-        v, u = torch.meshgrid(torch.arange(h, dtype=x.dtype, device=x.device),
-                              torch.arange(w, dtype=x.dtype, device=x.device), indexing="ij")
-        u, v = u.reshape(1, -1), v.reshape(1, -1)
-        uc = (weight * u).sum(dim=1, keepdim=True) / mass
-        vc = (weight * v).sum(dim=1, keepdim=True) / mass
-        du, dv = u - uc, v - vc
-        rg = torch.sqrt((weight * (du**2 + dv**2)).sum(dim=1, keepdim=True) / mass)
+        uc, vc, rg, cos, sin = self.moments(weight, h, w)
         half = torch.clamp(self.crop_scale * rg, min=self.min_half_px)
-        cos, sin = self._axis(weight, du, dv) if self.orient else (torch.ones_like(rg), torch.zeros_like(rg))
         fine = self.size * self.supersample
         sx = self.steps.reshape(1, 1, fine)  # along crop columns
         sy = self.steps.reshape(1, fine, 1)  # along crop rows
@@ -128,20 +120,59 @@ class InputNormalization(nn.Module):
         k = int(self.quantile * (flat.shape[1] - 1))
         return torch.topk(flat, k + 1, dim=1, largest=False, sorted=False).values.amax(dim=1, keepdim=True)
 
-    def _axis(self, weight: torch.Tensor, du: torch.Tensor, dv: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """(cos, sin) [N, 1] of the major-axis angle, from the half-angle identities (no atan2, ONNX-friendly)."""
-        cuu, cvv, cuv = (weight * du * du).sum(1, keepdim=True), (weight * dv * dv).sum(1, keepdim=True), \
-            (weight * du * dv).sum(1, keepdim=True)
-        r = torch.sqrt((cuu - cvv) ** 2 + 4 * cuv**2) + self.eps
-        cos2, sin2 = (cuu - cvv) / r, 2 * cuv / r
-        cos = torch.sqrt(torch.clamp((1 + cos2) / 2, min=0.0))
-        sign = torch.where(sin2 < 0, -torch.ones_like(sin2), torch.ones_like(sin2))  # not sign(): 0 at 90 deg
-        sin = sign * torch.sqrt(torch.clamp((1 - cos2) / 2, min=0.0))
-        norm = torch.sqrt(cos**2 + sin**2) + self.eps
-        cos, sin = cos / norm, sin / norm
-        skew = (weight * (cos * du + sin * dv) ** 3).sum(1, keepdim=True)
-        flip = torch.where(skew < 0, -torch.ones_like(skew), torch.ones_like(skew))
-        return cos * flip, sin * flip
+    def moments(self, weight: torch.Tensor, h: int, w: int) -> tuple[torch.Tensor, ...]:
+        """Centroid (u_c, v_c), radius of gyration r_g and major axis (cos, sin) [N, 1] of pixel weights [N, h * w].
+
+        From :func:`central_moments` (float64: the major axis of a near-round blob is
+        ill-conditioned, and float32 sums in another order, as onnxruntime runs them, would
+        turn its crop). The axis angle comes from the half-angle identities (no atan2,
+        ONNX-friendly) and is signed so that the third moment along it is positive.
+        """
+        mass, uc, vc, mu = central_moments(weight, h, w, self.eps)
+        mu20, mu02, mu11, mu30, mu21, mu12, mu03 = (mu[:, i:i + 1] for i in range(7))
+        rg = torch.sqrt(torch.clamp((mu20 + mu02) / mass, min=0.0))
+        if not self.orient:
+            cos, sin = torch.ones_like(rg), torch.zeros_like(rg)
+        else:
+            r = torch.sqrt((mu20 - mu02) ** 2 + 4 * mu11**2) + self.eps
+            cos2, sin2 = (mu20 - mu02) / r, 2 * mu11 / r
+            cos = torch.sqrt(torch.clamp((1 + cos2) / 2, min=0.0))
+            sign = torch.where(sin2 < 0, -torch.ones_like(sin2), torch.ones_like(sin2))  # not sign(): 0 at 90 deg
+            sin = sign * torch.sqrt(torch.clamp((1 - cos2) / 2, min=0.0))
+            norm = torch.sqrt(cos**2 + sin**2) + self.eps
+            cos, sin = cos / norm, sin / norm
+            skew = cos**3 * mu30 + 3 * cos**2 * sin * mu21 + 3 * cos * sin**2 * mu12 + sin**3 * mu03
+            flip = torch.where(skew < 0, -torch.ones_like(skew), torch.ones_like(skew))
+            cos, sin = cos * flip, sin * flip
+        return tuple(t.to(weight.dtype) for t in (uc, vc, rg, cos, sin))
+
+
+def central_moments(weight: torch.Tensor, h: int, w: int, eps: float = 1e-6) -> tuple[torch.Tensor, ...]:
+    """Mass, centroid and central moments of pixel weights [N, h * w] (row-major, u = column, v = row), float64.
+
+    One product of the weights with the monomials 1, u, v, u^2, v^2, uv, u^3, u^2 v, u v^2,
+    v^3 gives the raw moments M_pq = sum w u^p v^q; the binomial expansion about the
+    centroid u_c = M_10 / (M_00 + eps), v_c likewise, gives the central moments
+    mu_pq = sum w (u - u_c)^p (v - v_c)^q, e.g. mu_30 = M_30 - 3 u_c M_20 + 3 u_c^2 M_10 - u_c^3 M_00
+    (exact for any u_c). Returns mass M_00 + eps, u_c, v_c [N, 1] and mu [N, 7] in the order
+    mu_20, mu_02, mu_11, mu_30, mu_21, mu_12, mu_03.
+    """
+    v, u = torch.meshgrid(torch.arange(h, dtype=torch.float64, device=weight.device),
+                          torch.arange(w, dtype=torch.float64, device=weight.device), indexing="ij")
+    u, v = u.reshape(-1), v.reshape(-1)
+    basis = torch.stack([torch.ones_like(u), u, v, u * u, v * v, u * v, u**3, u * u * v, u * v * v, v**3], dim=1)
+    m = weight.to(torch.float64) @ basis  # [N, 10]
+    m00, m10, m01, m20, m02, m11, m30, m21, m12, m03 = (m[:, i:i + 1] for i in range(10))
+    mass = m00 + eps
+    uc, vc = m10 / mass, m01 / mass
+    mu = [m20 - 2 * uc * m10 + uc**2 * m00,
+          m02 - 2 * vc * m01 + vc**2 * m00,
+          m11 - uc * m01 - vc * m10 + uc * vc * m00,
+          m30 - 3 * uc * m20 + 3 * uc**2 * m10 - uc**3 * m00,
+          m21 - vc * m20 - 2 * uc * m11 + 2 * uc * vc * m10 + uc**2 * m01 - uc**2 * vc * m00,
+          m12 - uc * m02 - 2 * vc * m11 + 2 * uc * vc * m01 + vc**2 * m10 - uc * vc**2 * m00,
+          m03 - 3 * vc * m02 + 3 * vc**2 * m01 - vc**3 * m00]
+    return mass, uc, vc, torch.cat(mu, dim=1)
 
 
 def _conv_block(c_in: int, c_out: int, kernel: int, norm: str) -> list[nn.Module]:
