@@ -11,7 +11,7 @@ defaults:
 
 dataset:                       # the main job's (experiment=quick) dataset: one rendering serves both
   name: quick
-  images_per_object_per_bin: 800
+  images_per_object_per_bin: 1200
   splits: {train: 0.8, val: 0.1, test: 0.1}
 
 render:
