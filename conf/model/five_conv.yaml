@@ -7,7 +7,8 @@ fc: [256, 128, 64]
 num_classes: 14
 norm: batch                   # batch | none
 dropout: 0.0                  # before each FC layer; 0.1 cost 0.6-0.9 points in the quick budget (docs/recognition.md)
-head_pool: 4                  # conv5 features average-pooled to 4 x 4 before the FC layers (input_size / 4: no pooling)
+head_pool: 4                  # conv5 features average-pooled to 4 x 4 before the FC layers (a 16 x 16 crop
+                              # already gives 4 x 4 there: the pool is then the identity)
 background_quantile: 0.25     # input normalisation inside the graph: subtract this pixel quantile ...
 gamma: 0.5                    # ... divide by the peak, raise to gamma
 crop_scale: 2.5               # crop half-width in radii of gyration of the blob
