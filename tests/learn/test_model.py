@@ -94,6 +94,28 @@ def test_oriented_crop_of_an_axis_aligned_blob_is_a_real_crop(rows, cols):
     assert (crop > 0.5).any(dim=0).sum() > (crop > 0.5).any(dim=1).sum()  # major axis along the crop's x
 
 
+def lopsided_l(mirrored: bool) -> torch.Tensor:
+    """An L-shaped blob, brighter at one end, with no mirror symmetry; or its mirror image (columns reversed)."""
+    x = torch.zeros(1, 1, 64, 64)
+    x[..., 20:40, 25:30] = 1.0
+    x[..., 35:40, 25:45] = 0.7
+    x[..., 22:26, 30:33] = 0.4
+    return torch.flip(x, dims=(3,)) if mirrored else x
+
+
+def test_mirror_makes_the_crop_of_an_image_and_of_its_mirror_image_the_same():
+    for mirror, same in ((True, True), (False, False)):
+        norm = InputNormalization(16, 0.25, 1.0, 2.5, supersample=3, orient=True, mirror=mirror)
+        gap = (norm(lopsided_l(False)) - norm(lopsided_l(True))).abs().max()
+        assert (gap < 1e-4) if same else (gap > 0.5)
+        turned = torch.rot90(lopsided_l(True), 1, dims=(2, 3))
+        assert (norm(turned) - norm(lopsided_l(True))).abs().max() < 1e-4  # still independent of roll
+
+
+def test_mirror_needs_orient():
+    with pytest.raises(PrlearnError, match="model.mirror"):
+        ModelConfig(mirror=True, orient=False)
+
 
 def test_central_moments_equal_direct_sums_about_the_centroid():
     """The raw-moment product and its binomial expansion give what direct float64 sums give."""
@@ -113,7 +135,7 @@ def test_major_axis_is_the_second_moment_axis_signed_by_the_third_moment():
     norm = InputNormalization(16, 0.25, 0.5, 2.5, orient=True)
     h, w = 24, 20
     weight = torch.rand(5, h * w) * (torch.rand(5, h * w) > 0.6)
-    _, _, _, cos, sin = norm.moments(weight, h, w)
+    _, _, _, cos, sin, _ = norm.moments(weight, h, w)
     _, uc, vc, mu = central_moments(weight, h, w)
     angle = 0.5 * torch.atan2(2 * mu[:, 2], mu[:, 0] - mu[:, 1])  # the major axis, up to its sign
     along = cos[:, 0].double() * torch.cos(angle) + sin[:, 0].double() * torch.sin(angle)

@@ -35,6 +35,7 @@ class ModelConfig:
     crop_scale: float = 2.5      # crop half-width in radii of gyration of the blob
     crop_supersample: int = 1    # anti-aliasing: samples per crop pixel along each axis
     orient: bool = False         # rotate the crop to the blob's major axis (roll invariance)
+    mirror: bool = False         # with orient: also reflect it so the skew across that axis is positive
 
     def __post_init__(self) -> None:
         require(len(self.channels) == 5 and len(self.kernels) == 5,
@@ -50,6 +51,7 @@ class ModelConfig:
         require(self.gamma > 0, "model.gamma: must be > 0")
         require(self.crop_scale > 0, "model.crop_scale: must be > 0")
         require(self.crop_supersample >= 1, "model.crop_supersample: must be >= 1")
+        require(self.orient or not self.mirror, "model.mirror: needs model.orient=true (it reflects the oriented crop)")
 
     def as_dict(self) -> dict:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
@@ -69,7 +71,9 @@ class InputNormalization(nn.Module):
        of gyration r_g = sqrt(sum y |p - p_c|^2 / sum y) (pixels).
     3. With ``orient``, the crop's x axis along the blob's major axis (second-moment
        tensor), signed so that the third moment along it is positive: the image is then
-       independent of the roll about the boresight, up to near-symmetric blobs.
+       independent of the roll about the boresight, up to near-symmetric blobs. With
+       ``mirror``, the crop's y axis is also signed so that the third moment along it is
+       positive: the crop is then the same for an image and its mirror image.
     4. A ``size`` x ``size`` crop centred on the centroid, half-width ``crop_scale`` * r_g
        (at least ``min_half_px``): bilinear samples on a grid ``supersample`` times finer,
        averaged in ``supersample`` x ``supersample`` blocks (anti-aliased when a large
@@ -81,9 +85,10 @@ class InputNormalization(nn.Module):
     """
 
     def __init__(self, size: int, quantile: float, gamma: float, crop_scale: float, supersample: int = 1,
-                 orient: bool = False, threshold: float = 0.05, min_half_px: float = 2.0, eps: float = 1e-6):
+                 orient: bool = False, mirror: bool = False, threshold: float = 0.05, min_half_px: float = 2.0,
+                 eps: float = 1e-6):
         super().__init__()
-        self.orient = orient
+        self.orient, self.mirror = orient, mirror
         self.size, self.quantile, self.gamma, self.crop_scale = size, quantile, gamma, crop_scale
         self.supersample, self.threshold, self.min_half_px, self.eps = supersample, threshold, min_half_px, eps
         fine = size * supersample
@@ -96,13 +101,14 @@ class InputNormalization(nn.Module):
         y = torch.clamp(flat - self.background(flat), min=0.0)
         y = y / (y.amax(dim=1, keepdim=True) + self.eps)
         weight = y * (y > self.threshold).to(y.dtype)
-        uc, vc, rg, cos, sin = self.moments(weight, h, w)
+        uc, vc, rg, cos, sin, hand = self.moments(weight, h, w)
         half = torch.clamp(self.crop_scale * rg, min=self.min_half_px)
         fine = self.size * self.supersample
         sx = self.steps.reshape(1, 1, fine)  # along crop columns
         sy = self.steps.reshape(1, fine, 1)  # along crop rows
         cos, sin, half = cos.reshape(n, 1, 1), sin.reshape(n, 1, 1), half.reshape(n, 1, 1)
-        # Pixel (u, v) = centre + half * R(theta) (sx, sy); grid_sample, align_corners=False: p -> (2 p + 1) / W - 1.
+        sy = hand.reshape(n, 1, 1) * sy
+        # Pixel (u, v) = centre + half * R(theta) (sx, hand sy); grid_sample, align_corners=False: p -> (2 p + 1) / W - 1.
         gx = (2 * uc.reshape(n, 1, 1) + 1) / w - 1 + (2 * half / w) * (cos * sx - sin * sy)
         gy = (2 * vc.reshape(n, 1, 1) + 1) / h - 1 + (2 * half / h) * (sin * sx + cos * sy)
         grid = torch.stack([gx, gy], dim=-1)
@@ -121,16 +127,19 @@ class InputNormalization(nn.Module):
         return torch.topk(flat, k + 1, dim=1, largest=False, sorted=False).values.amax(dim=1, keepdim=True)
 
     def moments(self, weight: torch.Tensor, h: int, w: int) -> tuple[torch.Tensor, ...]:
-        """Centroid (u_c, v_c), radius of gyration r_g and major axis (cos, sin) [N, 1] of pixel weights [N, h * w].
+        """Centroid (u_c, v_c), radius of gyration r_g, major axis (cos, sin) and handedness [N, 1] of weights [N, h * w].
 
         From :func:`central_moments` (float64: the major axis of a near-round blob is
         ill-conditioned, and float32 sums in another order, as onnxruntime runs them, would
         turn its crop). The axis angle comes from the half-angle identities (no atan2,
-        ONNX-friendly) and is signed so that the third moment along it is positive.
+        ONNX-friendly) and is signed so that the third moment along it is positive. The
+        handedness is +1, or with ``mirror`` the sign of the third moment along the minor
+        axis (-sin, cos).
         """
         mass, uc, vc, mu = central_moments(weight, h, w, self.eps)
         mu20, mu02, mu11, mu30, mu21, mu12, mu03 = (mu[:, i:i + 1] for i in range(7))
         rg = torch.sqrt(torch.clamp((mu20 + mu02) / mass, min=0.0))
+        hand = torch.ones_like(rg)
         if not self.orient:
             cos, sin = torch.ones_like(rg), torch.zeros_like(rg)
         else:
@@ -144,7 +153,10 @@ class InputNormalization(nn.Module):
             skew = cos**3 * mu30 + 3 * cos**2 * sin * mu21 + 3 * cos * sin**2 * mu12 + sin**3 * mu03
             flip = torch.where(skew < 0, -torch.ones_like(skew), torch.ones_like(skew))
             cos, sin = cos * flip, sin * flip
-        return tuple(t.to(weight.dtype) for t in (uc, vc, rg, cos, sin))
+            if self.mirror:
+                across = -sin**3 * mu30 + 3 * sin**2 * cos * mu21 - 3 * sin * cos**2 * mu12 + cos**3 * mu03
+                hand = torch.where(across < 0, -torch.ones_like(across), hand)
+        return tuple(t.to(weight.dtype) for t in (uc, vc, rg, cos, sin, hand))
 
 
 def central_moments(weight: torch.Tensor, h: int, w: int, eps: float = 1e-6) -> tuple[torch.Tensor, ...]:
@@ -195,7 +207,8 @@ class FiveConvNet(nn.Module):
             if i in (1, 3):
                 layers.append(nn.MaxPool2d(2))
         self.normalize = InputNormalization(config.input_size, config.background_quantile, config.gamma,
-                                            config.crop_scale, config.crop_supersample, config.orient)
+                                            config.crop_scale, config.crop_supersample, config.orient,
+                                            config.mirror)
         pool = config.input_size // 4 // config.head_pool  # a fixed kernel exports to ONNX with dynamic shapes
         self.features = nn.Sequential(*layers, nn.AvgPool2d(pool), nn.Flatten())
         widths = (c[-1] * config.head_pool**2, *config.fc)
