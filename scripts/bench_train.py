@@ -1,7 +1,7 @@
 """Training throughput of the default bin network against the machine's matmul limit, in one run.
 
 Prints one JSON line: ``train_images_per_s`` (forward + backward + AdamW step of the
-default ``conf/model/five_conv.yaml`` network with the default augmentation, at the default
+default ``conf/model/five_conv.yaml`` network with the default augmentation and optimiser, at the default
 batch size (``data.batch_size`` of ``conf/train.yaml``), 64 x 64 uint16 images held in RAM
 as a bin of ``--bin-images`` items and fed through the training DataLoader),
 ``achieved_gflops`` (3x forward multiply-add FLOPs of the convolutions and FC layers per
@@ -64,7 +64,7 @@ def synthetic_bin(count: int, seed: int = 0) -> BinImages:
 
 
 def train_images_per_s(module: RecognizerModule, data: BinImages, batch_size: int, steps: int) -> float:
-    optimizer = torch.optim.AdamW(module.parameters(), lr=1e-3)
+    optimizer = module.make_optimizer()
     loader = DataLoader(data, batch_size=batch_size, shuffle=True, drop_last=True)
     batches = (batch for _ in range(steps + 5) for batch in loader)  # as many epochs as the steps need
     module.train()
