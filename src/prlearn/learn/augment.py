@@ -4,7 +4,9 @@
   are uniformly random in the renders, so a rolled image is an equally likely image of
   the same object at the same phase angle (exact on the pixel grid, no resampling).
 - Mirror flips (optional): a mirrored view is the view of the mirrored object; most
-  spacecraft are close to mirror-symmetric, asteroids are not, so this is a choice.
+  spacecraft are close to mirror-symmetric, asteroids are not, so this is a choice. With
+  ``model.mirror`` (the default) the network's crop is the same for an image and its
+  mirror image, so flips change nothing it sees.
 - Integer shifts: the object's offset from the image centre is a nuisance, not identity.
 - Flux scaling and added Gaussian noise: exposure and read noise vary between cameras.
 All act on images [N, 1, H, W] (raw / 65535) before the network's own normalisation, which
