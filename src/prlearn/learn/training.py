@@ -114,20 +114,25 @@ def train_bin(cfg: dict, run_dir: Path, bin_index: int, dataset: Path, progress:
     seconds = time.perf_counter() - start
     best = checkpoint_path(run_dir, bin_index, "best")
     require(best.is_file(), f"bin {bin_index}: training ended without a checkpoint in {best.parent}")
-    result = trainer.validate(RecognizerModule.load_from_checkpoint(best, map_location="cpu"),
-                              datamodule=datamodule, verbose=False)[0]
+    best_module = RecognizerModule.load_from_checkpoint(best, map_location="cpu")
+    result = trainer.validate(best_module, datamodule=datamodule, verbose=False)[0]
     metrics = {"bin": bin_index, "val_acc": float(result["val_acc"]), "epochs": trainer.current_epoch,
                "train_seconds": round(seconds, 1), "train_images": len(datamodule.splits["train"]),
                "outlier_images": len(datamodule.outliers) if datamodule.outliers is not None else 0,
                "threads": torch.get_num_threads()}
-    metrics["temperature"] = calibrate_bin(run_dir, bin_index, datamodule.splits["val"])["temperature"]
+    metrics["temperature"] = calibrate_bin(run_dir, bin_index, datamodule.splits["val"], best_module)["temperature"]
     write_json(done, metrics)
     return metrics
 
 
-def calibrate_bin(run_dir: Path, bin_index: int, val: BinImages) -> dict:
-    """Fit bin k's softmax temperature on its validation images (``prlearn.learn.calibration``) and save it."""
-    module = RecognizerModule.load_from_checkpoint(checkpoint_path(run_dir, bin_index), map_location="cpu").eval()
+def calibrate_bin(run_dir: Path, bin_index: int, val: BinImages, best: RecognizerModule | None = None) -> dict:
+    """Fit bin k's softmax temperature on its validation images (``prlearn.learn.calibration``) and save it.
+
+    ``best``: bin k's best network when already loaded, else it is read from its checkpoint.
+    """
+    if best is None:
+        best = RecognizerModule.load_from_checkpoint(checkpoint_path(run_dir, bin_index), map_location="cpu")
+    module = best.cpu().eval()
     images, labels = val.tensors()
     with torch.no_grad():
         logits = torch.cat([module(images[i:i + 512]) for i in range(0, len(images), 512)]).double().numpy()
