@@ -137,7 +137,7 @@ class InputNormalization(nn.Module):
         axis (-sin, cos).
         """
         mass, uc, vc, mu = central_moments(weight, h, w, self.eps)
-        mu20, mu02, mu11, mu30, mu21, mu12, mu03 = (mu[:, i:i + 1] for i in range(7))
+        mu20, mu02, mu11 = (mu[:, i:i + 1] for i in range(3))
         rg = torch.sqrt(torch.clamp((mu20 + mu02) / mass, min=0.0))
         hand = torch.ones_like(rg)
         if not self.orient:
@@ -146,17 +146,25 @@ class InputNormalization(nn.Module):
             r = torch.sqrt((mu20 - mu02) ** 2 + 4 * mu11**2) + self.eps
             cos2, sin2 = (mu20 - mu02) / r, 2 * mu11 / r
             cos = torch.sqrt(torch.clamp((1 + cos2) / 2, min=0.0))
-            sign = torch.where(sin2 < 0, -torch.ones_like(sin2), torch.ones_like(sin2))  # not sign(): 0 at 90 deg
-            sin = sign * torch.sqrt(torch.clamp((1 - cos2) / 2, min=0.0))
+            sin = _sign(sin2) * torch.sqrt(torch.clamp((1 - cos2) / 2, min=0.0))  # not sign(): 0 at 90 deg
             norm = torch.sqrt(cos**2 + sin**2) + self.eps
             cos, sin = cos / norm, sin / norm
-            skew = cos**3 * mu30 + 3 * cos**2 * sin * mu21 + 3 * cos * sin**2 * mu12 + sin**3 * mu03
-            flip = torch.where(skew < 0, -torch.ones_like(skew), torch.ones_like(skew))
+            flip = _sign(third_moment_along(mu, cos, sin))
             cos, sin = cos * flip, sin * flip
             if self.mirror:
-                across = -sin**3 * mu30 + 3 * sin**2 * cos * mu21 - 3 * sin * cos**2 * mu12 + cos**3 * mu03
-                hand = torch.where(across < 0, -torch.ones_like(across), hand)
+                hand = _sign(third_moment_along(mu, -sin, cos))
         return tuple(t.to(weight.dtype) for t in (uc, vc, rg, cos, sin, hand))
+
+
+def third_moment_along(mu: torch.Tensor, cos: torch.Tensor, sin: torch.Tensor) -> torch.Tensor:
+    """sum w ((u - u_c) cos + (v - v_c) sin)^3 [N, 1] from the central moments mu [N, 7] of :func:`central_moments`."""
+    mu30, mu21, mu12, mu03 = (mu[:, i:i + 1] for i in range(3, 7))
+    return cos**3 * mu30 + 3 * cos**2 * sin * mu21 + 3 * cos * sin**2 * mu12 + sin**3 * mu03
+
+
+def _sign(x: torch.Tensor) -> torch.Tensor:
+    """-1 where x < 0, else +1 (unlike ``torch.sign``, never 0)."""
+    return torch.where(x < 0, -torch.ones_like(x), torch.ones_like(x))
 
 
 def central_moments(weight: torch.Tensor, h: int, w: int, eps: float = 1e-6) -> tuple[torch.Tensor, ...]:
