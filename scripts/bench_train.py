@@ -9,7 +9,11 @@ image, ``training_flops_per_image``), ``matmul_gflops`` (float32 2048 x 2048 mat
 products on the same threads) and their ratio ``fraction_of_matmul``, plus the peak
 resident memory with that bin in RAM.
 
-    python scripts/bench_train.py [--batch-size N] [--steps 60] [--bin-images 100000]
+``network_only_fraction_of_matmul`` is the same ratio for the network alone (forward + backward +
+step on crops made beforehand): the ceiling that data loading, augmentation and the input
+normalisation inside the graph take their share from.
+
+    python scripts/bench_train.py [--batch-size N] [--steps 200] [--bin-images 100000]
 """
 
 from __future__ import annotations
@@ -24,9 +28,8 @@ from pathlib import Path
 import numpy as np
 import torch
 import yaml
-from torch.utils.data import DataLoader
 
-from prlearn.learn.data import BinImages
+from prlearn.learn.data import BinImages, batch_loader
 from prlearn.learn.model import ModelConfig, training_flops_per_image
 from prlearn.learn.module import RecognizerModule
 
@@ -65,7 +68,7 @@ def synthetic_bin(count: int, seed: int = 0) -> BinImages:
 
 def train_images_per_s(module: RecognizerModule, data: BinImages, batch_size: int, steps: int) -> float:
     optimizer = module.make_optimizer()
-    loader = DataLoader(data, batch_size=batch_size, shuffle=True, drop_last=True)
+    loader = batch_loader(data, batch_size, shuffle=True)
     batches = (batch for _ in range(steps + 5) for batch in loader)  # as many epochs as the steps need
     module.train()
     for step in range(steps + 5):
@@ -80,23 +83,44 @@ def train_images_per_s(module: RecognizerModule, data: BinImages, batch_size: in
     return batch_size * steps / (time.perf_counter() - start)
 
 
+def network_images_per_s(module: RecognizerModule, data: BinImages, batch_size: int, steps: int) -> float:
+    """As :func:`train_images_per_s` on crops made beforehand: the convolutions, FC layers and optimiser alone,
+    without data loading, augmentation and input normalisation (the part the FLOP count covers)."""
+    optimizer = module.make_optimizer()
+    images, labels = next(iter(batch_loader(data, batch_size, shuffle=True)))
+    with torch.no_grad():
+        crops = module.net.normalize(images).contiguous(memory_format=torch.channels_last)
+    module.train()
+    for step in range(steps + 5):
+        if step == 5:
+            start = time.perf_counter()
+        optimizer.zero_grad(set_to_none=True)
+        loss = module.loss(module.net.head(module.net.features(crops)), labels)
+        loss.backward()
+        optimizer.step()
+    return batch_size * steps / (time.perf_counter() - start)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--batch-size", type=int, default=default_batch_size())
-    parser.add_argument("--steps", type=int, default=60)
+    parser.add_argument("--steps", type=int, default=200)
     parser.add_argument("--bin-images", type=int, default=100_000)
     args = parser.parse_args()
     module = default_module()
     data = synthetic_bin(args.bin_images)
     limit = matmul_gflops()
     rate = train_images_per_s(module, data, args.batch_size, args.steps)
-    achieved = rate * training_flops_per_image(module.model_config) / 1e9
+    flops = training_flops_per_image(module.model_config)
+    achieved = rate * flops / 1e9
+    network = network_images_per_s(module, data, args.batch_size, args.steps) * flops / 1e9
     print(json.dumps({
         "train_images_per_s": round(rate, 1),
-        "training_gflop_per_image": round(training_flops_per_image(module.model_config) / 1e9, 4),
+        "training_gflop_per_image": round(flops / 1e9, 4),
         "achieved_gflops": round(achieved, 1),
         "matmul_gflops": round(limit, 1),
         "fraction_of_matmul": round(achieved / limit, 3),
+        "network_only_fraction_of_matmul": round(network / limit, 3),
         "threads": torch.get_num_threads(),
         "batch_size": args.batch_size,
         "bin_images_in_ram": args.bin_images,

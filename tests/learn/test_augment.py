@@ -2,7 +2,7 @@ import pytest
 import torch
 
 from prlearn.errors import PrlearnError
-from prlearn.learn.augment import Augmentation, cyclic_shifts, quarter_turns
+from prlearn.learn.augment import Augmentation, move_pixels
 
 
 def images(n=16, size=12):
@@ -25,14 +25,26 @@ def test_rotations_are_exact_quarter_turns_of_each_image():
 def test_shifts_are_cyclic_rolls_of_each_image():
     x = images(n=5, size=9)
     shifts = torch.tensor([[0, 0], [1, -2], [-1, 3], [2, 2], [-2, -1]])
-    out = cyclic_shifts(x, shifts)
+    out = move_pixels(x, shifts=shifts)
     for i, (dy, dx) in enumerate(shifts.tolist()):
         assert torch.equal(out[i], torch.roll(x[i], (dy, dx), dims=(1, 2)))
 
 
+def test_turn_mirror_and_shift_in_one_gather_equal_torch_rot90_flip_and_roll():
+    x = torch.rand(8, 2, 7, 7, generator=torch.Generator().manual_seed(4))
+    turns = torch.tensor([0, 1, 2, 3, 1, 2, 3, 0])
+    mirrored = torch.tensor([False, False, True, True, True, False, True, True])
+    shifts = torch.tensor([[0, 0], [1, -2], [-3, 3], [2, 2], [-2, -1], [0, 6], [5, 0], [-1, 1]])
+    out = move_pixels(x, turns, mirrored, shifts)
+    for i in range(len(x)):
+        expected = torch.rot90(x[i], int(turns[i]), dims=(1, 2))
+        expected = torch.flip(expected, dims=(2,)) if mirrored[i] else expected
+        assert torch.equal(out[i], torch.roll(expected, tuple(shifts[i].tolist()), dims=(1, 2)))
+
+
 def test_quarter_turns_need_square_images():
     with pytest.raises(PrlearnError, match="optim.augment.rot90"):
-        quarter_turns(torch.zeros(2, 1, 8, 6), torch.tensor([1, 0]))
+        move_pixels(torch.zeros(2, 1, 8, 6), turns=torch.tensor([1, 0]))
 
 
 def test_same_generator_seed_same_batch():

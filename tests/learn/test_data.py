@@ -34,6 +34,25 @@ def test_lazy_and_in_memory_reading_agree(dataset):
     assert torch.equal(eager.tensors()[0], lazy.tensors()[0])
 
 
+@pytest.mark.parametrize("in_memory", [True, False])
+def test_a_batch_read_in_one_piece_equals_the_items_read_one_by_one(dataset, in_memory):
+    data = load_bin(dataset, 0, "train", ("crisp", "blurry"), in_memory=in_memory)
+    rows = [5, 0, 3, 3]
+    images, labels = data.__getitems__(rows)
+    assert torch.equal(images, torch.stack([data[i][0] for i in rows]))
+    assert labels.tolist() == [data[i][1] for i in rows]
+
+
+def test_concatenated_items_keep_their_images_and_metadata(dataset):
+    train, test = (load_bin(dataset, 0, split, ("crisp",), in_memory=True) for split in ("train", "test"))
+    lazy_test = load_bin(dataset, 0, "test", ("crisp",), in_memory=False)
+    for other in (test, lazy_test):
+        both = train.concat(other)
+        assert len(both) == len(train) + len(other) and (both.images is None) == (other.images is None)
+        assert torch.equal(both[len(train)][0], test[0][0]) and torch.equal(both[0][0], train[0][0])
+        assert list(both.objects) == list(train.objects) + list(other.objects)
+
+
 def test_objects_outside_the_classes_get_label_minus_one(dataset):
     data = load_bin(dataset, 0, "test", ("crisp",), classes=("bennu",))
     assert set(data.labels[data.objects == "voyager"]) == {-1} and set(data.labels[data.objects == "bennu"]) == {0}

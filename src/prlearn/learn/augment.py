@@ -38,15 +38,12 @@ class Augmentation:
 
     def __call__(self, images: torch.Tensor, generator: torch.Generator | None = None) -> torch.Tensor:
         n = images.shape[0]
-        if self.rot90:
-            turns = torch.randint(0, 4, (n,), generator=generator)
-            images = quarter_turns(images, turns)
-        if self.flip:
-            mirrored = torch.rand(n, generator=generator) < 0.5
-            images = torch.where(mirrored.reshape(-1, 1, 1, 1), torch.flip(images, dims=(3,)), images)
-        if self.shift_px:
-            shifts = torch.randint(-self.shift_px, self.shift_px + 1, (n, 2), generator=generator)
-            images = cyclic_shifts(images, shifts)
+        turns = torch.randint(0, 4, (n,), generator=generator) if self.rot90 else None
+        mirrored = torch.rand(n, generator=generator) < 0.5 if self.flip else None
+        shifts = (torch.randint(-self.shift_px, self.shift_px + 1, (n, 2), generator=generator)
+                  if self.shift_px else None)
+        if turns is not None or mirrored is not None or shifts is not None:
+            images = move_pixels(images, turns, mirrored, shifts)
         lo, hi = self.flux_scale
         if hi > lo or lo != 1.0:
             images = images * (lo + (hi - lo) * torch.rand(n, 1, 1, 1, generator=generator))
@@ -57,18 +54,33 @@ class Augmentation:
         return images.clamp(0.0, 1.0)
 
 
-def quarter_turns(images: torch.Tensor, turns: torch.Tensor) -> torch.Tensor:
-    """Image i of square images [N, C, H, H] turned by ``turns[i]`` quarter turns (``torch.rot90`` sense), no loop."""
-    require(images.shape[2] == images.shape[3],
-            f"optim.augment.rot90: quarter turns need square images, got {tuple(images.shape[2:])}; set rot90=false")
-    candidates = torch.stack([torch.rot90(images, k, dims=(2, 3)) for k in range(4)])
-    return candidates[turns, torch.arange(images.shape[0])]
+def move_pixels(images: torch.Tensor, turns: torch.Tensor | None = None, mirrored: torch.Tensor | None = None,
+                shifts: torch.Tensor | None = None) -> torch.Tensor:
+    """Images [N, C, H, W], each turned by ``turns[i]`` quarter turns (``torch.rot90`` sense, square images only),
+    then mirrored left-right where ``mirrored[i]``, then rolled by ``shifts[i] = (rows, columns)`` pixels
+    (``torch.roll`` sense): one pixel permutation per image, applied by a single gather.
 
-
-def cyclic_shifts(images: torch.Tensor, shifts: torch.Tensor) -> torch.Tensor:
-    """Image i of [N, C, H, W] rolled by ``shifts[i] = (rows, columns)`` pixels (``torch.roll`` sense), by gathering."""
+    Each output pixel (r, c) is traced back through the moves: the roll to
+    (a, b) = ((r - dr) mod H, (c - dc) mod W), the mirror to b -> W - 1 - b, and k quarter turns
+    (rot90(x)[a, b] = x[b, H - 1 - a]) to the input pixel number alpha_k a + beta_k b + gamma_k:
+    a W + b, (H - 1 - a) + b W, (H - 1 - a) W + (H - 1 - b), a + (H - 1 - b) W for k = 0..3.
+    Separable in a and b, so the index is one broadcast sum of a row and a column term per image.
+    """
     n, c, h, w = images.shape
-    rows = (torch.arange(h)[None, :] - shifts[:, :1]) % h  # [N, H]
-    cols = (torch.arange(w)[None, :] - shifts[:, 1:]) % w  # [N, W]
-    index = (rows[:, :, None] * w + cols[:, None, :]).reshape(n, 1, h * w).expand(n, c, h * w)
+    rows = torch.arange(h).expand(n, h)
+    cols = torch.arange(w).expand(n, w)
+    if shifts is not None:
+        rows = (rows - shifts[:, :1]) % h
+        cols = (cols - shifts[:, 1:]) % w
+    if mirrored is not None:
+        cols = torch.where(mirrored.reshape(n, 1), w - 1 - cols, cols)
+    if turns is None:
+        row_term, col_term = rows * w, cols
+    else:
+        require(h == w, f"optim.augment.rot90: quarter turns need square images, got {(h, w)}; set rot90=false")
+        last = h - 1
+        alpha, beta, gamma = (torch.tensor(t)[turns % 4].reshape(n, 1) for t in
+                              ((w, -1, -w, 1), (1, w, -1, -w), (0, last, last * (w + 1), last * w)))
+        row_term, col_term = alpha * rows, beta * cols + gamma
+    index = (row_term[:, :, None] + col_term[:, None, :]).reshape(n, 1, h * w).expand(n, c, h * w)
     return torch.gather(images.reshape(n, c, h * w), 2, index).reshape(n, c, h, w)

@@ -17,7 +17,7 @@ from pathlib import Path
 import lightning as L
 import numpy as np
 import torch
-from torch.utils.data import ConcatDataset, DataLoader, Dataset
+from torch.utils.data import DataLoader, Dataset
 
 from prlearn.errors import PrlearnError, require
 from prlearn.files import read_csv, read_png
@@ -63,6 +63,10 @@ def _read_image(path: Path) -> np.ndarray | str:
     return image if image.dtype == np.uint16 else f"{path}: not a 16-bit image"
 
 
+#: The per-item metadata arrays of :class:`BinImages` (besides ``paths`` and ``images``).
+_PER_ITEM = ("labels", "phase_deg", "extent_px", "objects", "sensors", "bins")
+
+
 @dataclass
 class BinImages(Dataset):
     """The images of one bin and split for some sensor settings; item i is (image [1, H, W] / 65535, label).
@@ -92,6 +96,20 @@ class BinImages(Dataset):
 
     def __getitem__(self, i: int) -> tuple[torch.Tensor, int]:
         return torch.from_numpy(self.image(i).astype(np.float32) / 65535.0)[None], int(self.labels[i])
+
+    def __getitems__(self, indices: list[int]) -> tuple[torch.Tensor, torch.Tensor]:
+        """A whole batch in one read (the DataLoader's batched fetch; :func:`batch_loader` passes it through
+        as is): images [B, 1, H, W] / 65535 and labels [B], the same values as item by item."""
+        rows = np.asarray(indices, dtype=np.int64)
+        stack = self.images[rows] if self.images is not None else np.stack([self.image(i) for i in rows])
+        return torch.from_numpy(stack.astype(np.float32) / 65535.0)[:, None], torch.from_numpy(self.labels[rows])
+
+    def concat(self, other: BinImages) -> BinImages:
+        """These items followed by ``other``'s (held in RAM when both are, else read lazily)."""
+        both = self.images is not None and other.images is not None
+        return BinImages(paths=self.paths + other.paths,
+                         **{f: np.concatenate([getattr(self, f), getattr(other, f)]) for f in _PER_ITEM},
+                         images=np.concatenate([self.images, other.images]) if both else None)
 
     def tensors(self) -> tuple[torch.Tensor, torch.Tensor]:
         """All images [N, 1, H, W] float32 and labels [N] (for evaluation)."""
@@ -197,18 +215,28 @@ class RecognitionDataModule(L.LightningDataModule):
             known = set(classes) & set(self.outliers.objects)
             require(not known, f"{self.outlier_dataset}: outlier dataset holds catalog object(s) {sorted(known)}")
 
-    def _loader(self, data: Dataset, shuffle: bool) -> DataLoader:
-        generator = torch.Generator().manual_seed(self.seed)
-        return DataLoader(data, batch_size=self.batch_size, shuffle=shuffle, generator=generator,
-                          num_workers=self.num_workers, persistent_workers=self.num_workers > 0,
-                          drop_last=shuffle and len(data) > self.batch_size)
+    def _loader(self, data: BinImages, shuffle: bool) -> DataLoader:
+        return batch_loader(data, self.batch_size, shuffle, self.seed, self.num_workers)
 
     def train_dataloader(self) -> DataLoader:
         train = self.splits["train"]
-        return self._loader(train if self.outliers is None else ConcatDataset([train, self.outliers]), shuffle=True)
+        return self._loader(train if self.outliers is None else train.concat(self.outliers), shuffle=True)
 
     def val_dataloader(self) -> DataLoader:
         return self._loader(self.splits["val"], shuffle=False)
 
     def test_dataloader(self) -> DataLoader:
         return self._loader(self.splits["test"], shuffle=False)
+
+
+def batch_loader(data: BinImages, batch_size: int, shuffle: bool, seed: int = 0, num_workers: int = 0) -> DataLoader:
+    """Batches (images [B, 1, H, W], labels [B]) of ``data``, each read in one piece (``BinImages.__getitems__``);
+    shuffled by a generator seeded with ``seed``, the last partial batch dropped when shuffling."""
+    return DataLoader(data, batch_size=batch_size, shuffle=shuffle, generator=torch.Generator().manual_seed(seed),
+                      num_workers=num_workers, persistent_workers=num_workers > 0, collate_fn=_as_is,
+                      drop_last=shuffle and len(data) > batch_size)
+
+
+def _as_is(batch: tuple[torch.Tensor, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
+    """The collate step of :func:`batch_loader`: ``__getitems__`` already returns a whole batch."""
+    return batch

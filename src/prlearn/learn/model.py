@@ -218,7 +218,7 @@ class FiveConvNet(nn.Module):
                                             config.crop_scale, config.crop_supersample, config.orient,
                                             config.mirror)
         pool = config.input_size // 4 // config.head_pool  # a fixed kernel exports to ONNX with dynamic shapes
-        self.features = nn.Sequential(*layers, nn.AvgPool2d(pool), nn.Flatten())
+        self.features = nn.Sequential(*layers, nn.AvgPool2d(pool) if pool > 1 else nn.Identity(), nn.Flatten())
         widths = (c[-1] * config.head_pool**2, *config.fc)
         head: list[nn.Module] = []
         for w_in, w_out in zip(widths[:-1], widths[1:]):
