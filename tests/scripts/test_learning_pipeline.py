@@ -43,6 +43,8 @@ def test_pipeline_writes_checkpoints_report_and_onnx(smoke_run):
     assert len(report["accuracy_by_bin"]) == 10
     assert 0.0 <= report["novelty"]["energy"]["auroc"] <= 1.0
     assert 0.0 <= report["novelty"]["energy"]["auroc_correct_known"] <= 1.0
+    assert 0.0 <= report["novelty"]["energy_per_bin"]["auroc"] <= 1.0
+    assert len(report["novelty"]["energy_threshold_at_95_recall_by_bin"]) == len(report["temperatures"])
     assert len(report["temperatures"]) == 5 and all(t > 0 for t in report["temperatures"])
     for k in range(5):  # temperature scaling, fit on each bin's validation split
         calibration = json.loads((run / f"bin{k}" / "calibration.json").read_text())

@@ -104,6 +104,11 @@ class BinImages(Dataset):
         stack = self.images[rows] if self.images is not None else np.stack([self.image(i) for i in rows])
         return torch.from_numpy(stack.astype(np.float32) / 65535.0)[:, None], torch.from_numpy(self.labels[rows])
 
+    def subset(self, rows: np.ndarray) -> BinImages:
+        """The items at ``rows`` (indices), in that order."""
+        return BinImages(paths=[self.paths[i] for i in rows], **{f: getattr(self, f)[rows] for f in _PER_ITEM},
+                         images=None if self.images is None else self.images[rows])
+
     def concat(self, other: BinImages) -> BinImages:
         """These items followed by ``other``'s (held in RAM when both are, else read lazily)."""
         both = self.images is not None and other.images is not None

@@ -7,7 +7,10 @@ Three test sets, all rendered with other seeds than training (image seeds hash t
   accuracy versus apparent size, the point where recognition becomes possible;
 - ``<name>_novel``: test-only images of held-out objects (``prlearn.catalog.novel``), never
   trained on, scored by max-softmax, energy and the Mahalanobis distance of the bin
-  network's features (``prlearn.learn.novelty``, fit on the bin's training images).
+  network's features (``prlearn.learn.novelty``, fit on the bin's training images), and by
+  max-softmax and energy referred to the image's bin (``*_per_bin``: the quantile among the
+  bin's known validation images, :class:`prlearn.learn.novelty.BinReference`), whose per-bin
+  thresholds at 95 % recall the report lists for use in flight.
 Predictions come from the checkpoints (``source=checkpoint``) or the exported
 ``recognizer.onnx`` (``source=onnx``), each image routed by its phase angle; the
 Mahalanobis score always uses the checkpoints' features (the ONNX graph outputs logits only).
@@ -26,11 +29,12 @@ from tqdm import tqdm
 from prlearn.config import bins_from_config, dataset_spec
 from prlearn.errors import PrlearnError, require
 from prlearn.files import write_csv, write_json
+from prlearn.geometry.phase import bin_for_phase
 from prlearn.learn import metrics
 from prlearn.learn.data import BinImages, load_bin, read_manifest
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import RecognizerModule
-from prlearn.learn.novelty import ClassGaussians, embed_all
+from prlearn.learn.novelty import BinReference, ClassGaussians, embed_all
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
 from prlearn.learn.run import calibration_path, checkpoint_path, load_run_config, trained_bins
 from prlearn.learn.training import model_config
@@ -204,6 +208,24 @@ def mahalanobis_scores(recognizer: PhaseBinnedRecognizer, train: dict[int, BinIm
     return out
 
 
+def logit_score_references(recognizer: PhaseBinnedRecognizer, predict: Predictor, dataset: Path,
+                           sensors: tuple[str, ...], batch_size: int, progress: bool) -> dict[str, BinReference]:
+    """Per softmax score (max-softmax, energy), its :class:`BinReference` from the dataset's known validation
+    images whose phase lies in an operational range, each in the bin it is routed to."""
+    val = load_bin(dataset, None, "val", sensors, in_memory=False, classes=recognizer.class_names)
+    val = val.subset(np.flatnonzero(bin_for_phase(val.phase_deg, recognizer.bins) >= 0))
+    logits = predict_all(predict, val, batch_size, progress, "eval val")
+    routed = recognizer.route(val.phase_deg)
+    return {name: BinReference.fit(score, routed, len(recognizer.bins))
+            for name, score in metrics.novelty_scores(logits).items()}
+
+
+def per_bin_scores(references: dict[str, BinReference], logits: np.ndarray, routed: np.ndarray) -> dict:
+    """``<score>_per_bin`` [N] of images with these logits, routed to these bins: each score's per-bin quantile."""
+    return {f"{name}_per_bin": references[name].quantile_of(score, routed)
+            for name, score in metrics.novelty_scores(logits).items()}
+
+
 def _novelty(known_logits: np.ndarray, novel_logits: np.ndarray, known_extra: dict, novel_extra: dict,
              novel_objects: np.ndarray, known_correct: np.ndarray) -> dict:
     """AUROC, rejection at 95 % recall of known images, and AUROC per held-out object, for every score.
@@ -274,8 +296,12 @@ def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool
     _write_tables(out, tables, confusion, names)
     train = mahalanobis_fit_images(sets["test"], len(recognizer.bins), sensors, names, cfg["eval"].get("mahalanobis_fit_images"))
     known_m, novel_m = mahalanobis_scores(recognizer, train, [data["test"], data["novel"]])
-    novelty = _novelty(logits["test"], logits["novel"], {"mahalanobis": known_m}, {"mahalanobis": novel_m},
-                       data["novel"].objects, correct["test"])
+    references = logit_score_references(recognizer, predict, sets["test"], sensors, batch, progress)
+    known_extra, novel_extra = ({"mahalanobis": m, **per_bin_scores(references, logits[key],
+                                                                    recognizer.route(data[key].phase_deg))}
+                                for key, m in (("test", known_m), ("novel", novel_m)))
+    novelty = _novelty(logits["test"], logits["novel"], known_extra, novel_extra, data["novel"].objects,
+                       correct["test"])
     write_csv(out / "novelty_by_object.csv", _novelty_table(novelty), ["score", "object", "auroc"])
     report = {
         "run_dir": str(run_dir), "source": source, "test_images": len(data["test"]),
@@ -287,6 +313,7 @@ def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool
         "temperatures": [float(net.temperature) for net in recognizer.networks],
         "novelty": {"known_images": len(data["test"]), "novel_images": len(data["novel"]),
                     "novel_objects": sorted(set(data["novel"].objects)),
+                    "energy_threshold_at_95_recall_by_bin": references["energy"].thresholds(0.95),
                     **novelty},
         "figures": _figures(out, confusion, names, tables["accuracy_vs_extent"], logits["test"], logits["novel"]),
     }

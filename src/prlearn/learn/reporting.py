@@ -11,7 +11,9 @@ def summary_lines(report: dict) -> list[str]:
     for row in report["accuracy_by_bin"]:
         lines.append(f"{row['bin']:>4} {row['sensor']:>8} {100 * row['accuracy']:6.1f}% {100 * row[large]:17.1f}%")
     novelty = report["novelty"]
-    for score in ("mahalanobis", "energy", "max_softmax"):
+    for score in ("mahalanobis", "energy", "max_softmax", "energy_per_bin", "max_softmax_per_bin"):
+        if score not in novelty:  # reports written before the per-bin scores
+            continue
         lines.append(f"novelty ({score}): AUROC {novelty[score]['auroc']:.3f} "
                      f"({novelty[score]['auroc_correct_known']:.3f} against correctly recognised known images), "
                      f"{100 * novelty[score]['rejected_at_95_recall']:.1f} % of novel images rejected at 95 % recall")
