@@ -6,12 +6,13 @@ batch size (``data.batch_size`` of ``conf/train.yaml``), 64 x 64 uint16 images h
 as a bin of ``--bin-images`` items and fed through the training DataLoader),
 ``achieved_gflops`` (3x forward multiply-add FLOPs of the convolutions and FC layers per
 image, ``training_flops_per_image``), ``matmul_gflops`` (float32 2048 x 2048 matrix
-products on the same threads) and their ratio ``fraction_of_matmul``, plus the peak
+products on the same threads, the best of five timings before and five after the training
+steps) and their ratio ``fraction_of_matmul``, plus the peak
 resident memory with that bin in RAM.
 
-``network_only_fraction_of_matmul`` is the same ratio for the network alone (forward + backward +
-step on crops made beforehand): the ceiling that data loading, augmentation and the input
-normalisation inside the graph take their share from.
+With the default recipe (no augmentation) training runs on crops made once per bin, as
+:meth:`prlearn.learn.module.RecognizerModule.setup` arranges; ``crop_seconds`` is the time
+that takes for the whole bin, outside the timed steps.
 
     python scripts/bench_train.py [--batch-size N] [--steps 200] [--bin-images 100000]
 """
@@ -29,21 +30,25 @@ import numpy as np
 import torch
 import yaml
 
-from prlearn.learn.data import BinImages, batch_loader
+from prlearn.learn.data import BinImages, CropImages, batch_loader
 from prlearn.learn.model import ModelConfig, training_flops_per_image
 from prlearn.learn.module import RecognizerModule
 
 CONF = Path(__file__).resolve().parent.parent / "conf"
 
 
-def matmul_gflops(size: int = 2048, repeats: int = 10) -> float:
+def matmul_gflops(size: int = 2048, repeats: int = 5, rounds: int = 5) -> float:
+    """The best of ``rounds`` timings of ``repeats`` float32 size x size products: the practical limit."""
     a, b = torch.randn(size, size), torch.randn(size, size)
     for _ in range(3):
         a @ b
-    start = time.perf_counter()
-    for _ in range(repeats):
-        a @ b
-    return 2.0 * size**3 * repeats / (time.perf_counter() - start) / 1e9
+    best = 0.0
+    for _ in range(rounds):
+        start = time.perf_counter()
+        for _ in range(repeats):
+            a @ b
+        best = max(best, 2.0 * size**3 * repeats / (time.perf_counter() - start) / 1e9)
+    return best
 
 
 def default_batch_size() -> int:
@@ -66,39 +71,33 @@ def synthetic_bin(count: int, seed: int = 0) -> BinImages:
                      extent_px=zeros, objects=zeros, sensors=zeros, bins=zeros, images=images)
 
 
-def train_images_per_s(module: RecognizerModule, data: BinImages, batch_size: int, steps: int) -> float:
+def train_images_per_s(module: RecognizerModule, data: BinImages, batch_size: int, steps: int) -> tuple[float, float]:
+    """Training images/s over ``steps`` steps, and the seconds spent making crops beforehand (0 with augmentation).
+
+    As in training: a recipe without augmentation trains on crops made once
+    (:class:`CropImages`, :meth:`RecognizerModule.setup`), one with augmentation augments and
+    normalises every batch.
+    """
     optimizer = module.make_optimizer()
-    loader = batch_loader(data, batch_size, shuffle=True)
-    batches = (batch for _ in range(steps + 5) for batch in loader)  # as many epochs as the steps need
+    on_crops = module.recipe.augment.is_identity
+    start = time.perf_counter()
+    train = CropImages.of(data, module.net.normalize) if on_crops else data
+    crop_seconds = time.perf_counter() - start if on_crops else 0.0
+    batches = (batch for _ in range(steps + 5) for batch in batch_loader(train, batch_size, shuffle=True))
     module.train()
     for step in range(steps + 5):
         if step == 5:
             start = time.perf_counter()
         images, labels = next(batches)
-        batch = module.recipe.augment(images, module._augment_rng)
+        if on_crops:
+            logits = module.net.classify(images)
+        else:
+            logits = module(module.recipe.augment(images, module._augment_rng))
         optimizer.zero_grad(set_to_none=True)
-        loss = module.loss(module(batch), labels)
+        loss = module.loss(logits, labels)
         loss.backward()
         optimizer.step()
-    return batch_size * steps / (time.perf_counter() - start)
-
-
-def network_images_per_s(module: RecognizerModule, data: BinImages, batch_size: int, steps: int) -> float:
-    """As :func:`train_images_per_s` on crops made beforehand: the convolutions, FC layers and optimiser alone,
-    without data loading, augmentation and input normalisation (the part the FLOP count covers)."""
-    optimizer = module.make_optimizer()
-    images, labels = next(iter(batch_loader(data, batch_size, shuffle=True)))
-    with torch.no_grad():
-        crops = module.net.normalize(images).contiguous(memory_format=torch.channels_last)
-    module.train()
-    for step in range(steps + 5):
-        if step == 5:
-            start = time.perf_counter()
-        optimizer.zero_grad(set_to_none=True)
-        loss = module.loss(module.net.head(module.net.features(crops)), labels)
-        loss.backward()
-        optimizer.step()
-    return batch_size * steps / (time.perf_counter() - start)
+    return batch_size * steps / (time.perf_counter() - start), crop_seconds
 
 
 def main() -> None:
@@ -109,18 +108,19 @@ def main() -> None:
     args = parser.parse_args()
     module = default_module()
     data = synthetic_bin(args.bin_images)
-    limit = matmul_gflops()
-    rate = train_images_per_s(module, data, args.batch_size, args.steps)
+    before = matmul_gflops()
+    rate, crop_seconds = train_images_per_s(module, data, args.batch_size, args.steps)
+    limit = max(before, matmul_gflops())  # the machine's speed drifts: the higher of before and after
     flops = training_flops_per_image(module.model_config)
     achieved = rate * flops / 1e9
-    network = network_images_per_s(module, data, args.batch_size, args.steps) * flops / 1e9
     print(json.dumps({
         "train_images_per_s": round(rate, 1),
         "training_gflop_per_image": round(flops / 1e9, 4),
         "achieved_gflops": round(achieved, 1),
         "matmul_gflops": round(limit, 1),
         "fraction_of_matmul": round(achieved / limit, 3),
-        "network_only_fraction_of_matmul": round(network / limit, 3),
+        "trains_on_crops": module.recipe.augment.is_identity,
+        "crop_seconds": round(crop_seconds, 2),
         "threads": torch.get_num_threads(),
         "batch_size": args.batch_size,
         "bin_images_in_ram": args.bin_images,

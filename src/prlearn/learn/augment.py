@@ -36,6 +36,11 @@ class Augmentation:
         require(0 < self.flux_scale[0] <= self.flux_scale[1], "optim.augment.flux_scale: need 0 < min <= max")
         require(self.noise_std >= 0, "optim.augment.noise_std: must be >= 0")
 
+    @property
+    def is_identity(self) -> bool:
+        """True when every augmentation is off (images pass unchanged, up to clamping to [0, 1])."""
+        return not (self.rot90 or self.flip or self.shift_px or self.noise_std) and tuple(self.flux_scale) == (1.0, 1.0)
+
     def __call__(self, images: torch.Tensor, generator: torch.Generator | None = None) -> torch.Tensor:
         n = images.shape[0]
         turns = torch.randint(0, 4, (n,), generator=generator) if self.rot90 else None

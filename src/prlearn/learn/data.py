@@ -10,6 +10,7 @@ when they fit (``in_memory: auto``) and are read lazily from disk otherwise.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,6 +19,7 @@ import lightning as L
 import numpy as np
 import torch
 from torch.utils.data import DataLoader, Dataset
+from tqdm import tqdm
 
 from prlearn.errors import PrlearnError, require
 from prlearn.files import read_csv, read_png
@@ -190,22 +192,61 @@ def _read_all(paths: list[Path], keep: bool = True) -> np.ndarray | None:
     return np.stack(images) if keep else None
 
 
+@dataclass
+class CropImages(Dataset):
+    """Training images already normalised to the network's crops: item i is (crop [1, S, S] float32, label).
+
+    Made once by :meth:`of` when nothing changes the images between epochs (no augmentation):
+    the input normalisation is then the same every epoch, and the crops take a quarter of the
+    bytes of 64 x 64 uint16 images at 16 x 16.
+    """
+
+    crops: torch.Tensor
+    labels: np.ndarray
+
+    @classmethod
+    def of(cls, data: BinImages, normalize: Callable[[torch.Tensor], torch.Tensor], batch_size: int = 1024,
+           progress: bool = False) -> CropImages:
+        """The crops ``normalize`` makes of every image of ``data`` (in batches, without gradients)."""
+        chunks = []
+        with torch.no_grad():
+            for start in tqdm(range(0, len(data), batch_size), desc="crops", disable=not progress, leave=False):
+                images, _ = data.__getitems__(range(start, min(start + batch_size, len(data))))
+                chunks.append(normalize(images))
+        return cls(torch.cat(chunks), data.labels)
+
+    def __len__(self) -> int:
+        return len(self.labels)
+
+    def __getitem__(self, i: int) -> tuple[torch.Tensor, int]:
+        return self.crops[i], int(self.labels[i])
+
+    def __getitems__(self, indices: list[int]) -> tuple[torch.Tensor, torch.Tensor]:
+        rows = torch.as_tensor(np.asarray(indices, dtype=np.int64))
+        return self.crops[rows], torch.from_numpy(self.labels[rows.numpy()])
+
+
 class RecognitionDataModule(L.LightningDataModule):
     """Train/val/test images of one phase bin, all sensor settings mixed (crisp and blurry).
 
     ``outliers``: a dataset of objects outside the catalog (``catalog.path: outliers``)
     whose images of this bin join the training set with label -1 (outlier exposure).
+    ``normalize``: the network's input normalisation, to serve training batches as crops made
+    once (:class:`CropImages`; for a recipe without augmentation); validation and test
+    batches are always raw images.
     """
 
     def __init__(self, dataset: str | Path, bin_index: int, sensors: tuple[str, ...] = ("crisp", "blurry"),
                  batch_size: int = 128, in_memory: str | bool = "auto", num_workers: int = 0, seed: int = 0,
-                 outliers: str | Path | None = None):
+                 outliers: str | Path | None = None, normalize: Callable[[torch.Tensor], torch.Tensor] | None = None):
         super().__init__()
         self.dataset, self.bin_index, self.sensors = Path(dataset), bin_index, tuple(sensors)
         self.batch_size, self.in_memory, self.num_workers, self.seed = batch_size, in_memory, num_workers, seed
         self.outlier_dataset = None if outliers is None else Path(outliers)
+        self.normalize = normalize
         self.splits: dict[str, BinImages] = {}
         self.outliers: BinImages | None = None
+        self._train_crops: CropImages | None = None
 
     def setup(self, stage: str | None = None) -> None:
         if self.splits:
@@ -220,12 +261,21 @@ class RecognitionDataModule(L.LightningDataModule):
             known = set(classes) & set(self.outliers.objects)
             require(not known, f"{self.outlier_dataset}: outlier dataset holds catalog object(s) {sorted(known)}")
 
-    def _loader(self, data: BinImages, shuffle: bool) -> DataLoader:
+    def _loader(self, data: BinImages | CropImages, shuffle: bool) -> DataLoader:
         return batch_loader(data, self.batch_size, shuffle, self.seed, self.num_workers)
 
-    def train_dataloader(self) -> DataLoader:
+    def train_set(self) -> BinImages | CropImages:
+        """The training images (and outliers), as crops when ``normalize`` is given (made on first use)."""
         train = self.splits["train"]
-        return self._loader(train if self.outliers is None else train.concat(self.outliers), shuffle=True)
+        train = train if self.outliers is None else train.concat(self.outliers)
+        if self.normalize is None:
+            return train
+        if self._train_crops is None:
+            self._train_crops = CropImages.of(train, self.normalize)
+        return self._train_crops
+
+    def train_dataloader(self) -> DataLoader:
+        return self._loader(self.train_set(), shuffle=True)
 
     def val_dataloader(self) -> DataLoader:
         return self._loader(self.splits["val"], shuffle=False)
@@ -234,8 +284,8 @@ class RecognitionDataModule(L.LightningDataModule):
         return self._loader(self.splits["test"], shuffle=False)
 
 
-def batch_loader(data: BinImages, batch_size: int, shuffle: bool, seed: int = 0, num_workers: int = 0) -> DataLoader:
-    """Batches (images [B, 1, H, W], labels [B]) of ``data``, each read in one piece (``BinImages.__getitems__``);
+def batch_loader(data: BinImages | CropImages, batch_size: int, shuffle: bool, seed: int = 0, num_workers: int = 0) -> DataLoader:
+    """Batches (images [B, 1, H, W], labels [B]) of ``data``, each read in one piece (``__getitems__``);
     shuffled by a generator seeded with ``seed``, the last partial batch dropped when shuffling."""
     return DataLoader(data, batch_size=batch_size, shuffle=shuffle, generator=torch.Generator().manual_seed(seed),
                       num_workers=num_workers, persistent_workers=num_workers > 0, collate_fn=_as_is,

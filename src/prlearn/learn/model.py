@@ -229,7 +229,11 @@ class FiveConvNet(nn.Module):
 
     def forward(self, image: torch.Tensor) -> torch.Tensor:
         """Logits [N, num_classes] of images [N, 1, H, W] (16-bit values / 65535), divided by ``temperature``."""
-        return self.head(self.features(self.normalize(image))) / self.temperature
+        return self.classify(self.normalize(image))
+
+    def classify(self, crop: torch.Tensor) -> torch.Tensor:
+        """Logits [N, num_classes] of crops [N, 1, S, S] made by ``normalize``, divided by ``temperature``."""
+        return self.head(self.features(crop.contiguous(memory_format=torch.channels_last))) / self.temperature
 
     def embed(self, image: torch.Tensor) -> torch.Tensor:
         """The last hidden layer's activations [N, fc[-1]] (the features novelty detection works on)."""

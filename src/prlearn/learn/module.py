@@ -9,6 +9,7 @@ the softmax of logits z to the uniform distribution over the classes.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 
 import lightning as L
@@ -19,6 +20,7 @@ from torch import nn
 from prlearn.config import build
 from prlearn.errors import require
 from prlearn.learn.augment import Augmentation
+from prlearn.learn.data import RecognitionDataModule
 from prlearn.learn.model import FiveConvNet, ModelConfig
 
 OPTIMIZERS = ("sgd", "adamw")
@@ -73,20 +75,33 @@ class RecognizerModule(L.LightningModule):
         metric = lambda: torchmetrics.Accuracy(task="multiclass", num_classes=len(class_names))  # noqa: E731
         self.train_acc, self.val_acc, self.test_acc = metric(), metric(), metric()
         self._augment_rng = torch.Generator().manual_seed(seed + 7919 * bin_index)
+        self._train_on_crops = False  # set in setup(): training batches are crops made once
 
     def forward(self, image: torch.Tensor) -> torch.Tensor:
         return self.net(image.contiguous(memory_format=torch.channels_last))
 
+    def setup(self, stage: str) -> None:
+        """With a recipe without augmentation, have a :class:`RecognitionDataModule` serve training crops made once.
+
+        Every epoch would otherwise normalise the same images to the same crops; making them
+        once takes the input normalisation out of the training step (about a third of it on
+        a CPU at 16 x 16). Validation and test still run on raw images, end to end.
+        """
+        datamodule = getattr(self._trainer, "datamodule", None)
+        self._train_on_crops = self.recipe.augment.is_identity and isinstance(datamodule, RecognitionDataModule)
+        if self._train_on_crops:
+            datamodule.normalize = copy.deepcopy(self.net.normalize).cpu()
+
     def on_before_batch_transfer(self, batch, dataloader_idx: int):
         """Augment training batches on the CPU, before they move to the accelerator (seeded, per bin)."""
         images, labels = batch
-        if self.trainer is not None and self.trainer.training:
+        if self.trainer is not None and self.trainer.training and not self._train_on_crops:
             images = self.recipe.augment(images, self._augment_rng)
         return images, labels
 
     def _step(self, batch, metric: torchmetrics.Metric, stage: str) -> torch.Tensor:
         images, labels = batch
-        logits = self(images)
+        logits = self.net.classify(images) if stage == "train" and self._train_on_crops else self(images)
         known = labels >= 0
         if bool(known.all()):
             loss = self.loss(logits, labels)
