@@ -8,18 +8,10 @@ from torch.utils.data import DataLoader, TensorDataset
 from prlearn.learn.data import CropImages, RecognitionDataModule, load_bin
 from prlearn.learn.model import FiveConvNet, ModelConfig
 from prlearn.learn.module import RecognizerModule
-from prlearn.render import render_dataset
 
 SMALL_NET = {"channels": [4, 4, 8, 8, 8], "fc": [16, 16, 16], "num_classes": 2, "head_pool": 2,
              "orient": True, "mirror": True, "crop_supersample": 3}
 NO_AUGMENT = {"rot90": False, "shift_px": 0, "flux_scale": [1.0, 1.0], "noise_std": 0.0}
-
-
-@pytest.fixture
-def dataset(tiny_spec):
-    spec = tiny_spec()
-    render_dataset(spec, progress=False)
-    return spec.path
 
 
 def test_classifying_stored_crops_gives_the_logits_of_the_raw_images(dataset):

@@ -7,14 +7,6 @@ import torch
 
 from prlearn.errors import PrlearnError
 from prlearn.learn.data import RecognitionDataModule, class_names, load_bin, read_manifest
-from prlearn.render import render_dataset
-
-
-@pytest.fixture
-def dataset(tiny_spec):
-    spec = tiny_spec()
-    render_dataset(spec, progress=False)
-    return spec.path
 
 
 def test_bin_images_hold_both_sensors_with_labels_in_class_order(dataset):

@@ -11,7 +11,9 @@
 - Flux scaling and added Gaussian noise: exposure and read noise vary between cameras.
 All act on images [N, 1, H, W] (raw / 65535) before the network's own normalisation, which
 centres, orients and peak-normalises the crop: turns, shifts and flux scaling then change
-what the network sees only by resampling; the added noise and the flips remain.
+what the network sees only by resampling; the added noise and the flips remain. The
+default recipe switches all of them off (they gained nothing measurable under that crop,
+docs/recognition.md), which lets training use crops made once.
 """
 
 from __future__ import annotations
