@@ -12,7 +12,9 @@ resident memory with that bin in RAM.
 
 With the default recipe (no augmentation) training runs on crops made once per bin, as
 :meth:`prlearn.learn.module.RecognizerModule.setup` arranges; ``crop_seconds`` is the time
-that takes for the whole bin, outside the timed steps.
+that takes for the whole bin, outside the timed steps. ``per_step_normalisation_images_per_s``
+times the same steps with every batch augmented and normalised in the step (as a recipe
+with augmentation trains), and ``speedup_over_per_step_normalisation`` is the ratio.
 
     python scripts/bench_train.py [--batch-size N] [--steps 200] [--bin-images 100000]
 """
@@ -71,15 +73,15 @@ def synthetic_bin(count: int, seed: int = 0) -> BinImages:
                      extent_px=zeros, objects=zeros, sensors=zeros, bins=zeros, images=images)
 
 
-def train_images_per_s(module: RecognizerModule, data: BinImages, batch_size: int, steps: int) -> tuple[float, float]:
-    """Training images/s over ``steps`` steps, and the seconds spent making crops beforehand (0 with augmentation).
+def train_images_per_s(module: RecognizerModule, data: BinImages, batch_size: int, steps: int,
+                       on_crops: bool) -> tuple[float, float]:
+    """Training images/s over ``steps`` steps, and the seconds spent making crops beforehand (0 without them).
 
-    As in training: a recipe without augmentation trains on crops made once
-    (:class:`CropImages`, :meth:`RecognizerModule.setup`), one with augmentation augments and
-    normalises every batch.
+    ``on_crops``: train on crops made once (:class:`CropImages`), as training does for a
+    recipe without augmentation (:meth:`RecognizerModule.setup`); else augment and normalise
+    every batch in the step.
     """
     optimizer = module.make_optimizer()
-    on_crops = module.recipe.augment.is_identity
     start = time.perf_counter()
     train = CropImages.of(data, module.net.normalize) if on_crops else data
     crop_seconds = time.perf_counter() - start if on_crops else 0.0
@@ -109,7 +111,9 @@ def main() -> None:
     module = default_module()
     data = synthetic_bin(args.bin_images)
     before = matmul_gflops()
-    rate, crop_seconds = train_images_per_s(module, data, args.batch_size, args.steps)
+    on_crops = module.recipe.augment.is_identity
+    rate, crop_seconds = train_images_per_s(module, data, args.batch_size, args.steps, on_crops)
+    per_step, _ = train_images_per_s(default_module(), data, args.batch_size, args.steps, on_crops=False)
     limit = max(before, matmul_gflops())  # the machine's speed drifts: the higher of before and after
     flops = training_flops_per_image(module.model_config)
     achieved = rate * flops / 1e9
@@ -119,8 +123,10 @@ def main() -> None:
         "achieved_gflops": round(achieved, 1),
         "matmul_gflops": round(limit, 1),
         "fraction_of_matmul": round(achieved / limit, 3),
-        "trains_on_crops": module.recipe.augment.is_identity,
+        "trains_on_crops": on_crops,
         "crop_seconds": round(crop_seconds, 2),
+        "per_step_normalisation_images_per_s": round(per_step, 1),
+        "speedup_over_per_step_normalisation": round(rate / per_step, 3),
         "threads": torch.get_num_threads(),
         "batch_size": args.batch_size,
         "bin_images_in_ram": args.bin_images,
