@@ -13,8 +13,9 @@ resident memory with that bin in RAM.
 With the default recipe (no augmentation) training runs on crops made once per bin, as
 :meth:`prlearn.learn.module.RecognizerModule.setup` arranges; ``crop_seconds`` is the time
 that takes for the whole bin, outside the timed steps. ``per_step_normalisation_images_per_s``
-times the same steps with every batch augmented and normalised in the step (as a recipe
-with augmentation trains), and ``speedup_over_per_step_normalisation`` is the ratio.
+times the same steps with every batch passed through the recipe's augmentation and
+normalised in the step, as a recipe with augmentation trains (the default's augmentation is
+off, so this adds the normalisation alone); ``speedup_over_per_step_normalisation`` is the ratio.
 
     python scripts/bench_train.py [--batch-size N] [--steps 200] [--bin-images 100000]
 """

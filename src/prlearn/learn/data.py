@@ -197,8 +197,8 @@ class CropImages(Dataset):
     """Training images already normalised to the network's crops: item i is (crop [1, S, S] float32, label).
 
     Made once by :meth:`of` when nothing changes the images between epochs (no augmentation):
-    the input normalisation is then the same every epoch, and the crops take a quarter of the
-    bytes of 64 x 64 uint16 images at 16 x 16.
+    the input normalisation is then the same every epoch. A 16 x 16 float32 crop takes an
+    eighth of the bytes of a 64 x 64 uint16 image.
     """
 
     crops: torch.Tensor

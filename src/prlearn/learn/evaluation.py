@@ -297,9 +297,9 @@ def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool
     train = mahalanobis_fit_images(sets["test"], len(recognizer.bins), sensors, names, cfg["eval"].get("mahalanobis_fit_images"))
     known_m, novel_m = mahalanobis_scores(recognizer, train, [data["test"], data["novel"]])
     references = logit_score_references(recognizer, predict, sets["test"], sensors, batch, progress)
-    known_extra, novel_extra = ({"mahalanobis": m, **per_bin_scores(references, logits[key],
-                                                                    recognizer.route(data[key].phase_deg))}
-                                for key, m in (("test", known_m), ("novel", novel_m)))
+    routed = {key: recognizer.route(data[key].phase_deg) for key in ("test", "novel")}
+    known_extra = {"mahalanobis": known_m, **per_bin_scores(references, logits["test"], routed["test"])}
+    novel_extra = {"mahalanobis": novel_m, **per_bin_scores(references, logits["novel"], routed["novel"])}
     novelty = _novelty(logits["test"], logits["novel"], known_extra, novel_extra, data["novel"].objects,
                        correct["test"])
     write_csv(out / "novelty_by_object.csv", _novelty_table(novelty), ["score", "object", "auroc"])
