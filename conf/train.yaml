@@ -28,8 +28,9 @@ render:
 data:
   sensors: [crisp, blurry]   # both sensor settings train one network per bin
   batch_size: 64             # 128 gave 1.2 points less on bin 0 in the same epochs (docs/recognition.md)
-  in_memory: auto            # auto: hold a bin's uint16 images in RAM when they fit in half the free RAM
-  num_workers: 0             # > 0 when images are read lazily from disk
+  in_memory: auto            # auto: hold a bin's uint16 images in RAM when they fit in half the free RAM, else read
+                             # lazily; either way a recipe without augmentation trains on float32 crops in RAM (1 KiB each)
+  num_workers: 0             # > 0 when images are read lazily from disk (the default recipe trains on crops in RAM)
   outliers:                  # outlier exposure (when optim.outlier_weight > 0): random objects of catalog.path=outliers,
     images_per_object_per_bin: 20   # rendered like the dataset into <dataset.name>_outliers, all train split
     seed: 3003
