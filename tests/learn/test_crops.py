@@ -46,3 +46,12 @@ def test_without_our_data_module_the_module_never_takes_images_for_crops():
                         enable_progress_bar=False, enable_model_summary=False, limit_val_batches=0)
     trainer.fit(module, train_dataloaders=loader)
     assert module._train_on_crops is False
+
+
+def test_a_new_normalisation_remakes_the_crops(dataset):
+    datamodule = RecognitionDataModule(dataset, 0, batch_size=4)
+    datamodule.setup()
+    for size in (16, 8):
+        datamodule.normalize = FiveConvNet(ModelConfig.from_dict({**SMALL_NET, "input_size": size,
+                                                                   "head_pool": size // 8})).normalize
+        assert datamodule.train_set().crops.shape[-1] == size

@@ -19,7 +19,6 @@ import lightning as L
 import numpy as np
 import torch
 from torch.utils.data import DataLoader, Dataset
-from tqdm import tqdm
 
 from prlearn.errors import PrlearnError, require
 from prlearn.files import read_csv, read_png
@@ -205,12 +204,12 @@ class CropImages(Dataset):
     labels: np.ndarray
 
     @classmethod
-    def of(cls, data: BinImages, normalize: Callable[[torch.Tensor], torch.Tensor], batch_size: int = 1024,
-           progress: bool = False) -> CropImages:
+    def of(cls, data: BinImages, normalize: Callable[[torch.Tensor], torch.Tensor],
+           batch_size: int = 1024) -> CropImages:
         """The crops ``normalize`` makes of every image of ``data`` (in batches, without gradients)."""
         chunks = []
         with torch.no_grad():
-            for start in tqdm(range(0, len(data), batch_size), desc="crops", disable=not progress, leave=False):
+            for start in range(0, len(data), batch_size):
                 images, _ = data.__getitems__(range(start, min(start + batch_size, len(data))))
                 chunks.append(normalize(images))
         return cls(torch.cat(chunks), data.labels)
@@ -243,10 +242,19 @@ class RecognitionDataModule(L.LightningDataModule):
         self.dataset, self.bin_index, self.sensors = Path(dataset), bin_index, tuple(sensors)
         self.batch_size, self.in_memory, self.num_workers, self.seed = batch_size, in_memory, num_workers, seed
         self.outlier_dataset = None if outliers is None else Path(outliers)
-        self.normalize = normalize
         self.splits: dict[str, BinImages] = {}
         self.outliers: BinImages | None = None
         self._train_crops: CropImages | None = None
+        self.normalize = normalize
+
+    @property
+    def normalize(self) -> Callable[[torch.Tensor], torch.Tensor] | None:
+        return self._normalize
+
+    @normalize.setter
+    def normalize(self, value: Callable[[torch.Tensor], torch.Tensor] | None) -> None:
+        """A new normalisation drops the crops made with the old one (they are remade on next use)."""
+        self._normalize, self._train_crops = value, None
 
     def setup(self, stage: str | None = None) -> None:
         if self.splits:
