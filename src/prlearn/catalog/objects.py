@@ -42,9 +42,12 @@ class CatalogObject:
     face_material: np.ndarray = field(repr=False)
     material_names: tuple[str, ...] = ()
 
-    @property
+    @functools.cached_property
     def bounding_radius_m(self) -> float:
-        """Radius of the origin-centred sphere enclosing every vertex; sets the apparent extent."""
+        """Radius of the origin-centred sphere enclosing every vertex; sets the apparent extent.
+
+        Computed once per object (the renderer asks for it per view; the mesh is not edited in place).
+        """
         return float(np.linalg.norm(self.mesh.vertices, axis=1).max())
 
     def submeshes(self) -> dict[str, trimesh.Trimesh]:

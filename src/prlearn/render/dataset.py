@@ -99,13 +99,14 @@ def manifest_rows(spec: DatasetSpec, chunk, seeds: list[int], views: ViewBatch, 
     coi = centre_of_intensity(rendered.radiance)
     quats = matrix_to_quat(views.r_cam_obj)
     ranges = np.linalg.norm(views.pos_cam, axis=1)
+    phases = np.degrees(views.phase_rad)  # a property over the whole batch: computed once, not per row
+    extents = cam.extent_px(np.array([obj.bounding_radius_m for obj, *_ in chunk]), ranges)
     rows = []
     for i, (obj, b, split, index) in enumerate(chunk):
         rows.append({
             "file": f"{obj.name}/{split}/{obj.name}_b{b}_{split}_{index:05d}.png",
             "object": obj.name, "label": obj.label, "kind": obj.kind, "bin": b, "split": split, "index": index,
-            "phase_deg": float(np.degrees(views.phase_rad[i])), "range_m": float(ranges[i]),
-            "extent_px": float(cam.extent_px(obj.bounding_radius_m, ranges[i])),
+            "phase_deg": float(phases[i]), "range_m": float(ranges[i]), "extent_px": float(extents[i]),
             "center_u": center[i, 0], "center_v": center[i, 1], "coi_u": coi[i, 0], "coi_v": coi[i, 1],
             "sun_u": sun_uv[i, 0], "sun_v": sun_uv[i, 1],
             **{f"sun_{a}": views.sun_cam[i, k] for k, a in enumerate("xyz")},
