@@ -42,7 +42,7 @@ from prlearn.render.reference import ReferenceRenderer
 from prlearn.render.scene import object_scene
 from prlearn.render.spec import SPLITS, DatasetSpec
 from prlearn.render.variant import is_vectorized, use_variant
-from prlearn.render.views import ViewBatch, ViewSampling, sample_view
+from prlearn.render.views import ViewBatch, ViewSampling, sample_views
 
 MANIFEST_COLUMNS = [
     "file", "object", "label", "kind", "bin", "split", "index", "phase_deg", "range_m", "extent_px",
@@ -74,11 +74,9 @@ def plan(spec: DatasetSpec, catalog: list[CatalogObject]) -> list[list[tuple[Cat
 
 def _views(spec: DatasetSpec, chunk, seeds: list[int]) -> ViewBatch:
     bins = {b.index: b for b in spec.bins}
-    views = []
-    for (obj, b, split, _), seed in zip(chunk, seeds):
-        sampling = ViewSampling(bins[b].range_for_split(split), spec.extent_px, spec.max_offset_px)
-        views.append(sample_view(np.random.default_rng(seed), seed, sampling, spec.camera, obj.bounding_radius_m))
-    return ViewBatch.concatenate(views)
+    samplings = [ViewSampling(bins[b].range_for_split(split), spec.extent_px, spec.max_offset_px)
+                 for _, b, split, _ in chunk]
+    return sample_views(seeds, samplings, spec.camera, chunk[0][0].bounding_radius_m)  # a chunk is one object
 
 
 def centre_of_intensity(images: np.ndarray) -> np.ndarray:

@@ -13,7 +13,7 @@ import numpy as np
 
 from prlearn.geometry.camera import PinholeCamera
 from prlearn.geometry.phase import phase_angle, sun_direction_at_phase
-from prlearn.geometry.rotations import random_rotations
+from prlearn.geometry.rotations import quat_to_matrix
 
 
 @dataclass(frozen=True)
@@ -59,12 +59,48 @@ def sample_view(rng: np.random.Generator, seed: int, sampling: ViewSampling, cam
     object origin is offset from the image centre by up to ``max_offset_px`` per axis, less
     where a large object would leave the frame.
     """
-    r = random_rotations(rng, 1)[0]
+    return views_from_draws(draw_view(rng, sampling)[None], np.array([seed], dtype=np.uint64),
+                            np.array([sampling.max_offset_px]), camera, np.array([radius_m]))
+
+
+def sample_views(seeds: list[int], samplings: list[ViewSampling], camera: PinholeCamera,
+                 radius_m: np.ndarray) -> ViewBatch:
+    """One view per seed, view i drawn from ``np.random.default_rng(seeds[i])`` as :func:`sample_view` draws it.
+
+    The same views as ``sample_view`` one by one, bit for bit; the geometry runs on the whole batch.
+    """
+    draws = np.stack([draw_view(np.random.default_rng(seed), sampling) for seed, sampling in zip(seeds, samplings)])
+    return views_from_draws(draws, np.asarray(seeds, dtype=np.uint64), np.array([s.max_offset_px for s in samplings]),
+                            camera, np.broadcast_to(np.asarray(radius_m, dtype=float), len(seeds)))
+
+
+#: Columns of :func:`draw_view`: a Gaussian quaternion (4), extent (px), offset factors in [-1, 1] (2),
+#: phase (rad) and sun azimuth (rad).
+_DRAWS = 9
+
+
+def draw_view(rng: np.random.Generator, sampling: ViewSampling) -> np.ndarray:
+    """The random numbers of one view [_DRAWS], in the order they are drawn from ``rng``."""
+    q = rng.standard_normal((1, 4))[0]  # random_rotations(rng, 1) draws these
     extent = rng.uniform(*sampling.extent_px)
-    room = max(0.0, min(camera.width, camera.height) / 2.0 - extent / 2.0 - 1.0)
-    offset = rng.uniform(-1.0, 1.0, 2) * min(sampling.max_offset_px, room)
-    ray = camera.pixel_rays(np.array(camera.cx + offset[0]), np.array(camera.cy + offset[1]))
-    pos = ray * camera.range_for_extent(radius_m, extent)
+    offset = rng.uniform(-1.0, 1.0, 2)
     phase = np.radians(rng.uniform(*sampling.phase_deg))
-    sun = sun_direction_at_phase(-pos, phase, rng.uniform(0.0, 2 * np.pi))
-    return ViewBatch(r[None], pos[None], sun[None], np.array([seed], dtype=np.uint64))
+    azimuth = rng.uniform(0.0, 2 * np.pi)
+    return np.concatenate([q, [extent], offset, [phase, azimuth]])
+
+
+def views_from_draws(draws: np.ndarray, seeds: np.ndarray, max_offset_px: np.ndarray, camera: PinholeCamera,
+                     radius_m: np.ndarray) -> ViewBatch:
+    """Views [N] from their random numbers ``draws`` [N, _DRAWS] (see :func:`sample_view` for the geometry)."""
+    q = draws[:, :4]
+    r = quat_to_matrix(q / np.linalg.norm(q, axis=1, keepdims=True))
+    extent = draws[:, 4]
+    room = np.maximum(0.0, min(camera.width, camera.height) / 2.0 - extent / 2.0 - 1.0)
+    offset = draws[:, 5:7] * np.minimum(max_offset_px, room)[:, None]
+    ray = camera.pixel_rays(camera.cx + offset[:, 0], camera.cy + offset[:, 1])
+    # Per view on Python floats: x ** 2 of a float rounds differently from NumPy's array square in the last
+    # bit, and datasets rendered before the batch version must re-render image for image to the same bytes.
+    ranges = [camera.range_for_extent(r, e) for r, e in zip(np.asarray(radius_m, dtype=float).tolist(), extent.tolist())]
+    pos = ray * np.array(ranges)[:, None]
+    sun = sun_direction_at_phase(-pos, draws[:, 7], draws[:, 8])
+    return ViewBatch(r, pos, sun, seeds)
