@@ -43,3 +43,18 @@ def test_experiment_builds_dataset_network_recipe_and_trainer(experiment, optim,
     assert logits.shape == (2, len(names))
     for k in range(len(spec.bins)):  # Lightning itself checks the trainer keys (a typo is a one-line error)
         assert _trainer(cfg, tmp_path / f"bin{k}", False, k).max_epochs >= 1
+
+
+def test_python_defaults_are_the_shipped_config():
+    """FiveConvNet() and Recipe() from Python build what `scripts/train.py` trains (outlier exposure needs its data)."""
+    import dataclasses
+
+    import yaml
+
+    from prlearn.learn.model import ModelConfig
+    from prlearn.learn.module import Recipe
+
+    model = yaml.safe_load((CONF / "model" / "five_conv.yaml").read_text())
+    assert ModelConfig() == ModelConfig.from_dict(model)
+    recipe = yaml.safe_load((CONF / "optim" / "default.yaml").read_text())
+    assert dataclasses.replace(Recipe(), outlier_weight=recipe["outlier_weight"]) == Recipe.from_dict(recipe)

@@ -27,9 +27,11 @@ from prlearn.errors import require
 
 @dataclass(frozen=True)
 class Augmentation:
-    rot90: bool = True
+    """Random changes of a training batch; all off by default, as in ``conf/optim/default.yaml``."""
+
+    rot90: bool = False                   # random multiples of 90 deg about the boresight
     flip: bool = False                    # mirror half of the images left-right
-    shift_px: int = 2                     # uniform integer shift in [-shift_px, shift_px] per axis
+    shift_px: int = 0                     # uniform integer shift in [-shift_px, shift_px] per axis
     flux_scale: tuple[float, float] = (1.0, 1.0)
     noise_std: float = 0.0                # maximum added noise, as a fraction of each image's peak
 

@@ -20,7 +20,11 @@ from prlearn.errors import require
 
 @dataclass(frozen=True)
 class ModelConfig:
-    """Architecture of one bin network; ``asdict`` of it is stored in checkpoints and ONNX metadata."""
+    """Architecture of one bin network; ``asdict`` of it is stored in checkpoints and ONNX metadata.
+
+    The defaults are ``conf/model/five_conv.yaml``'s (a test keeps them equal), so ``FiveConvNet()`` from
+    Python is the network the configs train.
+    """
 
     input_size: int = 16           # side of the scale-normalised crop the convolutions see
     channels: tuple[int, ...] = (32, 32, 64, 64, 128)
@@ -33,9 +37,9 @@ class ModelConfig:
     background_quantile: float = 0.25
     gamma: float = 0.5           # brightness compression after peak normalisation
     crop_scale: float = 2.5      # crop half-width in radii of gyration of the blob
-    crop_supersample: int = 1    # anti-aliasing: samples per crop pixel along each axis
-    orient: bool = False         # rotate the crop to the blob's major axis (roll invariance)
-    mirror: bool = False         # with orient: also reflect it so the skew across that axis is positive
+    crop_supersample: int = 3    # anti-aliasing: samples per crop pixel along each axis
+    orient: bool = True          # rotate the crop to the blob's major axis (roll invariance)
+    mirror: bool = True          # with orient: also reflect it so the skew across that axis is positive
 
     def __post_init__(self) -> None:
         require(len(self.channels) == 5 and len(self.kernels) == 5,

@@ -29,7 +29,11 @@ SCHEDULES = ("constant", "onecycle", "cosine")
 
 @dataclass(frozen=True)
 class Recipe:
-    """How a network is trained (the Hydra ``optim`` group): cross-entropy with this optimiser and schedule."""
+    """How a network is trained (the Hydra ``optim`` group): cross-entropy with this optimiser and schedule.
+
+    The defaults are ``conf/optim/default.yaml``'s (a test keeps them equal) except ``outlier_weight``,
+    which needs an outlier dataset.
+    """
 
     name: str = "default"
     optimizer: str = "adamw"
@@ -37,8 +41,8 @@ class Recipe:
     momentum: float = 0.9          # SGD only
     weight_decay: float = 1e-4
     schedule: str = "onecycle"     # constant | onecycle (peak lr, 20 % warm-up) | cosine
-    label_smoothing: float = 0.0
-    outlier_weight: float = 0.0    # outlier exposure (0: off; needs data.outliers)
+    label_smoothing: float = 0.05
+    outlier_weight: float = 0.0    # outlier exposure (0: off; conf/optim/default.yaml sets 0.2 with data.outliers)
     augment: Augmentation = field(default_factory=Augmentation)
 
     def __post_init__(self) -> None:
