@@ -1,17 +1,22 @@
 # @package _global_
-# The full-size study (a GPU, or a long CPU run): 2,000 images per object and bin, 40 epochs.
+# The full-size study (a GPU, or a long CPU run): 10,000 images per object and bin (8,000 for training, 8.3 x the
+# quick set's). Sized by measurement (docs/recognition.md, "How many views the goals need"): bin 4 trained from
+# scratch on 8,160 training views per object reached 85.3 % at >= 16 px in 8 epochs, against 75.4 % on the quick
+# set's 960; accuracy there rises about 3 points per doubling of the views. Epochs and batch size are the quick
+# recipe's, as measured. About 700 k renders and 18 GB of PNGs; on the 2-core CPU about 40 min of rendering and
+# an hour of training. Not yet run end to end (no GPU was lent to the sessions that built it).
 experiment_name: paper
 dataset:
   name: paper
-  images_per_object_per_bin: 2000
+  images_per_object_per_bin: 10000
 render:
   batch_size: 256
 data:
-  batch_size: 256
   outliers: {images_per_object_per_bin: 100}
 trainer:
-  max_epochs: 40
+  max_epochs: 12
   accelerator: auto
+warm_epochs: 8
 eval:
   extent_sweep: {extent_px: [2, 48], images_per_object_per_bin: 200, seed: 1001}
   novelty: {images_per_object_per_bin: 200, seed: 2002}
