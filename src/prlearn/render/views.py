@@ -74,13 +74,9 @@ def sample_views(seeds: list[int], samplings: list[ViewSampling], camera: Pinhol
                             camera, np.broadcast_to(np.asarray(radius_m, dtype=float), len(seeds)))
 
 
-#: Columns of :func:`draw_view`: a Gaussian quaternion (4), extent (px), offset factors in [-1, 1] (2),
-#: phase (rad) and sun azimuth (rad).
-_DRAWS = 9
-
-
 def draw_view(rng: np.random.Generator, sampling: ViewSampling) -> np.ndarray:
-    """The random numbers of one view [_DRAWS], in the order they are drawn from ``rng``."""
+    """The random numbers of one view [9], in the order they are drawn from ``rng``: a Gaussian
+    quaternion (4), the extent (px), the offset factors in [-1, 1] (2), the phase and the sun azimuth (rad)."""
     q = rng.standard_normal((1, 4))[0]  # random_rotations(rng, 1) draws these
     extent = rng.uniform(*sampling.extent_px)
     offset = rng.uniform(-1.0, 1.0, 2)
@@ -91,16 +87,17 @@ def draw_view(rng: np.random.Generator, sampling: ViewSampling) -> np.ndarray:
 
 def views_from_draws(draws: np.ndarray, seeds: np.ndarray, max_offset_px: np.ndarray, camera: PinholeCamera,
                      radius_m: np.ndarray) -> ViewBatch:
-    """Views [N] from their random numbers ``draws`` [N, _DRAWS] (see :func:`sample_view` for the geometry)."""
+    """Views [N] from their random numbers ``draws`` [N, 9] (:func:`draw_view`; the geometry is :func:`sample_view`'s)."""
     q = draws[:, :4]
-    r = quat_to_matrix(q / np.linalg.norm(q, axis=1, keepdims=True))
+    r = quat_to_matrix(q / np.linalg.norm(q, axis=1, keepdims=True))  # as random_rotations does
     extent = draws[:, 4]
     room = np.maximum(0.0, min(camera.width, camera.height) / 2.0 - extent / 2.0 - 1.0)
     offset = draws[:, 5:7] * np.minimum(max_offset_px, room)[:, None]
     ray = camera.pixel_rays(camera.cx + offset[:, 0], camera.cy + offset[:, 1])
     # Per view on Python floats: x ** 2 of a float rounds differently from NumPy's array square in the last
     # bit, and datasets rendered before the batch version must re-render image for image to the same bytes.
-    ranges = [camera.range_for_extent(r, e) for r, e in zip(np.asarray(radius_m, dtype=float).tolist(), extent.tolist())]
+    ranges = [camera.range_for_extent(radius, e) for radius, e in zip(np.asarray(radius_m, dtype=float).tolist(),
+                                                                      extent.tolist())]
     pos = ray * np.array(ranges)[:, None]
     sun = sun_direction_at_phase(-pos, draws[:, 7], draws[:, 8])
     return ViewBatch(r, pos, sun, seeds)
