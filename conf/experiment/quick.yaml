@@ -1,5 +1,5 @@
 # @package _global_
-# The main job's default: about 18 min (16-21; 17 min 40 s in run final8) on a 2-core CPU for render + train 5 bins + evaluate + export.
+# The main job's default: about 17 min (15-20; 16 min 22 s in run final9) on a 2-core CPU for render + train 5 bins + evaluate + export.
 experiment_name: quick
 dataset:
   name: quick
