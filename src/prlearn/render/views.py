@@ -64,8 +64,9 @@ def sample_view(rng: np.random.Generator, seed: int, sampling: ViewSampling, cam
 
 
 def sample_views(seeds: list[int], samplings: list[ViewSampling], camera: PinholeCamera,
-                 radius_m: np.ndarray) -> ViewBatch:
-    """One view per seed, view i drawn from ``np.random.default_rng(seeds[i])`` as :func:`sample_view` draws it.
+                 radius_m: float | np.ndarray) -> ViewBatch:
+    """One view per seed, view i drawn from ``np.random.default_rng(seeds[i])`` as :func:`sample_view` draws it
+    (``radius_m``: one bounding radius, or one per view).
 
     The same views as ``sample_view`` one by one, bit for bit; the geometry runs on the whole batch.
     """
