@@ -88,7 +88,7 @@ class RecognizerModule(L.LightningModule):
         """With a recipe without augmentation, have a :class:`RecognitionDataModule` serve training crops made once.
 
         Every epoch would otherwise normalise the same images to the same crops; making them
-        once takes the input normalisation out of the training step (1.15-1.26 x faster on a
+        once takes the input normalisation out of the training step (1.09-1.26 x faster on a
         2-core CPU at 16 x 16, ``scripts/bench_train.py``). Validation and test still run on
         raw images, end to end.
         """
