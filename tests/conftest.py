@@ -42,3 +42,13 @@ def tiny_spec(tmp_path, variant):
         values.update(overrides)
         return DatasetSpec(**values)
     return make
+
+
+@pytest.fixture
+def dataset(tiny_spec):
+    """The path of a rendered tiny dataset (the ``tiny_spec`` defaults: 2 objects, 2 bins, 24 x 24 images)."""
+    from prlearn.render import render_dataset
+
+    spec = tiny_spec()
+    render_dataset(spec, progress=False)
+    return spec.path

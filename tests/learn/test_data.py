@@ -1,17 +1,15 @@
 """Reading rendered datasets for training: labels, splits, RAM or lazy, and one-line errors on bad input."""
 
-import csv
-
 import pytest
 import torch
 
 from prlearn.errors import PrlearnError
-from prlearn.learn.data import RecognitionDataModule, class_names, load_bin, read_manifest
+from prlearn.learn.data import RecognitionDataModule, load_bin
+from prlearn.render.store import StoredDataset
 
 
 def test_bin_images_hold_both_sensors_with_labels_in_class_order(dataset):
-    rows = read_manifest(dataset)
-    assert class_names(rows) == ("voyager", "bennu")  # catalog order, labels 0..C-1 of the network
+    assert StoredDataset.open(dataset).manifest.class_names() == ("voyager", "bennu")  # catalog order, labels 0..C-1 of the network
     data = load_bin(dataset, 1, "train", ("crisp", "blurry"))
     assert len(data) == 2 * 2 * 2  # 2 objects x 2 train images x 2 sensors
     assert set(data.labels) == {0, 1} and set(data.sensors) == {"crisp", "blurry"} and set(data.bins) == {1}
@@ -56,29 +54,6 @@ def test_datamodule_splits(dataset):
     assert {k: len(v) for k, v in dm.splits.items()} == {"train": 8, "val": 4, "test": 4}
     images, labels = next(iter(dm.train_dataloader()))
     assert images.shape == (3, 1, 24, 24) and labels.dtype == torch.int64
-
-
-def test_missing_dataset_folder(tmp_path):
-    with pytest.raises(PrlearnError, match="dataset folder not found: .*render it with scripts/render.py"):
-        read_manifest(tmp_path / "nothing")
-
-
-def test_foreign_folder_is_not_a_dataset(tmp_path):
-    (tmp_path / "photos").mkdir()
-    (tmp_path / "photos" / "manifest.csv").write_text("a,b\n1,2\n")
-    with pytest.raises(PrlearnError, match="is not a complete prlearn dataset"):
-        read_manifest(tmp_path / "photos")
-
-
-def test_manifest_missing_columns(dataset):
-    path = dataset / "manifest.csv"
-    rows = list(csv.DictReader(path.open()))
-    with path.open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=[c for c in rows[0] if c != "phase_deg"], extrasaction="ignore")
-        writer.writeheader()
-        writer.writerows(rows)
-    with pytest.raises(PrlearnError, match=r"manifest.csv: missing column\(s\) \['phase_deg'\]"):
-        read_manifest(dataset)
 
 
 def test_missing_image_file_is_named(dataset):

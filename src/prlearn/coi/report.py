@@ -13,10 +13,11 @@ import numpy as np
 
 from prlearn.coi.primitives import Box, Cylinder, Ellipsoid
 from prlearn.coi.sphere import LAWS, centroid_offset, lunar_lambert
-from prlearn.coi.study import METHODS, SUMMARY_COLUMNS, StudyConfig, dataset_camera, run_study
+from prlearn.coi.study import METHODS, SUMMARY_COLUMNS, StudyConfig, run_study
 from prlearn.coi.table import OffsetTable
 from prlearn.coi.validation import render_sphere_offsets
 from prlearn.files import write_csv
+from prlearn.render.store import StoredDataset
 from prlearn.viz.coi import plot_perspective_error, plot_primitive_offsets, plot_sphere_offsets, plot_study
 
 #: The primitives tabulated by default: shapes of the seed's programme, in arbitrary length units.
@@ -98,7 +99,7 @@ def catalog_outputs(dataset: Path, config: StudyConfig, out: Path, progress: boo
     """The catalog study on ``dataset``: ``summary.csv``, two figures and the headline figures."""
     test, errors, rows = run_study(dataset, config, progress)
     write_csv(out / "summary.csv", rows, SUMMARY_COLUMNS)
-    camera = dataset_camera(dataset)
+    camera = StoredDataset.open(dataset).camera()
     urad_per_px = 1e6 * camera.pixel_pitch_m / camera.focal_length_m
     plot_study(rows, "kind_bin", out / "error_by_bin.png", f"COI bearing error by phase bin ({dataset.name}, test)",
                urad_per_px)

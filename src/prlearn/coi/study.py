@@ -27,17 +27,20 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+import logging
+
 import numpy as np
-import yaml
 from tqdm import tqdm
 
 from prlearn.catalog import load_catalog
 from prlearn.coi.correction import angle_between, bearing, correct
 from prlearn.coi.measure import center_of_intensity
 from prlearn.errors import PrlearnError, require
-from prlearn.files import read_csv, read_png
 from prlearn.geometry.camera import PinholeCamera
 from prlearn.geometry.rotations import matrix_to_quat, quat_to_matrix, rotation_about_axis
+from prlearn.render.store import StoredDataset
+
+log = logging.getLogger(__name__)
 
 METHODS = ("raw", "sphere", "object_curve", "object_attitude")
 #: Reflectance law of the equivalent sphere per object kind (the catalog's dominant materials).
@@ -73,52 +76,45 @@ class Measurements:
         return Measurements({k: v[mask] for k, v in self.columns.items()})
 
 
-def dataset_camera(dataset: Path) -> PinholeCamera:
-    """The pinhole camera a dataset was rendered with (its ``config.yaml``)."""
-    path = Path(dataset) / "config.yaml"
-    require(path.is_file(), f"{path}: missing; not a prlearn dataset")
-    return PinholeCamera(**yaml.safe_load(path.read_text())["camera"])
-
-
-def equivalent_radii(dataset: Path) -> dict[str, float]:
+def equivalent_radii(store: StoredDataset) -> dict[str, float]:
     """r_eq = sqrt(S / 4 pi) in metres for each object of the dataset's catalog."""
-    catalog_path = yaml.safe_load((Path(dataset) / "config.yaml").read_text()).get("catalog_path")
-    return {obj.name: float(np.sqrt(obj.mesh.area / (4 * np.pi))) for obj in load_catalog(catalog_path)}
+    return {obj.name: float(np.sqrt(obj.mesh.area / (4 * np.pi))) for obj in load_catalog(store.config.get("catalog_path"))}
+
+
+#: Manifest columns the study carries per measurement: text, then numbers.
+_TEXT = ("object", "kind", "split")
+_NUMBERS = ("bin", "phase_deg", "extent_px", "range_m", "center_u", "center_v", "sun_u", "sun_v",
+            "q_w", "q_x", "q_y", "q_z")
 
 
 def measure_dataset(dataset: Path, config: StudyConfig, progress: bool = True) -> Measurements:
     """Measure the COI of every image of ``dataset`` for each sensor of ``config``; a dark image is skipped."""
-    dataset = Path(dataset)
-    manifest = dataset / "manifest.csv"
-    require(manifest.is_file(), f"{manifest}: missing; render the dataset first")
-    rows = read_csv(manifest)
-    radii = equivalent_radii(dataset)
-    camera = dataset_camera(dataset)
-    out: dict[str, list] = {k: [] for k in ("object", "kind", "split", "sensor", "bin", "phase_deg", "extent_px",
-                                            "range_m", "center_u", "center_v", "sun_u", "sun_v", "coi_u", "coi_v",
-                                            "sigma_px", "r_eq_px", "q_w", "q_x", "q_y", "q_z")}
+    store = StoredDataset.open(dataset)
+    manifest = store.manifest
+    radii = equivalent_radii(store)
+    camera = store.camera()
+    out: dict[str, list] = {k: [] for k in (*_TEXT, "sensor", *_NUMBERS, "coi_u", "coi_v", "sigma_px", "r_eq_px")}
     skipped = 0
     for sensor in config.sensors:
-        require((dataset / sensor).is_dir(), f"{dataset / sensor}: no such sensor folder (study.sensors)")
-        for row in tqdm(rows, desc=f"COI {sensor}", disable=not progress):
+        store.require_sensor(sensor, "study.sensors")
+        for i in tqdm(range(len(manifest)), desc=f"COI {sensor}", disable=not progress):
             try:
-                m = center_of_intensity(read_png(dataset / sensor / row["file"]), threshold_sigma=config.threshold_sigma,
-                                        grow_px=config.grow_px)
+                m = center_of_intensity(store.read(sensor, manifest["file"][i]),
+                                        threshold_sigma=config.threshold_sigma, grow_px=config.grow_px)
             except PrlearnError:
                 skipped += 1
                 continue
-            for key in ("object", "kind", "split"):
-                out[key].append(row[key])
-            for key in ("bin", "phase_deg", "extent_px", "range_m", "center_u", "center_v", "sun_u", "sun_v",
-                        "q_w", "q_x", "q_y", "q_z"):
-                out[key].append(float(row[key]))
+            for key in _TEXT:
+                out[key].append(str(manifest[key][i]))
+            for key in _NUMBERS:
+                out[key].append(float(manifest[key][i]))
             out["sensor"].append(sensor)
             out["coi_u"].append(m.uv[0])
             out["coi_v"].append(m.uv[1])
             out["sigma_px"].append(float(np.sqrt(np.trace(m.covariance))))
-            out["r_eq_px"].append(float(camera.extent_px(radii[row["object"]], float(row["range_m"]))) / 2)
+            out["r_eq_px"].append(float(camera.extent_px(radii[out["object"][-1]], float(manifest["range_m"][i]))) / 2)
     if skipped:
-        print(f"COI study: {skipped} images with nothing above the threshold were skipped")
+        log.info("COI study: %d images with nothing above the threshold were skipped", skipped)
     return Measurements({k: np.asarray(v) for k, v in out.items()})
 
 
@@ -243,5 +239,5 @@ def run_study(dataset: Path, config: StudyConfig, progress: bool = True) -> tupl
     m = measure_dataset(dataset, config, progress)
     fit, test = m.subset(m["split"] != "test"), m.subset(m["split"] == "test")
     require(len(test) > 0 and len(fit) > 0, f"{dataset}: the study needs both test and train/val images")
-    errors = bearing_errors(dataset_camera(dataset), test, estimate_centres(fit, test, config))
+    errors = bearing_errors(StoredDataset.open(dataset).camera(), test, estimate_centres(fit, test, config))
     return test, errors, summarise(test, errors, config)

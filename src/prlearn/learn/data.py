@@ -1,9 +1,9 @@
 """Rendered datasets as training data: one phase bin's images, labels and metadata.
 
-Reads a dataset written by ``prlearn.render`` (``manifest.csv`` plus one folder of 16-bit
-PNGs per sensor setting). Every check happens when the images are opened, before any
-training step: a missing or foreign folder, missing manifest columns, missing files and
-unreadable images are one-line errors naming the path. Images are held in RAM as uint16
+Reads a dataset through :class:`prlearn.render.store.StoredDataset` (``manifest.csv`` plus one
+folder of 16-bit PNGs per sensor setting). Every check happens when the images are opened,
+before any training step: a missing or foreign folder, missing manifest columns, missing
+files and unreadable images are one-line errors naming the path. Images are held in RAM as uint16
 when they fit (``in_memory: auto``) and are read lazily from disk otherwise.
 """
 
@@ -21,35 +21,11 @@ import torch
 from torch.utils.data import DataLoader, Dataset
 
 from prlearn.errors import PrlearnError, require
-from prlearn.files import read_csv, read_png
+from prlearn.files import read_png
+from prlearn.render.store import Manifest, StoredDataset, to_unit
 
-#: Manifest columns the learning code reads.
-REQUIRED_COLUMNS = ("file", "object", "label", "kind", "bin", "split", "phase_deg", "extent_px")
 #: Fraction of the currently available RAM that ``in_memory: auto`` may fill.
 RAM_FRACTION = 0.5
-
-
-def read_manifest(dataset: Path) -> list[dict]:
-    """The manifest rows of a rendered dataset, checked for the columns training needs."""
-    dataset = Path(dataset)
-    require(dataset.is_dir(), f"dataset folder not found: {dataset} (render it with scripts/render.py)")
-    manifest = dataset / "manifest.csv"
-    require((dataset / "config.yaml").is_file() and manifest.is_file(),
-            f"{dataset} is not a complete prlearn dataset (no config.yaml or manifest.csv); "
-            "render it with scripts/render.py, or finish its shards")
-    rows = read_csv(manifest)
-    require(rows, f"{manifest}: no rows")
-    missing = [c for c in REQUIRED_COLUMNS if c not in rows[0]]
-    require(not missing, f"{manifest}: missing column(s) {missing}; it was not written by prlearn.render")
-    return rows
-
-
-def class_names(rows: list[dict]) -> tuple[str, ...]:
-    """The dataset's object names in catalog-label order: class i of a network is ``class_names[i]``."""
-    by_label = {}
-    for r in rows:
-        by_label.setdefault(int(r["label"]), r["object"])
-    return tuple(by_label[k] for k in sorted(by_label))
 
 
 def available_ram_bytes() -> int:
@@ -96,14 +72,14 @@ class BinImages(Dataset):
         return image
 
     def __getitem__(self, i: int) -> tuple[torch.Tensor, int]:
-        return torch.from_numpy(self.image(i).astype(np.float32) / 65535.0)[None], int(self.labels[i])
+        return torch.from_numpy(to_unit(self.image(i)))[None], int(self.labels[i])
 
     def __getitems__(self, indices: list[int]) -> tuple[torch.Tensor, torch.Tensor]:
         """A whole batch in one read (the DataLoader's batched fetch; :func:`batch_loader` passes it through
         as is): images [B, 1, H, W] / 65535 and labels [B], the same values as item by item."""
         rows = np.asarray(indices, dtype=np.int64)
         stack = self.images[rows] if self.images is not None else np.stack([self.image(i) for i in rows])
-        return torch.from_numpy(stack.astype(np.float32) / 65535.0)[:, None], torch.from_numpy(self.labels[rows])
+        return torch.from_numpy(to_unit(stack))[:, None], torch.from_numpy(self.labels[rows])
 
     def subset(self, rows: np.ndarray) -> BinImages:
         """The items at ``rows`` (indices), in that order."""
@@ -120,39 +96,45 @@ class BinImages(Dataset):
     def tensors(self) -> tuple[torch.Tensor, torch.Tensor]:
         """All images [N, 1, H, W] float32 and labels [N] (for evaluation)."""
         stack = self.images if self.images is not None else np.stack([self.image(i) for i in range(len(self))])
-        return torch.from_numpy(stack.astype(np.float32) / 65535.0)[:, None], torch.from_numpy(self.labels)
+        return torch.from_numpy(to_unit(stack))[:, None], torch.from_numpy(self.labels)
+
+    def unit_images(self, rows: np.ndarray) -> np.ndarray:
+        """Images [len(rows), 1, H, W] float32 (value / 65535) at these item indices."""
+        stack = self.images[rows] if self.images is not None else np.stack([self.image(i) for i in rows])
+        return to_unit(stack)[:, None]
 
 
-def load_bin(dataset: Path, bin_index: int | None, split: str, sensors: tuple[str, ...],
-             in_memory: str | bool = "auto", rows: list[dict] | None = None,
+def load_bin(dataset: StoredDataset | Path, bin_index: int | None, split: str, sensors: tuple[str, ...],
+             in_memory: str | bool = "auto", manifest: Manifest | None = None,
              classes: tuple[str, ...] | None = None) -> BinImages:
-    """Images of ``split`` in ``bin_index`` (None: every bin), one item per (row, sensor).
+    """Images of ``split`` in ``bin_index`` (None: every bin), one item per (manifest row, sensor).
 
-    Labels index ``classes`` (default: the dataset's own ``class_names``); objects outside
-    ``classes`` get label -1 (novel objects).
+    ``manifest``: the rows to choose from (default: the dataset's whole manifest). Labels
+    index ``classes`` (default: the dataset's own class names); objects outside ``classes``
+    get label -1 (novel objects).
     """
-    dataset = Path(dataset)
-    rows = read_manifest(dataset) if rows is None else rows
-    index = {name: i for i, name in enumerate(class_names(rows) if classes is None else classes)}
-    chosen = [r for r in rows if r["split"] == split and (bin_index is None or int(r["bin"]) == bin_index)]
-    require(chosen, f"{dataset}: no {split} images in bin {bin_index}")
+    store = dataset if isinstance(dataset, StoredDataset) else StoredDataset.open(dataset)
+    manifest = store.manifest if manifest is None else manifest
+    index = {name: i for i, name in enumerate(store.manifest.class_names() if classes is None else classes)}
+    chosen = manifest.where(split, bin_index)
+    require(len(chosen), f"{store.path}: no {split} images in bin {bin_index}")
     for sensor in sensors:
-        require((dataset / sensor).is_dir(), f"{dataset}: no '{sensor}' sensor folder (data.sensors names "
-                f"{sorted(p.name for p in dataset.iterdir() if p.is_dir())})")
-    items = [(r, s) for s in sensors for r in chosen]
-    paths = [dataset / s / r["file"] for r, s in items]
+        store.require_sensor(sensor)
+    n = len(chosen)
+    paths = [store.image_path(s, f) for s in sensors for f in chosen["file"]]
     missing = [p for p in paths if not p.is_file()]
     if missing:
-        raise PrlearnError(f"{len(missing)} image file(s) listed in {dataset / 'manifest.csv'} are missing, first: "
+        raise PrlearnError(f"{len(missing)} image file(s) listed in {store.path / 'manifest.csv'} are missing, first: "
                            f"{missing[0]}; re-run scripts/render.py on this dataset to restore them")
+    tile = lambda column: np.tile(column, len(sensors))  # noqa: E731 (item order: sensor-major)
     meta = BinImages(
         paths=paths,
-        labels=np.array([index.get(r["object"], -1) for r, _ in items], dtype=np.int64),
-        phase_deg=np.array([float(r["phase_deg"]) for r, _ in items]),
-        extent_px=np.array([float(r["extent_px"]) for r, _ in items]),
-        objects=np.array([r["object"] for r, _ in items]),
-        sensors=np.array([s for _, s in items]),
-        bins=np.array([int(r["bin"]) for r, _ in items]),
+        labels=tile(np.array([index.get(str(o), -1) for o in chosen["object"]], dtype=np.int64)),
+        phase_deg=tile(chosen["phase_deg"]),
+        extent_px=tile(chosen["extent_px"]),
+        objects=tile(chosen["object"]),
+        sensors=np.repeat(np.array(sensors), n),
+        bins=tile(chosen["bin"]),
     )
     if _fits_in_memory(meta, in_memory):
         meta.images = _read_all(paths)
@@ -259,11 +241,11 @@ class RecognitionDataModule(L.LightningDataModule):
     def setup(self, stage: str | None = None) -> None:
         if self.splits:
             return
-        rows = read_manifest(self.dataset)
+        store = StoredDataset.open(self.dataset)
         for split in ("train", "val", "test"):
-            self.splits[split] = load_bin(self.dataset, self.bin_index, split, self.sensors, self.in_memory, rows)
+            self.splits[split] = load_bin(store, self.bin_index, split, self.sensors, self.in_memory)
         if self.outlier_dataset is not None:
-            classes = class_names(rows)
+            classes = store.manifest.class_names()
             self.outliers = load_bin(self.outlier_dataset, self.bin_index, "train", self.sensors, self.in_memory,
                                      classes=classes)
             known = set(classes) & set(self.outliers.objects)

@@ -31,7 +31,7 @@ from prlearn.errors import PrlearnError, require
 from prlearn.files import write_csv, write_json
 from prlearn.geometry.phase import bin_for_phase
 from prlearn.learn import metrics
-from prlearn.learn.data import BinImages, load_bin, read_manifest
+from prlearn.learn.data import BinImages, load_bin
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import RecognizerModule
 from prlearn.learn.novelty import BinReference, ClassGaussians, embed_all
@@ -39,6 +39,7 @@ from prlearn.learn.recognizer import PhaseBinnedRecognizer
 from prlearn.learn.run import calibration_path, checkpoint_path, load_run_config, trained_bins
 from prlearn.learn.training import model_config
 from prlearn.render import ensure_dataset
+from prlearn.render.store import StoredDataset
 from prlearn.viz.recognition import plot_accuracy_vs_extent, plot_confusion, plot_novelty
 
 Predictor = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (images [N,1,H,W] float32, phase_deg [N]) -> logits
@@ -122,9 +123,8 @@ def predict_all(predict: Predictor, data: BinImages, batch_size: int, progress: 
     """Logits [N, C] of every image of ``data``, in batches."""
     out = []
     for start in tqdm(range(0, len(data), batch_size), desc=what, disable=not progress, leave=False):
-        idx = range(start, min(start + batch_size, len(data)))
-        images = np.stack([data.image(i) for i in idx]).astype(np.float32)[:, None] / 65535.0
-        out.append(predict(images, data.phase_deg[idx.start:idx.stop].astype(np.float32)))
+        rows = np.arange(start, min(start + batch_size, len(data)))
+        out.append(predict(data.unit_images(rows), data.phase_deg[rows].astype(np.float32)))
     return np.concatenate(out)
 
 
@@ -175,22 +175,18 @@ def _accuracy_by_extent(data: BinImages, correct: np.ndarray, width: float) -> l
     return rows
 
 
-def _stack(data: BinImages, rows: np.ndarray) -> np.ndarray:
-    return np.stack([data.image(i) for i in rows]).astype(np.float32)[:, None] / 65535.0
-
-
 def mahalanobis_fit_images(dataset: Path, num_bins: int, sensors: tuple[str, ...], names: tuple[str, ...],
                            limit: int | None) -> dict[int, BinImages]:
     """Per bin, the training images the Mahalanobis Gaussians are fit to: about ``limit`` (None: all), every
     n-th view of each object, so every class keeps its share."""
-    rows = read_manifest(dataset)
+    store = StoredDataset.open(dataset)
     out = {}
     for k in range(num_bins):
-        views = [r for r in rows if r["split"] == "train" and int(r["bin"]) == k]
+        views = store.manifest.where("train", k)
         stride = 1 if not limit else max(1, -(-len(views) * len(sensors) // int(limit)))
-        chosen = [r for name in dict.fromkeys(r["object"] for r in views)
-                  for r in [v for v in views if v["object"] == name][::stride]]
-        out[k] = load_bin(dataset, k, "train", sensors, rows=chosen, classes=names)
+        chosen = np.concatenate([np.flatnonzero(views["object"] == name)[::stride]
+                                 for name in dict.fromkeys(views["object"])])
+        out[k] = load_bin(store, k, "train", sensors, manifest=views.select(chosen), classes=names)
     return out
 
 
@@ -204,7 +200,7 @@ def mahalanobis_scores(recognizer: PhaseBinnedRecognizer, train: dict[int, BinIm
         for data, scores in zip(sets, out):
             rows = np.flatnonzero(data.bins == k)
             if rows.size:
-                scores[rows] = fit.score(embed_all(net, _stack(data, rows)))
+                scores[rows] = fit.score(embed_all(net, data.unit_images(rows)))
     return out
 
 

@@ -12,13 +12,12 @@ from pathlib import Path
 import numpy as np
 
 from prlearn.config import dataset_spec
-from prlearn.files import read_png
-from prlearn.learn.data import read_manifest
 from prlearn.learn.evaluation import load_recognizer
 from prlearn.learn.export import export_recognizer
 from prlearn.learn.run import load_run_config, save_run_config
 from prlearn.learn.training import bins_to_train, model_config, outlier_spec, recipe_dict, train_bin
 from prlearn.render import ensure_dataset
+from prlearn.render.store import StoredDataset
 
 
 def train_run(cfg: dict, run_dir: str | Path) -> Path:
@@ -44,10 +43,9 @@ def export_run(run_dir: str | Path, parity_images: int = 64, routing: str | None
     run_dir = Path(run_dir)
     cfg = load_run_config(run_dir)
     recognizer = load_recognizer(run_dir, routing)
-    dataset = dataset_spec(cfg).path  # the run's own dataset: it exists, nothing to render
-    test = [r for r in read_manifest(dataset) if r["split"] == "test"]
-    rows = [test[i] for i in np.linspace(0, len(test) - 1, min(parity_images, len(test))).astype(int)]
-    sensor = cfg["data"]["sensors"][0]
-    images = np.stack([read_png(dataset / sensor / r["file"]) for r in rows]).astype(np.float32)[:, None] / 65535.0
-    phase_deg = np.array([float(r["phase_deg"]) for r in rows], dtype=np.float32)
+    store = StoredDataset.open(dataset_spec(cfg).path)  # the run's own dataset: it exists, nothing to render
+    test = store.manifest.where("test")
+    rows = test.select(np.linspace(0, len(test) - 1, min(parity_images, len(test))).astype(int))
+    images = store.read_unit(cfg["data"]["sensors"][0], rows["file"])
+    phase_deg = rows["phase_deg"].astype(np.float32)
     return export_recognizer(recognizer, run_dir / "onnx", images, phase_deg)

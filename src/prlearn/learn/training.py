@@ -23,11 +23,12 @@ from prlearn.config import dataset_spec
 from prlearn.errors import PrlearnError, require
 from prlearn.files import write_json
 from prlearn.learn.calibration import fit_temperature, nll
-from prlearn.learn.data import BinImages, RecognitionDataModule, class_names, load_bin, read_manifest
+from prlearn.learn.data import BinImages, RecognitionDataModule, load_bin
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe, RecognizerModule
 from prlearn.learn.run import bin_dir, calibration_path, checkpoint_path, done_path
 from prlearn.render.spec import DatasetSpec
+from prlearn.render.store import StoredDataset
 
 
 def model_config(cfg: dict) -> ModelConfig:
@@ -96,7 +97,7 @@ def train_bin(cfg: dict, run_dir: Path, bin_index: int, dataset: Path, progress:
         if not calibration_path(run_dir, bin_index).is_file():  # a run from before temperature scaling
             calibrate_bin(run_dir, bin_index, load_bin(dataset, bin_index, "val", sensors))
         return json.loads(done.read_text())
-    names = class_names(read_manifest(dataset))
+    names = StoredDataset.open(dataset).manifest.class_names()
     seed = int(cfg.get("seed", 0))
     L.seed_everything(seed + bin_index, workers=True, verbose=False)
     data = cfg["data"]

@@ -1,9 +1,21 @@
-"""Mitsuba scenes, the Lommel-Seeliger BSDF, batched views, the sensor model and the dataset writer."""
+"""Mitsuba scenes, the Lommel-Seeliger BSDF, batched views, the sensor model, the dataset writer and reader.
 
-from prlearn.render.dataset import MANIFEST_COLUMNS, ensure_dataset, image_seed, render_dataset, sensor_rng
-from prlearn.render.sensor import SensorModel
-from prlearn.render.spec import DatasetSpec
-from prlearn.render.variant import resolve_variant, use_variant
+Names are loaded on first use (PEP 562), so ``prlearn.render.store``, ``.spec`` and ``.sensor``
+import without Mitsuba or Dr.Jit; ``render_dataset`` and the renderer load them.
+"""
 
-__all__ = ["DatasetSpec", "MANIFEST_COLUMNS", "SensorModel", "ensure_dataset", "image_seed", "render_dataset",
-           "resolve_variant", "sensor_rng", "use_variant"]
+import importlib
+
+_WHERE = {
+    "DatasetSpec": "spec", "SensorModel": "sensor", "StoredDataset": "store", "to_unit": "store",
+    "MANIFEST_COLUMNS": "dataset", "ensure_dataset": "dataset", "image_seed": "dataset",
+    "render_dataset": "dataset", "sensor_rng": "dataset", "resolve_variant": "variant", "use_variant": "variant",
+}
+
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str):
+    if name not in _WHERE:
+        raise AttributeError(f"module 'prlearn.render' has no attribute {name!r}")
+    return getattr(importlib.import_module(f"prlearn.render.{_WHERE[name]}"), name)
