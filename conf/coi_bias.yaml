@@ -2,22 +2,19 @@
 # Writes the sphere curves, the rendered check, the primitive tables and the catalog study into the run folder.
 defaults:
   - paths: default
+  - hydra: default
   - camera: default
   - bins: seed
   - sensor: default
   - catalog: builtin
   - dataset: default
+  - render: default
   - _self_
 
 dataset:                       # the main job's (experiment=quick) dataset: one rendering serves both
   name: quick
   images_per_object_per_bin: 1200
   splits: {train: 0.8, val: 0.1, test: 0.1}
-
-render:
-  variant: auto
-  spp: 16
-  batch_size: 128
 
 study:
   sensors: [crisp, blurry]
@@ -32,11 +29,6 @@ analytic:
   render_check: {phases_deg: [30, 60, 90, 120], size_px: 160, range_over_radius: 1000, spp: 64, variant: auto}
   primitives: {n_attitudes: 1024, resolution: 96, phase_step_deg: 5, max_phase_deg: 175}
 
+task_name: coi_bias
 catalog_study: true            # false: only the analytic part (no dataset needed)
 progress: true
-
-hydra:
-  run:
-    dir: ${paths.outputs}/coi_bias/${now:%Y-%m-%d_%H-%M-%S}
-  job:
-    chdir: false

@@ -2,6 +2,7 @@
 # Seed 001 rebuilt synthetically: render Test I (approach) and Test II (fly-around), track every key-feature model.
 defaults:
   - paths: default
+  - hydra: default
   - _self_
 
 target:
@@ -64,10 +65,5 @@ render:
   spp: 4
   variant: auto
 
+task_name: pose
 progress: true
-
-hydra:
-  run:
-    dir: ${paths.outputs}/pose/${now:%Y-%m-%d_%H-%M-%S}
-  job:
-    chdir: false

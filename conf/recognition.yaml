@@ -2,6 +2,7 @@
 # Keypoint-graph recognition on rigid, noisy, re-meshed and silhouette-reconstructed catalog objects.
 defaults:
   - paths: default
+  - hydra: default
   - _self_
 
 recognition:
@@ -17,10 +18,5 @@ recognition:
   variant: auto
   cnn_run: null                  # a trained run folder, for the CNN column (its eval/accuracy_vs_extent.csv)
 
+task_name: recognition
 progress: true
-
-hydra:
-  run:
-    dir: ${paths.outputs}/recognition/${now:%Y-%m-%d_%H-%M-%S}
-  job:
-    chdir: false

@@ -2,6 +2,7 @@
 # Keypoint repeatability under signal and vertex noise for every LBO (DoG) and Harris3D; the seed's Fig. 3.
 defaults:
   - paths: default
+  - hydra: default
   - _self_
 
 study:
@@ -28,10 +29,5 @@ picture:                       # the seed's Fig. 2: keypoints as red spheres (di
   view: [0.4, 0.3, 1.0]        # camera direction from the mesh centre (mesh frame)
   variant: auto
 
+task_name: repeatability
 progress: true
-
-hydra:
-  run:
-    dir: ${paths.outputs}/repeatability/${now:%Y-%m-%d_%H-%M-%S}
-  job:
-    chdir: false

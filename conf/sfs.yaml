@@ -2,6 +2,7 @@
 # Shape from silhouette on rendered catalog objects: IoU and Chamfer versus views and extent (results.csv, PNG).
 defaults:
   - paths: default
+  - hydra: default
   - _self_
 
 sfs:
@@ -17,10 +18,5 @@ sfs:
   voxel_resolution: 64
   iou_resolution: 96             # voxels across the true bounding diameter for the IoU
 
+task_name: sfs
 progress: true
-
-hydra:
-  run:
-    dir: ${paths.outputs}/sfs/${now:%Y-%m-%d_%H-%M-%S}
-  job:
-    chdir: false

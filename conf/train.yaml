@@ -1,17 +1,23 @@
-# python scripts/train.py [experiment=quick|smoke|paper] [bin=all|0..4] [optim=default|sgd_paper]
+# python scripts/train.py [experiment=quick|smoke|paper] [bin=all|0..4] [optim=default|sgd_paper] [trainer=cpu|gpu|ddp]
 # Resume an interrupted run: python scripts/train.py experiment=X hydra.run.dir=RUN
 defaults:
   - paths: default
+  - hydra: default
   - camera: default
   - bins: seed
   - sensor: default
   - catalog: builtin
   - dataset: default
+  - render: default
   - model: five_conv
   - optim: default
+  - trainer: cpu
+  - callbacks: default
+  - logger: csv
   - _self_
   - experiment: quick
 
+task_name: train/${experiment_name}
 bin: all
 seed: 0
 progress: true
@@ -19,11 +25,6 @@ warm_start: true             # bin k starts from bin k-1's best weights (bins tr
 warm_epochs: null            # epochs of a warm-started bin (null: trainer.max_epochs, like bin 0)
 routing: blend               # at inference: blend = average the networks trained on an image's phase (both, in
                              # the 4 deg overlaps); operational = the one network whose operational range holds it
-
-render:
-  variant: auto
-  spp: 16
-  batch_size: 128
 
 data:
   sensors: [crisp, blurry]   # both sensor settings train one network per bin
@@ -34,15 +35,6 @@ data:
   outliers:                  # outlier exposure (when optim.outlier_weight > 0): random objects of catalog.path=outliers,
     images_per_object_per_bin: 20   # rendered like the dataset into <dataset.name>_outliers, all train split
     seed: 3003
-
-trainer:                     # passed to lightning.Trainer as is
-  max_epochs: 20
-  accelerator: cpu           # gpu + devices + strategy=ddp for multi-GPU / multi-node
-  devices: 1
-  strategy: auto
-  precision: 32-true
-  deterministic: true
-  log_every_n_steps: 10
 
 eval:                        # scripts/evaluate.py
   batch_size: 512
@@ -57,10 +49,5 @@ eval:                        # scripts/evaluate.py
   mahalanobis_fit_images: 4000  # per bin: training images the Mahalanobis Gaussians are fit to (null: all)
 
 hydra:
-  run:
-    dir: ${paths.outputs}/train/${experiment_name}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
-    dir: ${paths.outputs}/train/${experiment_name}/${now:%Y-%m-%d_%H-%M-%S}
     subdir: .                # every bin of a multirun writes into the one run folder
-  job:
-    chdir: false

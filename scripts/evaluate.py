@@ -1,4 +1,4 @@
-"""Evaluate a trained run: ``python scripts/evaluate.py run_dir=RUN [source=checkpoint|onnx]``.
+"""Evaluate a trained run: ``python scripts/evaluate.py run_dir=RUN [source=checkpoint|onnx] [paths.renders=DIR]``.
 
 Writes ``RUN/eval/report.json`` (accuracy per bin and sensor, ECE, novelty AUROC),
 ``accuracy_by_bin.csv``, ``accuracy_by_object.csv``, ``accuracy_vs_extent.csv``,
@@ -9,15 +9,15 @@ import hydra
 from omegaconf import DictConfig
 
 from prlearn.cli import plain, user_errors_exit
-from prlearn.learn.evaluation import evaluate_run
 from prlearn.learn.reporting import summary_lines
+from prlearn.tasks.learning import run_evaluate
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="evaluate")
 @user_errors_exit
 def main(cfg: DictConfig) -> None:
     c = plain(cfg)
-    report = evaluate_run(c["run_dir"], source=c["source"], progress=c["progress"], routing=c["routing"])
+    report = run_evaluate(c["run_dir"], c["source"], c["progress"], c["routing"], c["paths"]["renders"])
     print("\n".join(summary_lines(report)))
 
 

@@ -9,14 +9,14 @@ import hydra
 from omegaconf import DictConfig
 
 from prlearn.cli import plain, user_errors_exit
-from prlearn.learn.pipeline import export_run
+from prlearn.tasks.learning import run_export
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="evaluate")
 @user_errors_exit
 def main(cfg: DictConfig) -> None:
     c = plain(cfg)
-    report = export_run(c["run_dir"], routing=c["routing"])
+    report = run_export(c["run_dir"], c["routing"], c["paths"]["renders"])
     print(f"wrote {len(report['files'])} ONNX files; max |onnxruntime - torch| = "
           f"{report['max_abs_logit_difference']:.2e}; {report['latency_ms_per_image_1_thread']:.2f} ms per image "
           "on one thread")

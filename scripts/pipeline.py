@@ -10,18 +10,14 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from prlearn.cli import plain, user_errors_exit
-from prlearn.learn.evaluation import evaluate_run
-from prlearn.learn.pipeline import export_run, train_run
 from prlearn.learn.reporting import summary_lines
+from prlearn.tasks.learning import run_pipeline
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="train")
 @user_errors_exit
 def main(cfg: DictConfig) -> None:
-    c = plain(cfg)
-    run_dir = train_run(c, HydraConfig.get().runtime.output_dir)
-    report = evaluate_run(run_dir, progress=c["progress"])
-    exported = export_run(run_dir)
+    run_dir, report, exported = run_pipeline(plain(cfg), HydraConfig.get().runtime.output_dir)
     print("\n".join(summary_lines(report)))
     print(f"ONNX: {run_dir / 'onnx'} (max |onnxruntime - torch| {exported['max_abs_logit_difference']:.1e}, "
           f"{exported['latency_ms_per_image_1_thread']:.2f} ms per image on one thread)")

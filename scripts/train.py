@@ -11,14 +11,13 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from prlearn.cli import plain, user_errors_exit
-from prlearn.learn.pipeline import train_run
+from prlearn.tasks.learning import run_train
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="train")
 @user_errors_exit
 def main(cfg: DictConfig) -> None:
-    run_dir = train_run(plain(cfg), HydraConfig.get().runtime.output_dir)
-    print(f"run folder: {run_dir}")
+    print(f"run folder: {run_train(plain(cfg), HydraConfig.get().runtime.output_dir)}")
 
 
 if __name__ == "__main__":

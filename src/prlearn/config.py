@@ -1,55 +1,68 @@
-"""From composed Hydra configs (as plain dicts) to the library's validated dataclasses.
+"""The composition root's half of configuration: config-group defaults from the dataclasses, and the
+composed Hydra config (a plain dict) turned into the library's typed objects.
 
-Scripts call ``OmegaConf.to_container(cfg, resolve=True)`` and hand the result here; no
-DictConfig travels further into the library. Unknown keys are errors, so a typo in an
-override fails before any work starts.
+Registration: importing this module stores in Hydra's ConfigStore one node per config group
+whose schema is a dataclass (``camera/default``, ``sensor/default``, ``bins/seed``,
+``dataset/default``, ``render/default``, ``model/five_conv``, ``optim/default``), made from the
+dataclass defaults (:func:`prlearn.schema.defaults_of`): a default is written once, in the
+dataclass, and ``conf/`` holds only what differs (experiments, other options). Hydra's
+struct mode refuses an unknown override; :func:`prlearn.schema.build` gives a one-line error
+for a mistyped value.
+
+Building: the functions below take the composed tree and return frozen dataclasses; they are
+called by the task functions of ``prlearn.tasks`` only, so nothing below them reads the tree.
 """
 
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
+
+from hydra.core.config_store import ConfigStore
 
 from prlearn.errors import PrlearnError, require
 from prlearn.geometry.camera import PinholeCamera
-from prlearn.geometry.phase import PhaseBin
-from prlearn.render.sensor import SensorModel
+from prlearn.geometry.phase import SEED_BINS, bins_from_config, pair_from_config
+from prlearn.learn.model import ModelConfig
+from prlearn.learn.module import Recipe
+from prlearn.learn.evaluation import EvalSettings
+from prlearn.learn.training import DataSettings, TrainSettings
+from prlearn.render.sensor import DEFAULT_SENSORS, SensorModel
 from prlearn.render.spec import SPLITS, DatasetSpec
+from prlearn.schema import build, defaults_of
+
+#: ``dataset`` group keys and the DatasetSpec fields they set (``splits`` sets ``split_fractions``).
+DATASET_KEYS = ("name", "objects", "images_per_object_per_bin", "extent_px", "max_offset_px", "seed")
+#: ``render`` group keys: how the images are computed (DatasetSpec fields of the same names).
+RENDER_KEYS = ("variant", "spp", "batch_size")
 
 
-def build(cls, values: dict, where: str):
-    """``cls(**values)`` for a dataclass, with a one-line error naming any unknown or mistyped key.
-
-    YAML lists become tuples: the library's dataclasses are frozen and hold tuples.
-    """
-    require(isinstance(values, dict), f"{where}: must be a mapping")
-    known = {f.name for f in dataclasses.fields(cls)}
-    unknown = sorted(set(values) - known)
-    require(not unknown, f"{where}: unknown key(s) {unknown}; known: {sorted(known)}")
-    try:
-        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
-    except TypeError as exc:
-        raise PrlearnError(f"{where}: {exc}") from None
-
-
-def _pair(values, where: str) -> tuple[float, float]:
-    require(isinstance(values, (list, tuple)) and len(values) == 2, f"{where}: must be [min, max]")
-    try:
-        return float(values[0]), float(values[1])
-    except (TypeError, ValueError):
-        raise PrlearnError(f"{where}: must be two numbers, got {values}") from None
+def group_defaults() -> dict[tuple[str, str], object]:
+    """(group, option) -> the node registered for it, from the schema dataclasses' defaults."""
+    spec = DatasetSpec()
+    dataset = {k: defaults_of(spec)[k] for k in DATASET_KEYS}
+    dataset["splits"] = dict(zip(SPLITS, spec.split_fractions))
+    return {
+        ("camera", "default"): defaults_of(PinholeCamera()),
+        ("sensor", "default"): {s.name: defaults_of(s, drop=("name",)) for s in DEFAULT_SENSORS},
+        ("bins", "seed"): [defaults_of(b, drop=("index",)) for b in SEED_BINS],
+        ("dataset", "default"): dataset,
+        ("render", "default"): {k: defaults_of(spec)[k] for k in RENDER_KEYS},
+        ("model", "five_conv"): defaults_of(ModelConfig()),
+        ("optim", "default"): defaults_of(Recipe()),
+    }
 
 
-def bins_from_config(raw: list) -> tuple[PhaseBin, ...]:
-    """Phase bins from a list of {train_deg: [lo, hi], operational_deg: [lo, hi]} (index = position)."""
-    require(isinstance(raw, list) and raw, "bins: must be a non-empty list")
-    return tuple(PhaseBin(i, _pair(b.get("train_deg"), f"bins[{i}].train_deg"),
-                          _pair(b.get("operational_deg"), f"bins[{i}].operational_deg"))
-                 for i, b in enumerate(raw))
+def register_group_defaults() -> None:
+    store = ConfigStore.instance()
+    for (group, name), node in group_defaults().items():
+        store.store(group=group, name=name, node=node)
+
+
+register_group_defaults()
 
 
 def dataset_spec(cfg: dict, **overrides) -> DatasetSpec:
-    """The DatasetSpec of a composed render config (groups: paths, camera, bins, sensor, catalog, dataset, render).
+    """The DatasetSpec of a composed config (groups: paths, camera, bins, sensor, catalog, dataset, render).
 
     ``overrides`` replace ``dataset.*`` keys (``catalog_path`` replaces ``catalog.path``), so
     one config names several related datasets (a test-only sweep, the novel objects).
@@ -57,30 +70,87 @@ def dataset_spec(cfg: dict, **overrides) -> DatasetSpec:
     catalog_path = overrides.pop("catalog_path", cfg.get("catalog", {}).get("path"))
     ds = {**dict(cfg["dataset"]), **overrides}
     render = dict(cfg["render"])
-    splits = ds.pop("splits", {"train": 0.7, "val": 0.15, "test": 0.15})
+    unknown = sorted(set(ds) - set(DATASET_KEYS) - {"splits"})
+    require(not unknown, f"dataset: unknown key(s) {unknown}")
+    unknown = sorted(set(render) - set(RENDER_KEYS))
+    require(not unknown, f"render: unknown key(s) {unknown}")
+    splits = ds.pop("splits", None)
     require(isinstance(splits, dict) and set(splits) == set(SPLITS),
             f"dataset.splits: must give fractions for exactly {SPLITS}")
     sensors = cfg["sensor"]
     require(isinstance(sensors, dict) and sensors, "sensor: must map sensor names to settings")
+    require(isinstance(ds.get("images_per_object_per_bin"), int),
+            "dataset.images_per_object_per_bin: must be an integer")
     values = {
-        "name": str(ds.pop("name")),
+        "name": str(ds["name"]),
+        "images_per_object_per_bin": ds["images_per_object_per_bin"],
+        "max_offset_px": float(ds["max_offset_px"]),
+        "seed": int(ds["seed"]),
+        "spp": int(render["spp"]),
+        "variant": str(render["variant"]),
+        "batch_size": int(render["batch_size"]),
+        "objects": tuple(ds.get("objects") or ()),
         "root": Path(cfg["paths"]["renders"]),
-        "objects": tuple(ds.pop("objects", None) or ()),
         "catalog_path": catalog_path,
-        "images_per_object_per_bin": ds.pop("images_per_object_per_bin"),
         "split_fractions": tuple(float(splits[s]) for s in SPLITS),
         "bins": bins_from_config(cfg["bins"]),
-        "extent_px": _pair(ds.pop("extent_px"), "dataset.extent_px"),
-        "max_offset_px": float(ds.pop("max_offset_px", 4.0)),
+        "extent_px": pair_from_config(ds["extent_px"], "dataset.extent_px"),
         "camera": build(PinholeCamera, dict(cfg["camera"]), "camera"),
         "sensors": tuple(build(SensorModel, {"name": k, **v}, f"sensor.{k}") for k, v in sensors.items()),
-        "seed": int(ds.pop("seed", 0)),
-        "spp": int(render.pop("spp", 16)),
-        "variant": str(render.pop("variant", "auto")),
-        "batch_size": int(render.pop("batch_size", 128)),
     }
-    require(not ds, f"dataset: unknown key(s) {sorted(ds)}")
-    require(not render, f"render: unknown key(s) {sorted(render)}")
-    require(isinstance(values["images_per_object_per_bin"], int),
-            "dataset.images_per_object_per_bin: must be an integer")
-    return DatasetSpec(**values)
+    return build(DatasetSpec, values, "dataset")
+
+
+def outlier_spec(cfg: dict) -> DatasetSpec | None:
+    """The outlier-exposure dataset of a run (``data.outliers``), or None when ``optim.outlier_weight`` is 0.
+
+    Rendered like the run's dataset (same camera, sensors, bins, extents), all images in
+    the train split, from the random objects of ``catalog.path: outliers``.
+    """
+    if not float(cfg["optim"].get("outlier_weight", Recipe().outlier_weight)):
+        return None
+    settings = cfg["data"].get("outliers")
+    require(isinstance(settings, dict) and settings,
+            "optim.outlier_weight > 0 needs data.outliers: {images_per_object_per_bin: N, seed: S}")
+    return dataset_spec(cfg, name=f"{cfg['dataset']['name']}_outliers", splits={"train": 1.0, "val": 0.0, "test": 0.0},
+                        objects=[], catalog_path="outliers", **settings)
+
+
+def bins_to_train(cfg: dict) -> tuple[int, ...]:
+    """``bin=all`` (default) or one bin index."""
+    num_bins = len(cfg["bins"])
+    choice = cfg.get("bin", "all")
+    if choice == "all":
+        return tuple(range(num_bins))
+    require(isinstance(choice, int) and not isinstance(choice, bool) and 0 <= choice < num_bins,
+            f"bin: must be 'all' or an index 0..{num_bins - 1}, got {choice!r}")
+    return (choice,)
+
+
+def data_settings(cfg: dict) -> DataSettings:
+    data = {k: v for k, v in cfg["data"].items() if k != "outliers"}
+    return build(DataSettings, data, "data")
+
+
+def train_settings(cfg: dict) -> TrainSettings:
+    """Everything ``prlearn.learn.training`` needs, from the composed ``conf/train.yaml``."""
+    return TrainSettings(
+        dataset=dataset_spec(cfg), outliers=outlier_spec(cfg),
+        model=ModelConfig.from_dict(cfg["model"]), recipe=Recipe.from_dict(cfg["optim"]),
+        data=data_settings(cfg), trainer=cfg["trainer"], callbacks=cfg.get("callbacks") or {},
+        loggers=cfg.get("logger") or {}, bins=bins_to_train(cfg), seed=int(cfg.get("seed", 0)),
+        warm_start=bool(cfg.get("warm_start", False)), warm_epochs=cfg.get("warm_epochs"),
+        progress=bool(cfg.get("progress", True)))
+
+
+def eval_settings(run_cfg: dict, renders: str | Path | None = None) -> EvalSettings:
+    """The evaluation of a run, from its saved ``config.yaml`` (``renders``: another datasets root)."""
+    cfg = run_cfg if renders is None else {**run_cfg, "paths": {**run_cfg["paths"], "renders": str(renders)}}
+    settings = dict(cfg["eval"])
+    name, test_only = cfg["dataset"]["name"], {"train": 0.0, "val": 0.0, "test": 1.0}
+    return build(EvalSettings, {
+        "test": dataset_spec(cfg),
+        "extent": dataset_spec(cfg, name=f"{name}_extent", splits=test_only, **settings.pop("extent_sweep")),
+        "novel": dataset_spec(cfg, name=f"{name}_novel", splits=test_only, objects=[], catalog_path="novel",
+                              **settings.pop("novelty")),
+        "sensors": tuple(cfg["data"]["sensors"]), **settings}, "eval")

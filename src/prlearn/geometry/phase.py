@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from prlearn.errors import require
+from prlearn.errors import PrlearnError, require
 
 
 @dataclass(frozen=True)
@@ -102,3 +102,20 @@ def projected_sun_direction(pos_cam: np.ndarray, sun_cam: np.ndarray) -> np.ndar
     d = np.stack([du, dv], axis=-1)
     n = np.linalg.norm(d, axis=-1, keepdims=True)
     return np.where(n > 1e-12 * np.linalg.norm(p, axis=-1, keepdims=True), d / np.maximum(n, 1e-300), 0.0)
+
+
+def pair_from_config(values, where: str) -> tuple[float, float]:
+    """A config's [min, max] as two floats; a one-line error names ``where``."""
+    require(isinstance(values, (list, tuple)) and len(values) == 2, f"{where}: must be [min, max]")
+    try:
+        return float(values[0]), float(values[1])
+    except (TypeError, ValueError):
+        raise PrlearnError(f"{where}: must be two numbers, got {values}") from None
+
+
+def bins_from_config(raw: list) -> tuple[PhaseBin, ...]:
+    """Phase bins from a list of {train_deg: [lo, hi], operational_deg: [lo, hi]} (index = position)."""
+    require(isinstance(raw, list) and raw, "bins: must be a non-empty list")
+    return tuple(PhaseBin(i, pair_from_config(b.get("train_deg"), f"bins[{i}].train_deg"),
+                          pair_from_config(b.get("operational_deg"), f"bins[{i}].operational_deg"))
+                 for i, b in enumerate(raw))

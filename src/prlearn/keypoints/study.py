@@ -24,6 +24,7 @@ Sipiran-Bustos mesh Harris3D (``harris3d_mesh``, same).
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,6 +46,8 @@ from prlearn.mesh.samples import bunny_path, stanford_bunny
 EXPERIMENTS = ("signal", "vertex")
 RESULT_COLUMNS = ["mesh", "kind", "vertices", "detector", "experiment", "level", "trial", "threshold", "absolute",
                   "relative", "scale", "model_count", "scene_count"]
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -88,7 +91,7 @@ def study_meshes(config: RepeatabilityConfig) -> list[StudyMesh]:
     for name in config.meshes:
         if name == "bunny":
             if bunny_path() is None:
-                print("repeatability: pymeshlab is not installed; skipping the Stanford bunny")
+                log.warning("repeatability: pymeshlab is not installed; skipping the Stanford bunny")
                 continue
             v, f = stanford_bunny()
             kind = "bunny"

@@ -18,76 +18,28 @@ Mahalanobis score always uses the checkpoints' features (the ONNX graph outputs 
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import torch
 from tqdm import tqdm
 
-from prlearn.config import bins_from_config, dataset_spec
-from prlearn.errors import PrlearnError, require
+from prlearn.errors import require
 from prlearn.files import write_csv, write_json
 from prlearn.geometry.phase import bin_for_phase
 from prlearn.learn import metrics
 from prlearn.learn.data import BinImages, load_bin
-from prlearn.learn.model import ModelConfig
-from prlearn.learn.module import RecognizerModule
+from prlearn.learn.checkpoints import load_recognizer
 from prlearn.learn.novelty import BinReference, ClassGaussians, embed_all
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
-from prlearn.learn.run import calibration_path, checkpoint_path, load_run_config, trained_bins
-from prlearn.learn.training import model_config
-from prlearn.render import ensure_dataset
+from prlearn.render.dataset import ensure_dataset
+from prlearn.render.spec import DatasetSpec
 from prlearn.render.store import StoredDataset
 from prlearn.viz.recognition import plot_accuracy_vs_extent, plot_confusion, plot_novelty
 
 Predictor = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (images [N,1,H,W] float32, phase_deg [N]) -> logits
-
-
-def load_network(run_dir: Path, bin_index: int, expected: ModelConfig) -> RecognizerModule:
-    """The best checkpoint of one bin (in eval mode), checked against the run's model config."""
-    path = checkpoint_path(run_dir, bin_index)
-    require(path.is_file(), f"{path}: checkpoint missing; train bin {bin_index} first")
-    try:
-        module = RecognizerModule.load_from_checkpoint(path, map_location="cpu")
-    except (RuntimeError, KeyError, TypeError) as exc:
-        raise PrlearnError(f"{path}: not a checkpoint of this model ({str(exc).splitlines()[0]})") from None
-    stored = ModelConfig.from_dict(module.hparams["model"])
-    require(stored == expected, f"{path}: trained with model config {stored.as_dict()}, but {run_dir}/config.yaml "
-            f"says {expected.as_dict()}; evaluate it with the run it came from")
-    return module.eval()
-
-
-def load_recognizer(run_dir: str | Path, routing: str | None = None) -> PhaseBinnedRecognizer:
-    """The run's five (or however many) bin networks behind the phase router, in eval mode.
-
-    ``routing`` (``prlearn.learn.recognizer``): None takes the run config's ``routing``
-    (``"blend"`` for runs from before it existed).
-    """
-    run_dir = Path(run_dir)
-    cfg = load_run_config(run_dir)
-    bins = bins_from_config(cfg["bins"])
-    trained_bins(run_dir, len(bins))
-    expected = model_config(cfg)
-    modules = [load_network(run_dir, k, expected) for k in range(len(bins))]
-    names = tuple(modules[0].hparams["class_names"])
-    require(all(tuple(m.hparams["class_names"]) == names for m in modules),
-            f"{run_dir}: the bin networks were trained on different object lists")
-    for k, m in enumerate(modules):
-        m.net.temperature.fill_(temperature(run_dir, k))
-    routing = routing or cfg.get("routing", "blend")
-    return PhaseBinnedRecognizer([m.net for m in modules], bins, names, routing).eval()
-
-
-def temperature(run_dir: Path, bin_index: int) -> float:
-    """Bin k's softmax temperature (``prlearn.learn.calibration``); 1 for a run trained before calibration."""
-    path = calibration_path(run_dir, bin_index)
-    if not path.is_file():
-        return 1.0
-    value = json.loads(path.read_text()).get("temperature")
-    require(isinstance(value, (int, float)) and value > 0, f"{path}: temperature must be a positive number, got {value!r}")
-    return float(value)
 
 
 def torch_predictor(recognizer: PhaseBinnedRecognizer) -> Predictor:
@@ -128,17 +80,25 @@ def predict_all(predict: Predictor, data: BinImages, batch_size: int, progress: 
     return np.concatenate(out)
 
 
-def _eval_datasets(cfg: dict, progress: bool) -> dict[str, Path]:
-    """The three test sets of a run (rendered on first use)."""
-    name = cfg["dataset"]["name"]
-    test_only = {"train": 0.0, "val": 0.0, "test": 1.0}
-    sweep, novelty = cfg["eval"]["extent_sweep"], cfg["eval"]["novelty"]
-    return {
-        "test": ensure_dataset(dataset_spec(cfg), progress),
-        "extent": ensure_dataset(dataset_spec(cfg, name=f"{name}_extent", splits=test_only, **sweep), progress),
-        "novel": ensure_dataset(dataset_spec(cfg, name=f"{name}_novel", splits=test_only, objects=[],
-                                             catalog_path="novel", **novelty), progress),
-    }
+@dataclass(frozen=True)
+class EvalSettings:
+    """What evaluating a run needs (its ``eval`` and ``data.sensors`` config, and its three test sets).
+
+    ``test``: the run's own dataset (its ``test`` split is used); ``extent``: the test-only
+    extent sweep; ``novel``: test-only images of the held-out objects.
+    """
+
+    test: DatasetSpec
+    extent: DatasetSpec
+    novel: DatasetSpec
+    sensors: tuple[str, ...]
+    batch_size: int = 512
+    extent_bin_px: float = 2.0
+    mahalanobis_fit_images: int | None = 4000
+
+    def render(self, progress: bool) -> dict[str, Path]:
+        """The three test sets' folders, rendered on first use."""
+        return {key: ensure_dataset(getattr(self, key), progress) for key in ("test", "extent", "novel")}
 
 
 def _accuracy_by_bin(data: BinImages, correct: np.ndarray, min_extent: float) -> list[dict]:
@@ -261,7 +221,7 @@ def _figures(out: Path, confusion: np.ndarray, names: tuple[str, ...], by_extent
             str(plot_novelty(energy_known, energy_novel, out / "novelty.png"))]
 
 
-def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool = True,
+def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "checkpoint", progress: bool = True,
                  min_extent_px: float = 16.0, routing: str | None = None) -> dict:
     """Evaluate a run (see the module docstring); writes ``RUN/eval/`` and returns the report.
 
@@ -269,12 +229,11 @@ def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool
     """
     run_dir = Path(run_dir)
     require(source in ("checkpoint", "onnx"), f"source: must be checkpoint or onnx, got {source!r}")
-    cfg = load_run_config(run_dir)
     recognizer = load_recognizer(run_dir, routing)
     predict = (torch_predictor(recognizer) if source == "checkpoint"
                else onnx_predictor(run_dir / "onnx" / "recognizer.onnx"))
-    sets = _eval_datasets(cfg, progress)
-    sensors, batch = tuple(cfg["data"]["sensors"]), int(cfg["eval"]["batch_size"])
+    sets = settings.render(progress)
+    sensors, batch = settings.sensors, settings.batch_size
     names = recognizer.class_names
     data = {key: load_bin(path, None, "test", sensors, in_memory=False, classes=names) for key, path in sets.items()}
     for key in ("test", "extent"):
@@ -284,13 +243,12 @@ def evaluate_run(run_dir: str | Path, source: str = "checkpoint", progress: bool
     correct = {key: logits[key].argmax(1) == data[key].labels for key in ("test", "extent")}
     tables = {"accuracy_by_bin": _accuracy_by_bin(data["test"], correct["test"], min_extent_px),
               "accuracy_by_object": _accuracy_by_object(data["test"], correct["test"]),
-              "accuracy_vs_extent": _accuracy_by_extent(data["extent"], correct["extent"],
-                                                        float(cfg["eval"]["extent_bin_px"]))}
+              "accuracy_vs_extent": _accuracy_by_extent(data["extent"], correct["extent"], settings.extent_bin_px)}
     confusion = metrics.confusion_matrix(data["test"].labels, logits["test"].argmax(1), len(names))
     out = run_dir / "eval"
     out.mkdir(parents=True, exist_ok=True)
     _write_tables(out, tables, confusion, names)
-    train = mahalanobis_fit_images(sets["test"], len(recognizer.bins), sensors, names, cfg["eval"].get("mahalanobis_fit_images"))
+    train = mahalanobis_fit_images(sets["test"], len(recognizer.bins), sensors, names, settings.mahalanobis_fit_images)
     known_m, novel_m = mahalanobis_scores(recognizer, train, [data["test"], data["novel"]])
     references = logit_score_references(recognizer, predict, sets["test"], sensors, batch, progress)
     routed = {key: recognizer.route(data[key].phase_deg) for key in ("test", "novel")}

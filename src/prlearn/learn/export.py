@@ -24,6 +24,7 @@ import torch
 from prlearn.errors import require
 from prlearn.files import atomic_write_bytes, write_json
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
+from prlearn.render.store import StoredDataset
 
 OPSET = 17
 INPUT_CONVENTION = "image: stored 16-bit image / 65535, float32 [N, 1, H, W]; phase_deg: float32 [N], degrees"
@@ -108,3 +109,12 @@ def export_recognizer(recognizer: PhaseBinnedRecognizer, out: Path, images: np.n
     }
     write_json(out / "export.json", report)
     return report
+
+
+def parity_images(dataset: Path, sensor: str, count: int = 64) -> tuple[np.ndarray, np.ndarray]:
+    """``count`` test images of a dataset, evenly spread over its manifest, and their phase angles: the
+    inputs on which the exported graph is checked against torch."""
+    store = StoredDataset.open(dataset)
+    test = store.manifest.where("test")
+    rows = test.select(np.linspace(0, len(test) - 1, min(count, len(test))).astype(int))
+    return store.read_unit(sensor, rows["file"]), rows["phase_deg"].astype(np.float32)

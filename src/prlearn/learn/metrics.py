@@ -1,52 +1,47 @@
-"""Classification metrics on logits: accuracy by group, confusion, calibration, novelty scores.
+"""Classification metrics on logits: confusion, calibration, novelty scores and their ROC area.
 
-Plain numpy on [N, C] logits and [N] integer labels; no framework state.
+Numpy [N, C] logits and [N] integer labels in, numbers out; the statistics come from the
+libraries that define them (torchmetrics for the confusion matrix and the calibration
+error, SciPy for the softmax, log-sum-exp and the Mann-Whitney U statistic).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.stats import rankdata
+import torch
+from scipy.special import logsumexp
+from scipy.special import softmax as _softmax
+from scipy.stats import mannwhitneyu
+from torchmetrics.functional.classification import multiclass_calibration_error, multiclass_confusion_matrix
 
 
 def softmax(logits: np.ndarray) -> np.ndarray:
-    z = logits - logits.max(axis=1, keepdims=True)
-    e = np.exp(z)
-    return e / e.sum(axis=1, keepdims=True)
+    """Class probabilities [N, C] of logits [N, C]."""
+    return _softmax(logits, axis=1)
 
 
 def confusion_matrix(labels: np.ndarray, predicted: np.ndarray, num_classes: int) -> np.ndarray:
     """Counts [true, predicted]."""
-    return np.bincount(labels * num_classes + predicted, minlength=num_classes**2).reshape(num_classes, num_classes)
+    return multiclass_confusion_matrix(torch.as_tensor(predicted), torch.as_tensor(labels), num_classes).numpy()
 
 
 def expected_calibration_error(probabilities: np.ndarray, labels: np.ndarray, bins: int = 15) -> float:
-    """ECE of Guo et al. (2017), Eq. 3: sum over equal-width confidence bins of |accuracy - confidence| weighted by count."""
-    confidence = probabilities.max(axis=1)
-    correct = probabilities.argmax(axis=1) == labels
-    edges = np.linspace(0.0, 1.0, bins + 1)
-    which = np.clip(np.digitize(confidence, edges[1:-1]), 0, bins - 1)
-    ece = 0.0
-    for b in range(bins):
-        inside = which == b
-        if inside.any():
-            ece += inside.mean() * abs(correct[inside].mean() - confidence[inside].mean())
-    return float(ece)
+    """ECE of Guo et al. (2017), Eq. 3: over equal-width confidence bins, |accuracy - confidence| weighted by count."""
+    value = multiclass_calibration_error(torch.as_tensor(probabilities, dtype=torch.float64), torch.as_tensor(labels),
+                                         probabilities.shape[1], n_bins=bins, norm="l1")
+    return float(value)
 
 
 def novelty_scores(logits: np.ndarray) -> dict[str, np.ndarray]:
     """Scores that grow with novelty: 1 - max softmax (Hendrycks & Gimpel, 2017) and the
     energy -logsumexp(logits) (Liu et al., 2020)."""
-    m = logits.max(axis=1)
-    energy = -(m + np.log(np.exp(logits - m[:, None]).sum(axis=1)))
-    return {"max_softmax": 1.0 - softmax(logits).max(axis=1), "energy": energy}
+    return {"max_softmax": 1.0 - softmax(logits).max(axis=1), "energy": -logsumexp(logits, axis=1)}
 
 
 def auroc(known: np.ndarray, novel: np.ndarray) -> float:
-    """Probability that a novel image scores above a known one (ties count half): the ROC area (Mann-Whitney U)."""
-    ranks = rankdata(np.concatenate([known, novel]))  # ties get their average rank
-    n_known, n_novel = len(known), len(novel)
-    return float((ranks[n_known:].sum() - n_novel * (n_novel + 1) / 2) / (n_known * n_novel))
+    """Probability that a novel image scores above a known one (ties count half): U / (n_novel n_known)."""
+    u = mannwhitneyu(np.asarray(novel, dtype=np.float64), np.asarray(known, dtype=np.float64), method="asymptotic")
+    return float(u.statistic / (len(known) * len(novel)))
 
 
 def rejection_at_recall(known: np.ndarray, novel: np.ndarray, recall: float = 0.95) -> float:
@@ -58,9 +53,3 @@ def rejection_at_recall(known: np.ndarray, novel: np.ndarray, recall: float = 0.
 def auroc_by_group(known: np.ndarray, novel: np.ndarray, groups: np.ndarray) -> dict[str, float]:
     """AUROC of each group of novel images (e.g. each held-out object) against all known images."""
     return {str(g): auroc(known, novel[groups == g]) for g in np.unique(groups)}
-
-
-def grouped_accuracy(correct: np.ndarray, groups: np.ndarray) -> dict:
-    """Accuracy and count per group value."""
-    return {str(g): {"accuracy": float(correct[groups == g].mean()), "count": int((groups == g).sum())}
-            for g in np.unique(groups)}

@@ -14,7 +14,7 @@ from dataclasses import asdict, dataclass
 import torch
 from torch import nn
 
-from prlearn.config import build
+from prlearn.schema import build
 from prlearn.errors import require
 
 

@@ -10,45 +10,63 @@ the softmax of logits z to the uniform distribution over the classes.
 from __future__ import annotations
 
 import copy
+import dataclasses
+import inspect
 from dataclasses import dataclass, field
 
+import hydra
+import hydra.errors
 import lightning as L
 import torch
 import torchmetrics
 from torch import nn
 
-from prlearn.config import build
-from prlearn.errors import require
+from prlearn.schema import build
+from prlearn.errors import PrlearnError, require
 from prlearn.learn.augment import Augmentation
 from prlearn.learn.data import RecognitionDataModule
 from prlearn.learn.model import FiveConvNet, ModelConfig
 
-OPTIMIZERS = ("sgd", "adamw")
-SCHEDULES = ("constant", "onecycle", "cosine")
+def _adamw() -> dict:
+    # The fused kernel: one pass over all parameters, about 4 x faster than the per-tensor loop on a CPU.
+    return {"_target_": "torch.optim.AdamW", "_partial_": True, "lr": 3e-3, "weight_decay": 1e-4, "fused": True}
+
+
+def _one_cycle() -> dict:
+    return {"_target_": "torch.optim.lr_scheduler.OneCycleLR", "_partial_": True, "pct_start": 0.2}
+
+
+#: Arguments of a scheduler that the training loop fills in when the node leaves them out.
+STEPS_ARGUMENTS = ("total_steps", "T_max")
 
 
 @dataclass(frozen=True)
 class Recipe:
     """How a network is trained (the Hydra ``optim`` group): cross-entropy with this optimiser and schedule.
 
-    The defaults are ``conf/optim/default.yaml``'s (a test keeps them equal) except ``outlier_weight``,
-    which needs an outlier dataset.
+    ``optimizer`` and ``scheduler`` are Hydra nodes (``_target_`` plus keyword arguments,
+    ``_partial_: true``), built with ``hydra.utils.instantiate`` when training starts: the
+    optimiser is called with the parameters, the scheduler (None: a constant learning rate)
+    with the optimiser and, when its signature has them and the node does not set them, the
+    number of optimiser steps of the whole fit (``total_steps`` or ``T_max``) and ``max_lr`` =
+    the optimiser's ``lr``. The scheduler steps every batch. These defaults are the shipped
+    config's (``optim=default``): AdamW and a one-cycle schedule with 20 % warm-up.
     """
 
     name: str = "default"
-    optimizer: str = "adamw"
-    lr: float = 3e-3
-    momentum: float = 0.9          # SGD only
-    weight_decay: float = 1e-4
-    schedule: str = "onecycle"     # constant | onecycle (peak lr, 20 % warm-up) | cosine
+    optimizer: dict = field(default_factory=_adamw)
+    scheduler: dict | None = field(default_factory=_one_cycle)
     label_smoothing: float = 0.05
-    outlier_weight: float = 0.0    # outlier exposure (0: off; conf/optim/default.yaml sets 0.2 with data.outliers)
+    outlier_weight: float = 0.2    # outlier exposure when the batches hold outliers (label -1); 0: off
     augment: Augmentation = field(default_factory=Augmentation)
 
     def __post_init__(self) -> None:
-        require(self.optimizer in OPTIMIZERS, f"optim.optimizer: must be one of {OPTIMIZERS}, got {self.optimizer!r}")
-        require(self.schedule in SCHEDULES, f"optim.schedule: must be one of {SCHEDULES}, got {self.schedule!r}")
-        require(self.lr > 0, f"optim.lr: must be > 0, got {self.lr}")
+        for name in ("optimizer", "scheduler"):
+            node = getattr(self, name)
+            require(node is None and name == "scheduler" or isinstance(node, dict) and "_target_" in node,
+                    f"optim.{name}: must be a mapping with a _target_ (a class or function to call)"
+                    + (", or null" if name == "scheduler" else ""))
+        require(float(self.optimizer.get("lr", 1.0)) > 0, f"optim.optimizer.lr: must be > 0, got {self.optimizer['lr']}")
         require(self.outlier_weight >= 0, f"optim.outlier_weight: must be >= 0, got {self.outlier_weight}")
 
     @classmethod
@@ -57,6 +75,35 @@ class Recipe:
         values = dict(values)
         augment = build(Augmentation, values.pop("augment", None) or {}, "optim.augment")
         return build(cls, {**values, "augment": augment}, "optim")
+
+    def as_dict(self) -> dict:
+        return {**dataclasses.asdict(self), "augment": dataclasses.asdict(self.augment)}
+
+
+def _call(node: dict, where: str, *args, **kwargs):
+    """Build ``node`` (``hydra.utils.instantiate``) and call it; a one-line error names ``where``."""
+    try:
+        return _factory(node, where)(*args, **kwargs)
+    except (TypeError, ValueError) as exc:
+        raise PrlearnError(f"{where}: {str(exc).splitlines()[0]}") from None
+
+
+def _factory(node: dict, where: str):
+    """The callable a ``_partial_: true`` node describes; a one-line error for a bad ``_target_``."""
+    try:
+        return hydra.utils.instantiate(node)
+    except hydra.errors.InstantiationException as exc:
+        raise PrlearnError(f"{where}: {str(exc).splitlines()[0]}") from None
+
+
+def _loop_arguments(factory, total_steps: int, lr: float) -> dict:
+    """The arguments of :attr:`Recipe.scheduler` that the node leaves to the training loop."""
+    params = inspect.signature(factory).parameters
+    given = getattr(factory, "keywords", {})
+    out = {name: total_steps for name in STEPS_ARGUMENTS if name in params and name not in given}
+    if "max_lr" in params and "max_lr" not in given:
+        out["max_lr"] = lr
+    return out
 
 
 def uniform_cross_entropy(logits: torch.Tensor) -> torch.Tensor:
@@ -130,21 +177,14 @@ class RecognizerModule(L.LightningModule):
         self._step(batch, self.test_acc, "test")
 
     def make_optimizer(self) -> torch.optim.Optimizer:
-        """The recipe's optimiser; AdamW runs its fused kernel (one pass over all parameters, 4 x faster on a CPU)."""
-        r = self.recipe
-        if r.optimizer == "sgd":
-            return torch.optim.SGD(self.parameters(), lr=r.lr, momentum=r.momentum, weight_decay=r.weight_decay)
-        fused = all(p.device.type in ("cpu", "cuda") for p in self.parameters())
-        return torch.optim.AdamW(self.parameters(), lr=r.lr, weight_decay=r.weight_decay, fused=fused)
+        """The recipe's optimiser over this module's parameters."""
+        return _call(self.recipe.optimizer, "optim.optimizer", self.parameters())
 
     def configure_optimizers(self):
-        r = self.recipe
         opt = self.make_optimizer()
-        if r.schedule == "constant":
+        if self.recipe.scheduler is None:
             return opt
-        steps = self.trainer.estimated_stepping_batches
-        if r.schedule == "onecycle":
-            sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=r.lr, total_steps=steps, pct_start=0.2)
-        else:
-            sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=steps)
+        node, lr = self.recipe.scheduler, opt.param_groups[0]["lr"]
+        loop = _loop_arguments(_factory(node, "optim.scheduler"), self.trainer.estimated_stepping_batches, lr)
+        sched = _call(node, "optim.scheduler", opt, **loop)
         return {"optimizer": opt, "lr_scheduler": {"scheduler": sched, "interval": "step"}}

@@ -1,25 +1,30 @@
 """Train the bin networks of a run with Lightning, resuming where a run stopped.
 
-Works from the plain composed config of ``conf/train.yaml`` (groups paths, camera, bins,
-sensor, catalog, dataset, render, model, optim, plus data, trainer, seed, bin). The
-``trainer`` mapping goes to ``lightning.Trainer`` unchanged, so multi-GPU and multi-node
-training are Lightning's own strategies (``trainer.accelerator=gpu trainer.devices=4
-trainer.strategy=ddp``); CPU is the default.
+Works from a :class:`TrainSettings`, built once from the composed config of
+``conf/train.yaml`` by ``prlearn.config.train_settings``. Trainer, callbacks and loggers are
+Hydra nodes (``_target_`` plus arguments, ``conf/trainer``, ``conf/callbacks``,
+``conf/logger``) built with ``hydra.utils.instantiate`` for each bin, so multi-GPU training is
+Lightning's own strategies (``trainer=ddp``) and a new callback or logger is a YAML entry.
+The run folder's layout (``prlearn.learn.run``) fixes where checkpoints and logs go: the
+``model_checkpoint`` callback always writes ``bin<k>/checkpoints/best.ckpt`` and
+``last.ckpt``, and each logger's ``save_dir`` is ``bin<k>``.
 """
 
 from __future__ import annotations
 
-import importlib.util
 import json
+import logging
 import time
+from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
+import hydra
+import hydra.errors
 import lightning as L
 import torch
-from lightning.pytorch.callbacks import ModelCheckpoint
-from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
+from lightning.pytorch.utilities import rank_zero_info
 
-from prlearn.config import dataset_spec
 from prlearn.errors import PrlearnError, require
 from prlearn.files import write_json
 from prlearn.learn.calibration import fit_temperature, nll
@@ -30,85 +35,108 @@ from prlearn.learn.run import bin_dir, calibration_path, checkpoint_path, done_p
 from prlearn.render.spec import DatasetSpec
 from prlearn.render.store import StoredDataset
 
+log = logging.getLogger(__name__)
 
-def model_config(cfg: dict) -> ModelConfig:
-    return ModelConfig.from_dict(cfg["model"])
-
-
-def recipe_dict(cfg: dict) -> dict:
-    """The ``optim`` group, validated (as a plain dict, the form checkpoints store)."""
-    Recipe.from_dict(cfg["optim"])
-    return dict(cfg["optim"])
+#: The callback entry that writes the run's checkpoints (``conf/callbacks/default.yaml``).
+CHECKPOINT_CALLBACK = "model_checkpoint"
 
 
-def outlier_spec(cfg: dict) -> DatasetSpec | None:
-    """The outlier-exposure dataset of a run (``data.outliers``), or None when ``optim.outlier_weight`` is 0.
+@dataclass(frozen=True)
+class DataSettings:
+    """How a bin's images feed training (the ``data`` group of ``conf/train.yaml``)."""
 
-    Rendered like the run's dataset (same camera, sensors, bins, extents), all images in
-    the train split, from the random objects of ``catalog.path: outliers``.
+    sensors: tuple[str, ...]
+    batch_size: int
+    in_memory: str | bool
+    num_workers: int
+
+    def __post_init__(self) -> None:
+        require(self.sensors, "data.sensors: name at least one sensor folder")
+        require(self.batch_size >= 1, f"data.batch_size: must be >= 1, got {self.batch_size}")
+        require(self.num_workers >= 0, f"data.num_workers: must be >= 0, got {self.num_workers}")
+
+
+@dataclass(frozen=True)
+class TrainSettings:
+    """Everything training a run needs; ``trainer``, ``callbacks`` and ``loggers`` are Hydra nodes.
+
+    ``outliers``: the outlier-exposure dataset (rendered like ``dataset``, all train split),
+    None when ``recipe.outlier_weight`` is 0. ``warm_epochs``: epochs of a warm-started bin
+    (None: the trainer's ``max_epochs``, like bin 0).
     """
-    if not float(cfg["optim"].get("outlier_weight", 0.0)):
-        return None
-    settings = cfg["data"].get("outliers")
-    require(isinstance(settings, dict) and settings,
-            "optim.outlier_weight > 0 needs data.outliers: {images_per_object_per_bin: N, seed: S}")
-    return dataset_spec(cfg, name=f"{cfg['dataset']['name']}_outliers", splits={"train": 1.0, "val": 0.0, "test": 0.0},
-                        objects=[], catalog_path="outliers", **settings)
+
+    dataset: DatasetSpec
+    outliers: DatasetSpec | None
+    model: ModelConfig
+    recipe: Recipe
+    data: DataSettings
+    trainer: Mapping
+    callbacks: Mapping
+    loggers: Mapping
+    bins: tuple[int, ...]
+    seed: int = 0
+    warm_start: bool = True
+    warm_epochs: int | None = None
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        require(self.warm_epochs is None or isinstance(self.warm_epochs, int) and not isinstance(self.warm_epochs, bool)
+                and self.warm_epochs > 0, f"warm_epochs: must be a positive integer, got {self.warm_epochs!r}")
+        require(CHECKPOINT_CALLBACK in self.callbacks,
+                f"callbacks: need a '{CHECKPOINT_CALLBACK}' entry (a ModelCheckpoint: the run's best.ckpt and last.ckpt)")
+        for name, node in {**self.callbacks, **self.loggers}.items():
+            require(isinstance(node, Mapping) and "_target_" in node, f"callbacks/logger '{name}': needs a _target_")
+
+    def epochs(self, bin_index: int) -> int | None:
+        """``max_epochs`` of one bin: a warm-started bin trains ``warm_epochs`` when that is set."""
+        if self.warm_epochs is not None and self.warm_start and bin_index > 0:
+            return self.warm_epochs
+        return self.trainer.get("max_epochs")
 
 
-def _loggers(folder: Path) -> list:
-    loggers = [CSVLogger(folder, name="logs", version="")]
-    if importlib.util.find_spec("tensorboard") is not None:
-        loggers.append(TensorBoardLogger(folder, name="logs", version="tensorboard"))
-    return loggers
-
-
-def trainer_settings(cfg: dict, bin_index: int) -> dict:
-    """The ``trainer`` mapping for one bin: a warm-started bin trains ``warm_epochs`` epochs when that is set."""
-    settings = dict(cfg["trainer"])
-    warm_epochs = cfg.get("warm_epochs")
-    if warm_epochs is not None and cfg.get("warm_start", False) and bin_index > 0:
-        require(isinstance(warm_epochs, int) and not isinstance(warm_epochs, bool) and warm_epochs > 0,
-                f"warm_epochs: must be a positive integer, got {warm_epochs!r}")
-        settings["max_epochs"] = warm_epochs
-    return settings
-
-
-def _trainer(cfg: dict, folder: Path, progress: bool, bin_index: int) -> L.Trainer:
-    checkpoint = ModelCheckpoint(dirpath=folder / "checkpoints", filename="best", monitor="val_acc", mode="max",
-                                 save_last=True)
+def _instantiate(node: Mapping, where: str, **kwargs):
+    """``hydra.utils.instantiate(node, **kwargs)`` with a one-line error naming ``where``."""
     try:
-        return L.Trainer(default_root_dir=folder, logger=_loggers(folder), callbacks=[checkpoint],
-                         enable_progress_bar=progress, enable_model_summary=False, **trainer_settings(cfg, bin_index))
-    except (TypeError, ValueError) as exc:  # Lightning's own message names the bad argument
-        raise PrlearnError(f"trainer: {exc}".splitlines()[0]) from None
+        return hydra.utils.instantiate(dict(node), **kwargs)
+    except (hydra.errors.InstantiationException, TypeError, ValueError) as exc:
+        message = str(exc).splitlines()
+        raise PrlearnError(f"{where}: {message[-1] if message else exc}") from None
 
 
-def train_bin(cfg: dict, run_dir: Path, bin_index: int, dataset: Path, progress: bool = True,
+def build_trainer(settings: TrainSettings, folder: Path, bin_index: int) -> L.Trainer:
+    """Bin k's Lightning Trainer: checkpoints and logs in the bin's folder of the run."""
+    callbacks = [_instantiate(node, f"callbacks.{name}",
+                              **({"dirpath": folder / "checkpoints", "filename": "best"}
+                                 if name == CHECKPOINT_CALLBACK else {}))
+                 for name, node in settings.callbacks.items()]
+    loggers = [_instantiate(node, f"logger.{name}", save_dir=folder) for name, node in settings.loggers.items()]
+    return _instantiate(settings.trainer, "trainer", default_root_dir=folder, logger=loggers or False,
+                        callbacks=callbacks, enable_progress_bar=settings.progress, enable_model_summary=False,
+                        max_epochs=settings.epochs(bin_index))
+
+
+def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: Path,
               outliers: Path | None = None) -> dict:
     """Train (or resume, or skip when finished) the network of one bin; returns its final metrics.
 
-    ``outliers``: the rendered outlier-exposure dataset (:func:`outlier_spec`), or None.
+    ``dataset`` and ``outliers``: the rendered folders of ``settings.dataset`` and ``settings.outliers``.
     """
     done = done_path(run_dir, bin_index)
-    sensors = tuple(cfg["data"]["sensors"])
+    sensors = settings.data.sensors
     if done.is_file():
-        print(f"bin {bin_index}: already trained ({done})")
-        if not calibration_path(run_dir, bin_index).is_file():  # a run from before temperature scaling
-            calibrate_bin(run_dir, bin_index, load_bin(dataset, bin_index, "val", sensors))
+        rank_zero_info(f"bin {bin_index}: already trained ({done})")
         return json.loads(done.read_text())
     names = StoredDataset.open(dataset).manifest.class_names()
-    seed = int(cfg.get("seed", 0))
+    seed = settings.seed
     L.seed_everything(seed + bin_index, workers=True, verbose=False)
-    data = cfg["data"]
-    datamodule = RecognitionDataModule(dataset, bin_index, sensors, int(data["batch_size"]),
-                                       data.get("in_memory", "auto"), int(data.get("num_workers", 0)), seed,
-                                       outliers)
-    module = RecognizerModule(model_config(cfg).as_dict(), recipe_dict(cfg), list(names), bin_index, seed)
+    data = settings.data
+    datamodule = RecognitionDataModule(dataset, bin_index, sensors, data.batch_size, data.in_memory,
+                                       data.num_workers, seed, outliers)
+    module = RecognizerModule(settings.model.as_dict(), settings.recipe.as_dict(), list(names), bin_index, seed)
     folder = bin_dir(run_dir, bin_index)
-    trainer = _trainer(cfg, folder, progress, bin_index)
+    trainer = build_trainer(settings, folder, bin_index)
     last = checkpoint_path(run_dir, bin_index, "last")
-    if cfg.get("warm_start", False) and bin_index > 0 and not last.is_file():
+    if settings.warm_start and bin_index > 0 and not last.is_file():
         warm_start(module, run_dir, bin_index)
     start = time.perf_counter()
     trainer.fit(module, datamodule=datamodule, ckpt_path=last if last.is_file() else None)
@@ -122,17 +150,14 @@ def train_bin(cfg: dict, run_dir: Path, bin_index: int, dataset: Path, progress:
                "outlier_images": len(datamodule.outliers) if datamodule.outliers is not None else 0,
                "threads": torch.get_num_threads()}
     metrics["temperature"] = calibrate_bin(run_dir, bin_index, datamodule.splits["val"], best_module)["temperature"]
-    write_json(done, metrics)
+    if trainer.is_global_zero:
+        write_json(done, metrics)
     return metrics
 
 
-def calibrate_bin(run_dir: Path, bin_index: int, val: BinImages, best: RecognizerModule | None = None) -> dict:
-    """Fit bin k's softmax temperature on its validation images (``prlearn.learn.calibration``) and save it.
-
-    ``best``: bin k's best network when already loaded, else it is read from its checkpoint.
-    """
-    if best is None:
-        best = RecognizerModule.load_from_checkpoint(checkpoint_path(run_dir, bin_index), map_location="cpu")
+def calibrate_bin(run_dir: Path, bin_index: int, val: BinImages, best: RecognizerModule) -> dict:
+    """Fit bin k's softmax temperature on its validation images (``prlearn.learn.calibration``) with its
+    best network, and save it."""
     module = best.cpu().eval()
     images, labels = val.tensors()
     with torch.no_grad():
@@ -153,14 +178,3 @@ def warm_start(module: RecognizerModule, run_dir: Path, bin_index: int) -> None:
             "train the bins in order (bin=all, or a sequential multirun) or set warm_start=false")
     state = torch.load(previous, map_location="cpu", weights_only=False)["state_dict"]
     module.load_state_dict(state)
-
-
-def bins_to_train(cfg: dict) -> list[int]:
-    """``bin=all`` (default) or one bin index."""
-    num_bins = len(cfg["bins"])
-    choice = cfg.get("bin", "all")
-    if choice == "all":
-        return list(range(num_bins))
-    require(isinstance(choice, int) and 0 <= choice < num_bins,
-            f"bin: must be 'all' or an index 0..{num_bins - 1}, got {choice!r}")
-    return [choice]

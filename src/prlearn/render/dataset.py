@@ -20,6 +20,7 @@ one object; shard k of n renders the chunks whose id is k mod n.
 
 from __future__ import annotations
 
+import logging
 import shutil
 import zlib
 from collections.abc import Callable
@@ -43,6 +44,8 @@ from prlearn.render.scene import object_scene
 from prlearn.render.spec import SPLITS, DatasetSpec
 from prlearn.render.variant import is_vectorized, use_variant
 from prlearn.render.views import ViewBatch, ViewSampling, sample_views
+
+log = logging.getLogger(__name__)
 
 MANIFEST_COLUMNS = [
     "file", "object", "label", "kind", "bin", "split", "index", "phase_deg", "range_m", "extent_px",
@@ -259,5 +262,5 @@ def ensure_dataset(spec: DatasetSpec, progress: bool = True) -> Path:
     """
     report = render_dataset(spec, progress=progress)
     if report.rendered:
-        print(f"rendered {report.rendered} images into {spec.path}")
+        log.info("rendered %d images into %s", report.rendered, spec.path)
     return spec.path

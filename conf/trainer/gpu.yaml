@@ -1,0 +1,4 @@
+# One GPU (trainer=gpu).
+defaults:
+  - cpu
+accelerator: gpu

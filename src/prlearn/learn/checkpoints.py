@@ -1,0 +1,68 @@
+"""A trained run's recogniser from its checkpoints, with torch alone (no Lightning, Mitsuba or matplotlib).
+
+A bin's ``best.ckpt`` (``prlearn.learn.run``) is a Lightning checkpoint: a dict whose
+``hyper_parameters`` hold the network's :class:`ModelConfig` and class names and whose
+``state_dict`` holds the LightningModule's weights, the network's under ``net.``. It is read
+with ``torch.load(weights_only=True)``, so loading runs no pickled code.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import torch
+
+from prlearn.errors import PrlearnError, require
+from prlearn.geometry.phase import bins_from_config
+from prlearn.learn.model import FiveConvNet, ModelConfig
+from prlearn.learn.recognizer import PhaseBinnedRecognizer
+from prlearn.learn.run import calibration_path, checkpoint_path, load_run_config, trained_bins
+
+#: The LightningModule attribute that holds the network (``RecognizerModule.net``).
+NETWORK_PREFIX = "net."
+
+
+def load_bin_network(path: Path, expected: ModelConfig) -> tuple[FiveConvNet, tuple[str, ...]]:
+    """The network of one checkpoint (eval mode) and its class names, checked against ``expected``."""
+    path = Path(path)
+    require(path.is_file(), f"{path}: checkpoint missing; train this bin first")
+    try:
+        checkpoint = torch.load(path, map_location="cpu", weights_only=True)
+        hparams, state = checkpoint["hyper_parameters"], checkpoint["state_dict"]
+        stored = ModelConfig.from_dict(hparams["model"])
+    except Exception as exc:  # noqa: BLE001 (a foreign file fails in many ways)
+        raise PrlearnError(f"{path}: not a checkpoint of a prlearn bin network ({str(exc).splitlines()[0]})") from None
+    require(stored == expected, f"{path}: trained with model config {stored.as_dict()}, but the run config "
+            f"says {expected.as_dict()}; evaluate it with the run it came from")
+    net = FiveConvNet(stored).to(memory_format=torch.channels_last)  # as trained (RecognizerModule)
+    net.load_state_dict({k[len(NETWORK_PREFIX):]: v for k, v in state.items() if k.startswith(NETWORK_PREFIX)})
+    return net.eval(), tuple(hparams["class_names"])
+
+
+def temperature(run_dir: Path, bin_index: int) -> float:
+    """Bin k's softmax temperature (``prlearn.learn.calibration``); 1 when the bin has no calibration file."""
+    path = calibration_path(run_dir, bin_index)
+    if not path.is_file():
+        return 1.0
+    value = json.loads(path.read_text()).get("temperature")
+    require(isinstance(value, (int, float)) and value > 0, f"{path}: temperature must be a positive number, got {value!r}")
+    return float(value)
+
+
+def load_recognizer(run_dir: str | Path, routing: str | None = None) -> PhaseBinnedRecognizer:
+    """The run's bin networks behind the phase router, calibrated, in eval mode.
+
+    ``routing`` (``prlearn.learn.recognizer``): None takes the run config's (``blend`` if it names none).
+    """
+    run_dir = Path(run_dir)
+    cfg = load_run_config(run_dir)
+    bins = bins_from_config(cfg["bins"])
+    trained_bins(run_dir, len(bins))
+    expected = ModelConfig.from_dict(cfg["model"])
+    loaded = [load_bin_network(checkpoint_path(run_dir, k), expected) for k in range(len(bins))]
+    names = loaded[0][1]
+    require(all(n == names for _, n in loaded), f"{run_dir}: the bin networks were trained on different object lists")
+    for k, (net, _) in enumerate(loaded):
+        net.temperature.fill_(temperature(run_dir, k))
+    return PhaseBinnedRecognizer([net for net, _ in loaded], bins, names, routing or cfg.get("routing", "blend")).eval()

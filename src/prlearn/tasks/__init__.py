@@ -1,0 +1,7 @@
+"""The composition roots: one function per script, from the composed Hydra config to typed objects to work.
+
+Each ``run_<task>(cfg)`` takes the composed config as a plain dict (``prlearn.cli.plain``),
+builds the typed objects once (``prlearn.config``) and calls the library; nothing below
+these functions reads the config tree. ``scripts/<task>.py`` is a ``@hydra.main`` shim over
+one of them, and tests call them directly.
+"""
