@@ -1,60 +1,100 @@
-"""Every experiment config composes into a valid run: the ones CI cannot train (paper) fail here on a typo."""
+"""Every shipped experiment and config group composes and instantiates: the ones CI cannot train (paper, ddp)
+fail here on a typo."""
 
 from pathlib import Path
+from types import SimpleNamespace
 
+import lightning as L
 import pytest
 import torch
-from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
+from lightning.pytorch.callbacks import EarlyStopping, ModelCheckpoint
+from lightning.pytorch.loggers import CSVLogger
 
-from prlearn.config import dataset_spec
+from prlearn.config import eval_settings, train_settings
+from prlearn.errors import PrlearnError
 from prlearn.learn.module import RecognizerModule
-from prlearn.learn.training import _trainer, bins_to_train, model_config, outlier_spec, recipe_dict
+from prlearn.learn.training import build_trainer
+from tests.composed import CONF, PRIMARY, composed
 
-CONF = Path(__file__).resolve().parents[2] / "conf"
 EXPERIMENTS = sorted(p.stem for p in (CONF / "experiment").glob("*.yaml"))
+TRAINERS = sorted(p.stem for p in (CONF / "trainer").glob("*.yaml"))
 
 
-def _config(*overrides: str) -> dict:
-    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-        cfg = compose(config_name="train", overrides=["paths.renders=/renders", "paths.outputs=/outputs", *overrides])
-    plain = OmegaConf.to_container(cfg, resolve=False)
-    plain.pop("hydra", None)  # run folders need a running Hydra app
-    return OmegaConf.to_container(OmegaConf.create(plain), resolve=True)
+def test_the_three_experiments_and_trainers_are_there():
+    assert {"quick", "smoke", "paper"} <= set(EXPERIMENTS) and {"cpu", "gpu", "ddp"} <= set(TRAINERS)
 
 
-def test_the_three_experiments_are_there():
-    assert {"quick", "smoke", "paper"} <= set(EXPERIMENTS)
+@pytest.mark.parametrize("name", PRIMARY)
+def test_every_primary_config_composes(name):
+    overrides = ["run_dir=/runs/x"] if name == "evaluate" else []
+    cfg = composed(name, *overrides)
+    assert cfg and "paths" in cfg
 
 
 @pytest.mark.parametrize("experiment", EXPERIMENTS)
 @pytest.mark.parametrize("optim", ["default", "sgd_paper"])
-def test_experiment_builds_dataset_network_recipe_and_trainer(experiment, optim, tmp_path):
-    cfg = _config(f"experiment={experiment}", f"optim={optim}")
-    spec = dataset_spec(cfg)
-    assert spec.name == cfg["dataset"]["name"] and spec.images_per_object_per_bin >= 1
-    outliers = outlier_spec(cfg)
-    assert (outliers is None) == (optim == "sgd_paper")  # outlier exposure is part of the default recipe only
-    assert bins_to_train(cfg) == list(range(len(spec.bins)))
-    names = [str(i) for i in range(model_config(cfg).num_classes)]
-    module = RecognizerModule(model_config(cfg).as_dict(), recipe_dict(cfg), names, 0).eval()
+def test_experiment_builds_dataset_network_recipe_trainer_and_evaluation(experiment, optim, tmp_path):
+    cfg = composed("train", f"experiment={experiment}", f"optim={optim}")
+    settings = train_settings(cfg)
+    assert settings.dataset.name == cfg["dataset"]["name"] and settings.dataset.images_per_object_per_bin >= 1
+    assert (settings.outliers is None) == (optim == "sgd_paper")  # outlier exposure is the default recipe's only
+    assert settings.bins == tuple(range(len(settings.dataset.bins)))
+    names = [str(i) for i in range(settings.model.num_classes)]
+    module = RecognizerModule(settings.model.as_dict(), settings.recipe.as_dict(), names, 0).eval()
     with torch.no_grad():
-        logits = module(torch.rand(2, 1, spec.camera.height, spec.camera.width) * 0.01)
+        logits = module(torch.rand(2, 1, settings.dataset.camera.height, settings.dataset.camera.width) * 0.01)
     assert logits.shape == (2, len(names))
-    for k in range(len(spec.bins)):  # Lightning itself checks the trainer keys (a typo is a one-line error)
-        assert _trainer(cfg, tmp_path / f"bin{k}", False, k).max_epochs >= 1
+    assert isinstance(module.make_optimizer(), torch.optim.SGD if optim == "sgd_paper" else torch.optim.AdamW)
+    for k in settings.bins:
+        trainer = build_trainer(settings, tmp_path / f"bin{k}", k)
+        assert trainer.max_epochs == settings.epochs(k) >= 1
+        checkpoint = next(c for c in trainer.callbacks if isinstance(c, ModelCheckpoint))
+        assert checkpoint.dirpath == str(tmp_path / f"bin{k}" / "checkpoints") and checkpoint.filename == "best"
+    evaluation = eval_settings(cfg)
+    assert evaluation.test == settings.dataset and evaluation.novel.catalog_path == "novel"
 
 
-def test_python_defaults_are_the_shipped_config():
-    """FiveConvNet() and Recipe() from Python build what `scripts/train.py` trains (outlier exposure needs its data)."""
-    import dataclasses
+@pytest.mark.parametrize("trainer", TRAINERS)
+def test_every_trainer_option_composes_into_lightning_arguments(trainer):
+    node = composed("train", f"trainer={trainer}")["trainer"]
+    assert node["_target_"] == "lightning.Trainer" and node["max_epochs"] >= 1
+    if trainer == "cpu":
+        assert isinstance(build_trainer(train_settings(composed("train")), Path("/tmp/x"), 0),
+                          L.Trainer)
 
-    import yaml
 
-    from prlearn.learn.model import ModelConfig
-    from prlearn.learn.module import Recipe
+def test_adding_early_stopping_is_a_config_choice(tmp_path):
+    settings = train_settings(composed("train", "callbacks=early_stopping", "callbacks.early_stopping.patience=2"))
+    trainer = build_trainer(settings, tmp_path, 0)
+    stop = next(c for c in trainer.callbacks if isinstance(c, EarlyStopping))
+    assert stop.patience == 2 and stop.monitor == "val_acc"
+    assert [type(x) for x in trainer.loggers] == [CSVLogger] and trainer.loggers[0].save_dir == str(tmp_path)
 
-    model = yaml.safe_load((CONF / "model" / "five_conv.yaml").read_text())
-    assert ModelConfig() == ModelConfig.from_dict(model)
-    recipe = yaml.safe_load((CONF / "optim" / "default.yaml").read_text())
-    assert dataclasses.replace(Recipe(), outlier_weight=recipe["outlier_weight"]) == Recipe.from_dict(recipe)
+
+def test_a_bad_target_is_a_one_line_error_naming_the_entry(tmp_path):
+    settings = train_settings(composed("train", "+callbacks.broken._target_=lightning.NoSuchCallback"))
+    with pytest.raises(PrlearnError, match="^callbacks.broken: ") as info:
+        build_trainer(settings, tmp_path, 0)
+    assert "\n" not in str(info.value)
+
+
+def test_a_bad_trainer_argument_is_a_one_line_error(tmp_path):
+    settings = train_settings(composed("train", "+trainer.no_such_flag=1"))
+    with pytest.raises(PrlearnError, match="^trainer: .*no_such_flag") as info:
+        build_trainer(settings, tmp_path, 0)
+    assert "\n" not in str(info.value)
+
+
+def test_the_checkpoint_callback_cannot_be_left_out():
+    with pytest.raises(PrlearnError, match="callbacks: need a 'model_checkpoint' entry"):
+        train_settings(composed("train", "~callbacks.model_checkpoint"))
+
+
+def test_another_scheduler_is_a_config_choice():
+    cfg = composed("train", "optim.scheduler._target_=torch.optim.lr_scheduler.CosineAnnealingLR",
+                   "~optim.scheduler.pct_start")
+    module = RecognizerModule(train_settings(cfg).model.as_dict(), train_settings(cfg).recipe.as_dict(),
+                              [str(i) for i in range(14)], 0)
+    module._trainer = SimpleNamespace(estimated_stepping_batches=7)  # what configure_optimizers reads of a Trainer
+    scheduler = module.configure_optimizers()["lr_scheduler"]["scheduler"]
+    assert isinstance(scheduler, torch.optim.lr_scheduler.CosineAnnealingLR) and scheduler.T_max == 7

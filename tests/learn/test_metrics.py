@@ -36,7 +36,7 @@ def test_calibration_error_is_zero_when_confidence_matches_accuracy():
     # 10 images at 80 % confidence of which 8 are right, 10 at 100 % all right.
     probs = np.array([[0.8, 0.2]] * 10 + [[1.0, 0.0]] * 10)
     labels = np.array([0] * 8 + [1] * 2 + [0] * 10)
-    assert metrics.expected_calibration_error(probs, labels) == pytest.approx(0.0, abs=1e-12)
+    assert metrics.expected_calibration_error(probs, labels) == pytest.approx(0.0, abs=1e-6)  # torchmetrics: float32
     assert metrics.expected_calibration_error(probs, np.ones(20, dtype=int)) > 0.5
 
 

@@ -7,7 +7,8 @@ import torch.nn.functional as F
 from prlearn.errors import PrlearnError
 from prlearn.learn.data import RecognitionDataModule
 from prlearn.learn.module import RecognizerModule, uniform_cross_entropy
-from prlearn.learn.training import outlier_spec
+from prlearn.config import dataset_spec, outlier_spec
+from tests.composed import composed
 from prlearn.render import render_dataset
 
 SMALL_NET = {"channels": [4, 4, 8, 8, 8], "fc": [16, 16, 16], "num_classes": 2, "head_pool": 2}
@@ -63,20 +64,16 @@ def test_an_outlier_dataset_holding_a_catalog_object_is_refused(tiny_spec):
         dm.setup()
 
 
-CFG = {"dataset": {"name": "quick", "images_per_object_per_bin": 800, "extent_px": [8, 48]},
-       "paths": {"renders": "/renders"}, "camera": {}, "sensor": {"crisp": {}}, "render": {},
-       "bins": [{"train_deg": [0, 30], "operational_deg": [0, 25]}]}
-
-
 def test_the_outlier_dataset_follows_the_run_dataset_and_is_all_training_images():
-    cfg = {**CFG, "optim": {"outlier_weight": 0.5}, "data": {"outliers": {"images_per_object_per_bin": 20, "seed": 3}}}
+    cfg = composed("train", "dataset.name=quick", "optim.outlier_weight=0.5",
+                   "data.outliers.images_per_object_per_bin=20", "data.outliers.seed=3")
     spec = outlier_spec(cfg)
     assert spec.name == "quick_outliers" and spec.catalog_path == "outliers" and spec.objects == ()
     assert spec.split_fractions == (1.0, 0.0, 0.0) and spec.images_per_object_per_bin == 20 and spec.seed == 3
-    assert spec.extent_px == (8.0, 48.0)
+    assert spec.extent_px == dataset_spec(cfg).extent_px and spec.camera == dataset_spec(cfg).camera
     assert outlier_spec({**cfg, "optim": {"outlier_weight": 0.0}}) is None
 
 
 def test_outlier_weight_without_an_outlier_dataset_is_a_one_line_error():
     with pytest.raises(PrlearnError, match="needs data.outliers"):
-        outlier_spec({**CFG, "optim": {"outlier_weight": 0.5}, "data": {}})
+        outlier_spec({**composed("train", "optim.outlier_weight=0.5"), "data": {}})

@@ -1,31 +1,32 @@
 import pytest
 
+from prlearn.config import bins_to_train, train_settings
 from prlearn.errors import PrlearnError
-from prlearn.learn.training import bins_to_train, trainer_settings
+from tests.composed import composed
 
-CFG = {"trainer": {"max_epochs": 9, "accelerator": "cpu"}, "warm_start": True, "warm_epochs": 4,
-       "bins": [{}] * 5}
+BASE = ("trainer.max_epochs=9", "warm_epochs=4", "warm_start=true")
 
 
 def test_warm_started_bins_train_warm_epochs_and_bin_0_max_epochs():
-    assert trainer_settings(CFG, 0) == {"max_epochs": 9, "accelerator": "cpu"}
-    assert [trainer_settings(CFG, k)["max_epochs"] for k in range(1, 5)] == [4, 4, 4, 4]
-    assert CFG["trainer"]["max_epochs"] == 9  # the run config is not changed
+    settings = train_settings(composed("train", *BASE))
+    assert [settings.epochs(k) for k in range(5)] == [9, 4, 4, 4, 4]
+    assert settings.trainer["max_epochs"] == 9  # the run config is not changed
 
 
 def test_without_warm_start_or_warm_epochs_every_bin_trains_max_epochs():
-    assert trainer_settings({**CFG, "warm_start": False}, 3)["max_epochs"] == 9
-    assert trainer_settings({**CFG, "warm_epochs": None}, 3)["max_epochs"] == 9
+    assert train_settings(composed("train", *BASE, "warm_start=false")).epochs(3) == 9
+    assert train_settings(composed("train", *BASE, "warm_epochs=null")).epochs(3) == 9
 
 
-@pytest.mark.parametrize("bad", [0, -2, 2.5, "four", True])
+@pytest.mark.parametrize("bad", ["0", "-2", "2.5", "four", "true"])
 def test_bad_warm_epochs_is_a_one_line_error(bad):
     with pytest.raises(PrlearnError, match="warm_epochs"):
-        trainer_settings({**CFG, "warm_epochs": bad}, 1)
+        train_settings(composed("train", f"warm_epochs={bad}"))
 
 
 def test_bins_to_train():
-    assert bins_to_train({**CFG, "bin": "all"}) == [0, 1, 2, 3, 4]
-    assert bins_to_train({**CFG, "bin": 2}) == [2]
+    cfg = composed("train")
+    assert bins_to_train({**cfg, "bin": "all"}) == (0, 1, 2, 3, 4)
+    assert bins_to_train({**cfg, "bin": 2}) == (2,)
     with pytest.raises(PrlearnError, match="bin"):
-        bins_to_train({**CFG, "bin": 5})
+        bins_to_train({**cfg, "bin": 5})

@@ -23,7 +23,7 @@ import hydra
 import hydra.errors
 import lightning as L
 import torch
-from lightning.pytorch.utilities import rank_zero_info
+from lightning.pytorch.utilities import rank_zero_only
 
 from prlearn.errors import PrlearnError, require
 from prlearn.files import write_json
@@ -124,7 +124,8 @@ def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: P
     done = done_path(run_dir, bin_index)
     sensors = settings.data.sensors
     if done.is_file():
-        rank_zero_info(f"bin {bin_index}: already trained ({done})")
+        if rank_zero_only.rank == 0:
+            log.info("bin %d: already trained (%s)", bin_index, done)
         return json.loads(done.read_text())
     names = StoredDataset.open(dataset).manifest.class_names()
     seed = settings.seed

@@ -9,7 +9,7 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-from lightning.pytorch.utilities import rank_zero_info
+from lightning.pytorch.utilities import rank_zero_only
 
 from prlearn.config import dataset_spec, eval_settings, train_settings
 from prlearn.learn.checkpoints import load_recognizer
@@ -31,8 +31,9 @@ def run_train(cfg: dict, run_dir: str | Path) -> Path:
     outliers = None if settings.outliers is None else ensure_dataset(settings.outliers, progress=settings.progress)
     for k in settings.bins:
         metrics = train_bin(settings, run_dir, k, dataset, outliers)
-        rank_zero_info(f"bin {k}: val accuracy {metrics['val_acc']:.4f} after {metrics['epochs']} epochs "
-                       f"({metrics['train_seconds']:.0f} s)")
+        if rank_zero_only.rank == 0:
+            log.info("bin %d: val accuracy %.4f after %d epochs (%.0f s)", k, metrics["val_acc"], metrics["epochs"],
+                     metrics["train_seconds"])
     return run_dir
 
 
