@@ -14,33 +14,14 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from prlearn.cli import plain, user_errors_exit
-from prlearn.coi.report import (
-    PrimitiveTableConfig,
-    RenderCheckConfig,
-    analytic_outputs,
-    catalog_outputs,
-    primitive_outputs,
-)
-from prlearn.coi.study import StudyConfig
-from prlearn.config import build, dataset_spec
-from prlearn.files import write_json
-from prlearn.render import ensure_dataset
+from prlearn.tasks.coi_bias import run_coi_bias
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="coi_bias")
 @user_errors_exit
 def main(cfg: DictConfig) -> None:
-    c = plain(cfg)
     out = Path(HydraConfig.get().runtime.output_dir)
-    study = build(StudyConfig, c["study"], "study")
-    check = build(RenderCheckConfig, c["analytic"]["render_check"], "analytic.render_check")
-    tables = build(PrimitiveTableConfig, c["analytic"]["primitives"], "analytic.primitives")
-    spec = dataset_spec(c) if c["catalog_study"] else None  # a config typo fails before any work
-    report = {"analytic": analytic_outputs(out, check)}
-    report["primitives"] = primitive_outputs(out, tables, c["progress"])
-    if spec is not None:
-        report["catalog"] = catalog_outputs(ensure_dataset(spec, c["progress"]), study, out, c["progress"])
-    write_json(out / "report.json", report)
+    report = run_coi_bias(plain(cfg), out)
     for kind, methods in report.get("catalog", {}).get("by_kind", {}).items():
         print(kind + ": " + ", ".join(f"{m} {v['mean_px']:.2f} px ({v['mean_urad']:.0f} urad)"
                                       for m, v in methods.items()))

@@ -9,21 +9,16 @@ import hydra
 from omegaconf import DictConfig
 
 from prlearn.cli import plain, user_errors_exit
-from prlearn.config import dataset_spec
-from prlearn.render import render_dataset
-from prlearn.viz import contact_sheet
+from prlearn.tasks.render import run_render
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="render")
 @user_errors_exit
 def main(cfg: DictConfig) -> None:
-    c = plain(cfg)
-    spec = dataset_spec(c)
-    report = render_dataset(spec, shard=c["shard"], num_shards=c["num_shards"], overwrite=c["overwrite"],
-                            progress=c["progress"])
+    report, sheet = run_render(plain(cfg))
     print(f"rendered {report.rendered} images ({report.skipped} already done) with {report.variant} into {report.path}")
-    if report.complete:
-        print(f"manifest: {report.path / 'manifest.csv'}\ncontact sheet: {contact_sheet(report.path)}")
+    if sheet is not None:
+        print(f"manifest: {report.path / 'manifest.csv'}\ncontact sheet: {sheet}")
     else:
         print("manifest not written yet: other shards are still missing")
 

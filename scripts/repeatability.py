@@ -14,19 +14,14 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from prlearn.cli import plain, user_errors_exit
-from prlearn.config import build
-from prlearn.keypoints.report import KeypointPictureConfig, repeatability_outputs
-from prlearn.keypoints.study import RepeatabilityConfig
+from prlearn.tasks.repeatability import run_repeatability_study
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="repeatability")
 @user_errors_exit
 def main(cfg: DictConfig) -> None:
-    c = plain(cfg)
     out = Path(HydraConfig.get().runtime.output_dir)
-    study = build(RepeatabilityConfig, c["study"], "study")
-    picture = build(KeypointPictureConfig, c["picture"], "picture")
-    report = repeatability_outputs(study, picture, out, c["progress"])
+    report = run_repeatability_study(plain(cfg), out)
     for line in report["headline"]:
         print(line)
     print(f"results in {out}")

@@ -16,8 +16,11 @@ from prlearn.coi.sphere import LAWS, centroid_offset, lunar_lambert
 from prlearn.coi.study import METHODS, SUMMARY_COLUMNS, StudyConfig, run_study
 from prlearn.coi.table import OffsetTable
 from prlearn.coi.validation import render_sphere_offsets
-from prlearn.files import write_csv
+from prlearn.config import dataset_spec
+from prlearn.files import write_csv, write_json
+from prlearn.render.dataset import ensure_dataset
 from prlearn.render.store import StoredDataset
+from prlearn.schema import build
 from prlearn.viz.coi import plot_perspective_error, plot_primitive_offsets, plot_sphere_offsets, plot_study
 
 #: The primitives tabulated by default: shapes of the seed's programme, in arbitrary length units.
@@ -106,3 +109,17 @@ def catalog_outputs(dataset: Path, config: StudyConfig, out: Path, progress: boo
     plot_study(rows, "kind_extent", out / "error_by_extent.png",
                f"COI bearing error by apparent extent, px ({dataset.name}, test)", urad_per_px)
     return {"dataset": str(dataset), "test_measurements": len(test), "by_kind": _headline(rows)}
+
+
+def run_coi_bias(cfg: dict, out: Path) -> dict:
+    """``scripts/coi_bias.py``: the analytic curves, the primitive tables and (``catalog_study``) the catalog
+    study into ``out``; returns the report also written to ``out/report.json``."""
+    study = build(StudyConfig, cfg["study"], "study")
+    check = build(RenderCheckConfig, cfg["analytic"]["render_check"], "analytic.render_check")
+    tables = build(PrimitiveTableConfig, cfg["analytic"]["primitives"], "analytic.primitives")
+    spec = dataset_spec(cfg) if cfg["catalog_study"] else None  # a config typo fails before any work
+    report = {"analytic": analytic_outputs(out, check), "primitives": primitive_outputs(out, tables, cfg["progress"])}
+    if spec is not None:
+        report["catalog"] = catalog_outputs(ensure_dataset(spec, cfg["progress"]), study, out, cfg["progress"])
+    write_json(out / "report.json", report)
+    return report

@@ -10,6 +10,7 @@ import numpy as np
 from prlearn.files import write_csv, write_json
 from prlearn.keypoints.dog import detect
 from prlearn.keypoints.study import RESULT_COLUMNS, RepeatabilityConfig, median_table, run_repeatability, study_meshes
+from prlearn.schema import build
 from prlearn.viz.keypoints import render_keypoints
 from prlearn.viz.repeatability import plot_repeatability
 
@@ -67,3 +68,10 @@ def repeatability_outputs(study: RepeatabilityConfig, picture: KeypointPictureCo
     write_json(out / "report.json", report)
     return report
 
+
+
+def run_repeatability_study(cfg: dict, out: Path) -> dict:
+    """``scripts/repeatability.py``: the study and the picture of ``cfg`` into ``out``; returns the report."""
+    study = build(RepeatabilityConfig, cfg["study"], "study")
+    picture = build(KeypointPictureConfig, cfg["picture"], "picture")
+    return repeatability_outputs(study, picture, out, cfg["progress"])
