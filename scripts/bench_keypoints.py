@@ -82,7 +82,7 @@ def main() -> None:
     name, v, f = test_mesh()
     out = {"mesh": name, "vertices": len(v)}
     for kind in KINDS:
-        out[f"{kind}_pipeline_s"] = round(best_of(lambda: pipeline(v, f, kind), 1 if "mesh" in kind else args.repeats), 3)
+        out[f"{kind}_pipeline_s"] = round(best_of(lambda kind=kind: pipeline(v, f, kind), 1 if "mesh" in kind else args.repeats), 3)
     edge = mean_edge_length(v, f)
     out["harris3d_s"] = round(best_of(lambda: harris3d(v, f, 6 * edge), args.repeats), 3)
     out["harris3d_mesh_s"] = round(best_of(lambda: harris3d_mesh(v, f), args.repeats), 3)

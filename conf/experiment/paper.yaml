@@ -4,8 +4,7 @@
 # scratch on 8,160 training views per object, bins 4, 2 and 0 reached 85.3, 96.5 and 98.4 % at >= 16 px in 8
 # epochs, against 75.4, 89.2 and 95.7 % on the quick set's 960 (bin 4 gains about 3 points per doubling).
 # Epochs and batch size are the quick recipe's, as measured. About 700 k renders and 18 GB of PNGs; on the
-# 2-core CPU about 40 min of rendering and an hour of training. Not yet run end to end (no GPU was lent to the
-# sessions that built it).
+# 2-core CPU about 40 min of rendering and an hour of training (estimated from the scaling study's times).
 experiment_name: paper
 dataset:
   name: paper

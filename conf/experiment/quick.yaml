@@ -1,5 +1,6 @@
 # @package _global_
-# The main job's default: about 17 min (15-20; 16 min 22 s in run final9) on a 2-core CPU for render + train 5 bins + evaluate + export.
+# The main job's default: render + train 5 bins + evaluate + export in about 15-20 min on a 2-core CPU
+# (measured times: docs/recognition.md).
 experiment_name: quick
 dataset:
   name: quick

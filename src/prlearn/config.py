@@ -19,12 +19,12 @@ from pathlib import Path
 
 from hydra.core.config_store import ConfigStore
 
-from prlearn.errors import PrlearnError, require
+from prlearn.errors import require
 from prlearn.geometry.camera import PinholeCamera
 from prlearn.geometry.phase import SEED_BINS, bins_from_config, pair_from_config
+from prlearn.learn.evaluation import EvalSettings
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe
-from prlearn.learn.evaluation import EvalSettings
 from prlearn.learn.training import DataSettings, TrainSettings
 from prlearn.render.sensor import DEFAULT_SENSORS, SensorModel
 from prlearn.render.spec import SPLITS, DatasetSpec

@@ -51,7 +51,7 @@ def test_objects_outside_the_classes_get_label_minus_one(dataset):
 def test_datamodule_splits(dataset):
     dm = RecognitionDataModule(dataset, 0, batch_size=3)
     dm.setup()
-    assert {k: len(v) for k, v in dm.splits.items()} == {"train": 8, "val": 4, "test": 4}
+    assert {k: len(v) for k, v in dm.splits.items()} == {"train": 8, "val": 4}
     images, labels = next(iter(dm.train_dataloader()))
     assert images.shape == (3, 1, 24, 24) and labels.dtype == torch.int64
 

@@ -4,12 +4,12 @@ import pytest
 import torch
 import torch.nn.functional as F
 
+from prlearn.config import dataset_spec, outlier_spec
 from prlearn.errors import PrlearnError
 from prlearn.learn.data import RecognitionDataModule
 from prlearn.learn.module import RecognizerModule, uniform_cross_entropy
-from prlearn.config import dataset_spec, outlier_spec
-from tests.composed import composed
 from prlearn.render import render_dataset
+from tests.composed import composed
 
 SMALL_NET = {"channels": [4, 4, 8, 8, 8], "fc": [16, 16, 16], "num_classes": 2, "head_pool": 2}
 

@@ -100,12 +100,12 @@ NOVEL_NAMES = tuple(NOVEL_SATELLITES) + tuple(NOVEL_ASTEROIDS)
 NAMED_CATALOGS = {"novel": NOVEL_NAMES, "outliers": OUTLIER_NAMES}
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _builtin_cached(name: str):
     return _builtin(name)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _reference_descriptors() -> np.ndarray:
     """D2 signatures of the catalog and held-out objects, which outlier objects must keep away from."""
     return np.stack([d2_descriptor(_builtin_cached(n)[1]) for n in BUILTIN_NAMES + NOVEL_NAMES])

@@ -24,10 +24,9 @@ and sensor.
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 from pathlib import Path
-
-import logging
 
 import numpy as np
 from tqdm import tqdm

@@ -39,7 +39,7 @@ class RenderedSphereCheck:
         return (self.rendered - self.analytic) / self.analytic
 
 
-def sphere_scene(law: str, camera: PinholeCamera, spp: int) -> "mi.Scene":
+def sphere_scene(law: str, camera: PinholeCamera, spp: int) -> mi.Scene:
     """A unit analytic sphere with the BSDF of ``law``, a sun and a perspective sensor of ``camera``'s intrinsics."""
     return mi.load_dict({
         "type": "scene",

@@ -208,13 +208,13 @@ class CropImages(Dataset):
 
 
 class RecognitionDataModule(L.LightningDataModule):
-    """Train/val/test images of one phase bin, all sensor settings mixed (crisp and blurry).
+    """Training and validation images of one phase bin, all sensor settings mixed (crisp and blurry).
 
     ``outliers``: a dataset of objects outside the catalog (``catalog.path: outliers``)
     whose images of this bin join the training set with label -1 (outlier exposure).
     ``normalize``: the network's input normalisation, to serve training batches as crops made
-    once (:class:`CropImages`; for a recipe without augmentation); validation and test
-    batches are always raw images.
+    once (:class:`CropImages`; for a recipe without augmentation); validation batches are
+    always raw images.
     """
 
     def __init__(self, dataset: str | Path, bin_index: int, sensors: tuple[str, ...] = ("crisp", "blurry"),
@@ -242,7 +242,7 @@ class RecognitionDataModule(L.LightningDataModule):
         if self.splits:
             return
         store = StoredDataset.open(self.dataset)
-        for split in ("train", "val", "test"):
+        for split in ("train", "val"):  # test images are for prlearn.learn.evaluation, end to end
             self.splits[split] = load_bin(store, self.bin_index, split, self.sensors, self.in_memory)
         if self.outlier_dataset is not None:
             classes = store.manifest.class_names()
@@ -270,8 +270,6 @@ class RecognitionDataModule(L.LightningDataModule):
     def val_dataloader(self) -> DataLoader:
         return self._loader(self.splits["val"], shuffle=False)
 
-    def test_dataloader(self) -> DataLoader:
-        return self._loader(self.splits["test"], shuffle=False)
 
 
 def batch_loader(data: BinImages | CropImages, batch_size: int, shuffle: bool, seed: int = 0, num_workers: int = 0) -> DataLoader:

@@ -30,8 +30,8 @@ from prlearn.errors import require
 from prlearn.files import write_csv, write_json
 from prlearn.geometry.phase import bin_for_phase
 from prlearn.learn import metrics
-from prlearn.learn.data import BinImages, load_bin
 from prlearn.learn.checkpoints import load_recognizer
+from prlearn.learn.data import BinImages, load_bin
 from prlearn.learn.novelty import BinReference, ClassGaussians, embed_all
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
 from prlearn.render.dataset import ensure_dataset
@@ -64,7 +64,7 @@ def onnx_predictor(path: Path, threads: int | None = None) -> Predictor:
 
 
 def onnx_routing(path: Path) -> str:
-    """The routing an exported ``recognizer.onnx`` was built with (``"operational"`` before it was recorded)."""
+    """The routing an exported ``recognizer.onnx`` was built with (``"operational"`` when its metadata names none)."""
     import onnx
 
     props = {p.key: p.value for p in onnx.load(str(path), load_external_data=False).metadata_props}

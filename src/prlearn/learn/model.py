@@ -14,8 +14,8 @@ from dataclasses import asdict, dataclass
 import torch
 from torch import nn
 
-from prlearn.schema import build
 from prlearn.errors import require
+from prlearn.schema import build
 
 
 @dataclass(frozen=True)

@@ -21,11 +21,12 @@ import torch
 import torchmetrics
 from torch import nn
 
-from prlearn.schema import build
 from prlearn.errors import PrlearnError, require
 from prlearn.learn.augment import Augmentation
 from prlearn.learn.data import RecognitionDataModule
 from prlearn.learn.model import FiveConvNet, ModelConfig
+from prlearn.schema import build
+
 
 def _adamw() -> dict:
     # The fused kernel: one pass over all parameters, about 4 x faster than the per-tensor loop on a CPU.
@@ -124,7 +125,7 @@ class RecognizerModule(L.LightningModule):
         self.net = FiveConvNet(self.model_config).to(memory_format=torch.channels_last)
         self.loss = nn.CrossEntropyLoss(label_smoothing=self.recipe.label_smoothing)
         metric = lambda: torchmetrics.Accuracy(task="multiclass", num_classes=len(class_names))  # noqa: E731
-        self.train_acc, self.val_acc, self.test_acc = metric(), metric(), metric()
+        self.train_acc, self.val_acc = metric(), metric()
         self._augment_rng = torch.Generator().manual_seed(seed + 7919 * bin_index)
         self._train_on_crops = False  # set in setup(): training batches are crops made once
 
@@ -172,9 +173,6 @@ class RecognizerModule(L.LightningModule):
 
     def validation_step(self, batch, batch_idx):
         self._step(batch, self.val_acc, "val")
-
-    def test_step(self, batch, batch_idx):
-        self._step(batch, self.test_acc, "test")
 
     def make_optimizer(self) -> torch.optim.Optimizer:
         """The recipe's optimiser over this module's parameters."""

@@ -12,7 +12,7 @@ def summary_lines(report: dict) -> list[str]:
         lines.append(f"{row['bin']:>4} {row['sensor']:>8} {100 * row['accuracy']:6.1f}% {100 * row[large]:17.1f}%")
     novelty = report["novelty"]
     for score in ("mahalanobis", "energy", "max_softmax", "energy_per_bin", "max_softmax_per_bin"):
-        if score not in novelty:  # reports written before the per-bin scores
+        if score not in novelty:  # a report need not hold every score
             continue
         lines.append(f"novelty ({score}): AUROC {novelty[score]['auroc']:.3f} "
                      f"({novelty[score]['auroc_correct_known']:.3f} against correctly recognised known images), "

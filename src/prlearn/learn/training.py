@@ -28,7 +28,7 @@ from lightning.pytorch.utilities import rank_zero_only
 from prlearn.errors import PrlearnError, require
 from prlearn.files import write_json
 from prlearn.learn.calibration import fit_temperature, nll
-from prlearn.learn.data import BinImages, RecognitionDataModule, load_bin
+from prlearn.learn.data import BinImages, RecognitionDataModule
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe, RecognizerModule
 from prlearn.learn.run import bin_dir, calibration_path, checkpoint_path, done_path

@@ -66,7 +66,7 @@ class FrameResult:
 class Visibility:
     """Which model points the camera sees: ray casts against the target's Mitsuba scene (object frame)."""
 
-    def __init__(self, scene: "mi.Scene", tolerance_m: float):
+    def __init__(self, scene: mi.Scene, tolerance_m: float):
         self.scene, self.tolerance = scene, tolerance_m
 
     def __call__(self, points: np.ndarray, r_cam_obj: np.ndarray, t_cam: np.ndarray) -> np.ndarray:

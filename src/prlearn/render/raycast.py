@@ -34,7 +34,7 @@ class RenderedViews:
     coverage: np.ndarray
 
 
-def _per_view(values: np.ndarray, view: "mi.UInt32", width: int) -> list:
+def _per_view(values: np.ndarray, view: mi.UInt32, width: int) -> list:
     flat = mi.Float(np.ascontiguousarray(values, dtype=np.float32).ravel())
     return [dr.gather(mi.Float, flat, view * width + k) for k in range(width)]
 
@@ -57,7 +57,7 @@ def footprint_pixels(camera: PinholeCamera, views: ViewBatch, bounding_radius_m:
     return np.concatenate(views_idx), np.concatenate(pixels)
 
 
-def render_views_batched(scene: "mi.Scene", camera: PinholeCamera, views: ViewBatch, spp: int,
+def render_views_batched(scene: mi.Scene, camera: PinholeCamera, views: ViewBatch, spp: int,
                          bounding_radius_m: float) -> RenderedViews:
     """Render all ``views`` of the object scene in one vectorised pass (LLVM or CUDA variants)."""
     n, h, w = len(views), camera.height, camera.width

@@ -25,7 +25,7 @@ class ReferenceRenderer:
         self.scene = reference_scene(obj, camera, spp)
         self.coverage_scene = reference_scene(obj, camera, spp, coverage=True) if with_coverage else None
 
-    def _render(self, scene: "mi.Scene", views: ViewBatch, i: int) -> np.ndarray:
+    def _render(self, scene: mi.Scene, views: ViewBatch, i: int) -> np.ndarray:
         set_reference_view(scene, views.r_cam_obj[i], views.pos_cam[i], views.sun_cam[i])
         image = np.asarray(mi.render(scene, seed=int(views.seeds[i] % (2**32))), dtype=np.float32)
         return image.mean(axis=-1)

@@ -20,7 +20,7 @@ OPENCV_TO_MITSUBA = np.diag([-1.0, -1.0, 1.0])
 
 
 def mitsuba_mesh(name: str, vertices: np.ndarray, faces: np.ndarray, material: str,
-                 emitter: bool = False) -> "mi.Mesh":
+                 emitter: bool = False) -> mi.Mesh:
     """A Mitsuba mesh from vertex [V, 3] and face [F, 3] arrays, with the BSDF of ``material``.
 
     With ``emitter`` the mesh also emits unit radiance, so that a ``direct`` render of it
@@ -46,7 +46,7 @@ def object_shapes(obj: CatalogObject, emitter: bool = False) -> dict:
             for material, m in obj.submeshes().items()}
 
 
-def object_scene(obj: CatalogObject) -> "mi.Scene":
+def object_scene(obj: CatalogObject) -> mi.Scene:
     """The object alone, for the batched renderer (no emitter, no sensor)."""
     return mi.load_dict({"type": "scene", **object_shapes(obj)})
 
@@ -59,7 +59,7 @@ def camera_to_world(r_cam_obj: np.ndarray, pos_cam: np.ndarray) -> np.ndarray:
     return t
 
 
-def reference_scene(obj: CatalogObject, camera: PinholeCamera, spp: int, coverage: bool = False) -> "mi.Scene":
+def reference_scene(obj: CatalogObject, camera: PinholeCamera, spp: int, coverage: bool = False) -> mi.Scene:
     """The object with a Mitsuba perspective sensor (same intrinsics as ``camera``), a sun and ``direct``.
 
     Views are set with :func:`set_reference_view`. The box reconstruction filter keeps the
@@ -84,7 +84,7 @@ def reference_scene(obj: CatalogObject, camera: PinholeCamera, spp: int, coverag
     })
 
 
-def set_reference_view(scene: "mi.Scene", r_cam_obj: np.ndarray, pos_cam: np.ndarray,
+def set_reference_view(scene: mi.Scene, r_cam_obj: np.ndarray, pos_cam: np.ndarray,
                        sun_cam: np.ndarray) -> None:
     """Point the reference scene's sensor and sun for one view (all vectors in the camera frame)."""
     params = mi.traverse(scene)

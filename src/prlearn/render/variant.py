@@ -34,7 +34,7 @@ def _cuda_usable() -> bool:
     return "cuda_ad_rgb" in mi.variants() and dr.has_backend(dr.JitBackend.CUDA)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def resolve_variant(requested: str = "auto") -> str:
     """The Mitsuba variant to use for ``requested`` ('auto' or a variant name); warns once on scalar fallback."""
     require(requested in VARIANTS, f"render.variant: must be one of {VARIANTS}, got {requested!r}")

@@ -28,11 +28,11 @@ class ViewBatch:
     def __len__(self) -> int:
         return len(self.seeds)
 
-    def __getitem__(self, index) -> "ViewBatch":
+    def __getitem__(self, index) -> ViewBatch:
         return ViewBatch(self.r_cam_obj[index], self.pos_cam[index], self.sun_cam[index], self.seeds[index])
 
     @staticmethod
-    def concatenate(batches: list["ViewBatch"]) -> "ViewBatch":
+    def concatenate(batches: list[ViewBatch]) -> ViewBatch:
         return ViewBatch(*(np.concatenate([getattr(b, f) for b in batches])
                            for f in ("r_cam_obj", "pos_cam", "sun_cam", "seeds")))
 
@@ -96,7 +96,7 @@ def views_from_draws(draws: np.ndarray, seeds: np.ndarray, max_offset_px: np.nda
     offset = draws[:, 5:7] * np.minimum(max_offset_px, room)[:, None]
     ray = camera.pixel_rays(camera.cx + offset[:, 0], camera.cy + offset[:, 1])
     # Per view on Python floats: x ** 2 of a float rounds differently from NumPy's array square in the last
-    # bit, and datasets rendered before the batch version must re-render image for image to the same bytes.
+    # bit, and a view's geometry must not depend on the batch it is computed in (byte-identical datasets).
     ranges = [camera.range_for_extent(radius, e) for radius, e in zip(np.asarray(radius_m, dtype=float).tolist(),
                                                                       extent.tolist())]
     pos = ray * np.array(ranges)[:, None]

@@ -19,7 +19,7 @@ from prlearn.render.scene import mitsuba_mesh
 from prlearn.render.variant import use_variant
 
 
-def _look_from(direction: np.ndarray, centre: np.ndarray, distance: float) -> "mi.ScalarTransform4f":
+def _look_from(direction: np.ndarray, centre: np.ndarray, distance: float) -> mi.ScalarTransform4f:
     d = np.asarray(direction, dtype=float)
     d /= np.linalg.norm(d)
     up = [0.0, 1.0, 0.0] if abs(d[1]) < 0.9 else [0.0, 0.0, 1.0]
@@ -27,7 +27,7 @@ def _look_from(direction: np.ndarray, centre: np.ndarray, distance: float) -> "m
 
 
 def keypoint_scene(vertices, faces, keypoints: Keypoints, size_px: int, spp: int, view=(0.4, 0.3, 1.0),
-                   max_spheres: int = 2000) -> "mi.Scene":
+                   max_spheres: int = 2000) -> mi.Scene:
     v = np.asarray(vertices, dtype=float)
     centre = 0.5 * (v.min(0) + v.max(0))
     radius = float(np.linalg.norm(v - centre, axis=1).max())
