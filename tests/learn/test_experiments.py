@@ -98,3 +98,10 @@ def test_another_scheduler_is_a_config_choice():
     module._trainer = SimpleNamespace(estimated_stepping_batches=7)  # what configure_optimizers reads of a Trainer
     scheduler = module.configure_optimizers()["lr_scheduler"]["scheduler"]
     assert isinstance(scheduler, torch.optim.lr_scheduler.CosineAnnealingLR) and scheduler.T_max == 7
+
+
+def test_evaluation_reads_the_datasets_from_another_renders_folder_when_told():
+    cfg = composed("train", "experiment=smoke")
+    moved = eval_settings(cfg, "/elsewhere")
+    assert {spec.root for spec in (moved.test, moved.extent, moved.novel)} == {Path("/elsewhere")}
+    assert eval_settings(cfg).test.root == Path("/renders") and moved.test.lock() == eval_settings(cfg).test.lock()

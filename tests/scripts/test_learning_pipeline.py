@@ -1,6 +1,7 @@
 """The main job end to end on experiment=smoke: train, resume, evaluate (torch and ONNX), export, parity."""
 
 import json
+import logging
 import os
 import subprocess
 import sys
@@ -10,6 +11,10 @@ import numpy as np
 import onnx
 import onnxruntime as ort
 import pytest
+
+from prlearn.errors import PrlearnError
+from prlearn.tasks.learning import run_evaluate, run_train
+from tests.composed import composed
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -89,19 +94,20 @@ def test_onnx_matches_torch_and_carries_its_metadata(smoke_run):
 def test_evaluating_the_onnx_export_gives_the_checkpoint_accuracy(smoke_run):
     tmp, run, _ = smoke_run
     torch_report = json.loads((run / "eval" / "report.json").read_text())
-    result = _script("evaluate", tmp, f"run_dir={run}", "source=onnx", "progress=false")
-    assert result.returncode == 0, result.stderr[-2000:]
+    run_evaluate(run, source="onnx", progress=False)
     onnx_report = json.loads((run / "eval" / "report.json").read_text())
     assert onnx_report["source"] == "onnx" and onnx_report["routing"] == torch_report["routing"] == "blend"
     assert onnx_report["accuracy"] == pytest.approx(torch_report["accuracy"], abs=1e-9)
 
 
-def test_rerunning_a_finished_run_resumes_instead_of_retraining(smoke_run):
+def test_rerunning_a_finished_run_resumes_instead_of_retraining(smoke_run, caplog):
     tmp, run, _ = smoke_run
-    result = _script("train", tmp, "experiment=smoke", f"paths.renders={tmp}/renders", f"paths.outputs={tmp}/outputs",
-                     "progress=false", f"hydra.run.dir={run}")
-    assert result.returncode == 0, result.stderr[-2000:]
-    assert result.stdout.count("already trained") == 5
+    cfg = composed("train", "experiment=smoke", f"paths.renders={tmp}/renders", "progress=false")
+    before = {k: (run / f"bin{k}" / "checkpoints" / "best.ckpt").stat().st_mtime_ns for k in range(5)}
+    with caplog.at_level(logging.INFO, logger="prlearn"):
+        run_train(cfg, run)
+    assert sum("already trained" in r.getMessage() for r in caplog.records) == 5
+    assert before == {k: (run / f"bin{k}" / "checkpoints" / "best.ckpt").stat().st_mtime_ns for k in range(5)}
 
 
 @pytest.mark.parametrize("overrides, message", [
@@ -136,17 +142,15 @@ def test_unfinished_run_says_how_to_resume(smoke_run, tmp_path):
     partial = tmp_path / "partial"
     shutil.copytree(run, partial, ignore=shutil.ignore_patterns("eval", "onnx"))
     (partial / "bin3" / "done.json").unlink()
-    result = _script("evaluate", tmp_path, f"run_dir={partial}")
-    assert result.returncode == 2
-    assert "no finished training for bin(s) [3]" in result.stderr and "hydra.run.dir=" in result.stderr
+    with pytest.raises(PrlearnError, match=r"no finished training for bin\(s\) \[3\].*hydra.run.dir="):
+        run_evaluate(partial, progress=False)
 
 
 def test_warm_start_needs_the_previous_bin(smoke_run, tmp_path):
     tmp, _, _ = smoke_run
-    result = _script("train", tmp_path, "experiment=smoke", "bin=2", f"paths.renders={tmp}/renders",
-                     f"paths.outputs={tmp_path}/outputs", "progress=false", f"hydra.run.dir={tmp_path}/fresh")
-    assert result.returncode == 2
-    assert "warm_start: bin 2 starts from bin 1, which is not trained" in result.stderr
+    cfg = composed("train", "experiment=smoke", "bin=2", f"paths.renders={tmp}/renders", "progress=false")
+    with pytest.raises(PrlearnError, match="warm_start: bin 2 starts from bin 1, which is not trained"):
+        run_train(cfg, tmp_path / "fresh")
 
 
 def test_warm_started_bin_begins_from_the_previous_bins_weights(smoke_run):
