@@ -5,7 +5,13 @@ from pathlib import Path
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-import prlearn.config  # noqa: F401 (registers the config-group defaults, as the scripts' imports do)
+# Importing these registers the config-group and task defaults in Hydra's ConfigStore, as the scripts' imports do.
+import prlearn.config  # noqa: F401
+import prlearn.tasks.coi_bias  # noqa: F401
+import prlearn.tasks.pose  # noqa: F401
+import prlearn.tasks.recognition  # noqa: F401
+import prlearn.tasks.repeatability  # noqa: F401
+import prlearn.tasks.sfs  # noqa: F401
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 PRIMARY = sorted(p.stem for p in CONF.glob("*.yaml"))

@@ -105,3 +105,19 @@ def test_evaluation_reads_the_datasets_from_another_renders_folder_when_told():
     moved = eval_settings(cfg, "/elsewhere")
     assert {spec.root for spec in (moved.test, moved.extent, moved.novel)} == {Path("/elsewhere")}
     assert eval_settings(cfg).test.root == Path("/renders") and moved.test.lock() == eval_settings(cfg).test.lock()
+
+
+@pytest.mark.parametrize("task, key, schema, override, field, value", [
+    ("pose", "tracker", "prlearn.pose.tracker.TrackerConfig", "tracker.gate_px=5", "gate_px", 5.0),
+    ("sfs", "sfs", "prlearn.shape.study.SfsConfig", "sfs.views=[1,2]", "views", (1, 2)),
+    ("coi_bias", "study", "prlearn.coi.study.StudyConfig", "study.grow_px=4", "grow_px", 4),
+])
+def test_a_task_setting_defaults_to_its_dataclass_and_takes_overrides(task, key, schema, override, field, value):
+    import importlib
+
+    from prlearn.schema import build, defaults_of
+
+    module, name = schema.rsplit(".", 1)
+    cls = getattr(importlib.import_module(module), name)
+    assert composed(task)[key] == defaults_of(cls(), drop=("test",))
+    assert getattr(build(cls, composed(task, override)[key], key), field) == value

@@ -51,11 +51,11 @@ class StudyConfig:
     """Settings of the catalog study (``conf/coi_bias.yaml``)."""
 
     sensors: tuple[str, ...] = ("crisp", "blurry")
-    threshold_sigma: float = 3.0
-    grow_px: int = 2
-    curve_bin_deg: float = 5.0
-    attitude_neighbours: int = 5
-    attitude_window_deg: float = 6.0
+    threshold_sigma: float = 3.0  # blob pixels: above background + 3 sigma (border median / MAD) ...
+    grow_px: int = 2  # ... grown by 2 px to keep the PSF wings
+    curve_bin_deg: float = 5.0  # per-object phase curve: medians in 5-deg bins
+    attitude_neighbours: int = 5  # per-object, attitude known: mean of the 5 nearest training attitudes ...
+    attitude_window_deg: float = 6.0  # ... within +-6 deg of phase
     extent_bands_px: tuple[float, ...] = (8.0, 16.0, 32.0, 48.0)
 
 

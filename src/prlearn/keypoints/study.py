@@ -54,19 +54,20 @@ log = logging.getLogger(__name__)
 class RepeatabilityConfig:
     """Settings of ``scripts/repeatability.py`` (``conf/repeatability.yaml``)."""
 
+    # catalog names, or bunny (needs the [bunny] extra)
     meshes: tuple[str, ...] = ("bunny", "bennu", "itokawa", "cassini", "hubble")
     operators: tuple[str, ...] = KINDS
-    harris: bool = True
-    levels: tuple[float, ...] = (0.1, 0.2, 0.3, 0.4, 0.5)
-    vertex_levels: tuple[float, ...] = (0.01, 0.02, 0.05, 0.1, 0.2)
-    trials: int = 2
+    harris: bool = True  # Harris3D (PCL semantics) and the Sipiran-Bustos mesh Harris3D, vertex noise only
+    levels: tuple[float, ...] = (0.1, 0.2, 0.3, 0.4, 0.5)  # signal noise, x std of the mean curvature
+    vertex_levels: tuple[float, ...] = (0.01, 0.02, 0.05, 0.1, 0.2)  # vertex noise, x mean edge length (one per signal level)
+    trials: int = 2  # Monte Carlo trials per mesh and noise level
     seed: int = 0
-    max_edge_fraction: float = 0.06
-    harris_radius_edges: float = 6.0
+    max_edge_fraction: float = 0.06  # catalog meshes subdivided to edges <= 6 % of their bounding radius
+    harris_radius_edges: float = 6.0  # Harris3D radius, in mean edge lengths
     octaves: int = 4
     levels_per_octave: int = 3
-    contrast: float = 0.03
-    match_count: bool = True
+    contrast: float = 0.03  # DoG extrema kept above 3 % of the level's robust max |DoG| (99.5th percentile)
+    match_count: bool = True  # noisy scenes cut to the model's keypoint count, strongest first
 
     def __post_init__(self) -> None:
         unknown = sorted(set(self.operators) - set(KINDS))

@@ -39,7 +39,7 @@ class CameraConfig:
     width: int = 2048
     pixel_pitch_m: float = 5.5e-6
     focal_length_m: float = 12.5e-3
-    render_width: int = 1024
+    render_width: int = 1024  # same field of view, fewer pixels (2048 for the full size)
 
     def camera(self) -> PinholeCamera:
         require(self.render_width >= 16, "camera.render_width: must be >= 16")
@@ -53,7 +53,7 @@ class ScenarioConfig:
 
     test: str = "approach"
     frame_rate_hz: float = 1.0
-    duration_s: float | None = None
+    duration_s: float | None = None  # null: the whole manoeuvre (300 s approach, 126 s fly-around)
     start_range_m: float = 10.0
     end_range_m: float = 4.0
     approach_speed_m_s: float = 0.02
@@ -61,8 +61,8 @@ class ScenarioConfig:
     flyaround_range_m: float = 5.9
     azimuth_path_deg: tuple[float, ...] = (86.0, 50.0, 77.0)
     azimuth_rate_deg_s: float = 0.5
-    spin_deg_s: float = 1.0
-    sun_world: tuple[float, float, float] = (0.6, -0.5, 0.6)
+    spin_deg_s: float = 1.0  # about the principal axis
+    sun_world: tuple[float, float, float] = (0.6, -0.5, 0.6)  # toward the sun, target frame
 
     def __post_init__(self) -> None:
         require(self.test in TESTS, f"scenario.test: must be one of {TESTS}, got {self.test!r}")

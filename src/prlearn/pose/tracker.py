@@ -36,13 +36,13 @@ from prlearn.pose.keyfeatures import KeyFeatureModel
 class TrackerConfig:
     """Matching gate and PnP settings (pixels of the rendered image)."""
 
-    gate_px: float = 8.0
+    gate_px: float = 12.0
     min_matches: int = 6
     min_inliers: int = 5
     ransac_reprojection_px: float = 3.0
     ransac_iterations: int = 200
-    init_rotation_deg: float = 2.0
-    init_position_fraction: float = 0.01
+    init_rotation_deg: float = 2.0  # initialisation (and re-initialisation) from the truth perturbed by this ...
+    init_position_fraction: float = 0.01  # ... and this fraction of the range
     occlusion_tolerance_m: float = 0.02
     max_jump_deg: float = 10.0
     max_jump_fraction: float = 0.1

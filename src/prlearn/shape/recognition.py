@@ -47,17 +47,17 @@ RESULT_COLUMNS = ["object", "kind", "case", "level", "trial", "predicted", "reco
 class RecognitionConfig:
     """Settings of ``scripts/recognition.py`` (``conf/recognition.yaml``)."""
 
-    objects: tuple[str, ...] = ()
-    edge_fraction: float = 0.06
-    remesh_edge_fraction: float = 0.045
+    objects: tuple[str, ...] = ()  # empty: the 14 built-in objects (the catalog of graphs)
+    edge_fraction: float = 0.06  # catalog meshes subdivided to edges <= 6 % of their radius
+    remesh_edge_fraction: float = 0.045  # the re-meshed case: 4.5 % instead
     trials: int = 3
-    vertex_levels: tuple[float, ...] = (0.01, 0.02, 0.05, 0.1)
+    vertex_levels: tuple[float, ...] = (0.01, 0.02, 0.05, 0.1)  # x mean edge (the repeatability study's vertex levels)
     sfs_extents_px: tuple[float, ...] = (16.0, 32.0, 48.0)
     sfs_views: int = 30
     sfs_methods: tuple[str, ...] = ("sphere", "voxel")
     seed: int = 0
     variant: str = "auto"
-    cnn_run: str | None = None
+    cnn_run: str | None = None  # a trained run folder, for the CNN column (its eval/accuracy_vs_extent.csv)
 
 
 def _row(obj, kind, case, level, trial, result, truth, precision=float("nan")) -> dict:

@@ -27,16 +27,16 @@ class SfsConfig:
     """Settings of ``scripts/sfs.py`` (``conf/sfs.yaml``)."""
 
     objects: tuple[str, ...] = ("bennu", "itokawa", "eros", "ryugu", "cassini", "hubble")
-    methods: tuple[str, ...] = METHODS
-    views: tuple[int, ...] = (1, 3, 14, 30, 50)
-    extent_px: tuple[float, ...] = (16.0, 32.0, 48.0)
+    methods: tuple[str, ...] = METHODS  # sphere carving (star-shaped) and the voxel visual hull
+    views: tuple[int, ...] = (1, 3, 14, 30, 50)  # the seed's Fig. 4 progression (1, 3, 14, 50) and the goal's 30
+    extent_px: tuple[float, ...] = (16.0, 32.0, 48.0)  # apparent bounding-sphere diameter of the silhouettes
     seed: int = 0
-    spp: int = 16
+    spp: int = 16  # samples per pixel of the coverage masks
     variant: str = "auto"
-    sphere_subdivisions: int = 4
+    sphere_subdivisions: int = 4  # 2,562 carving directions
     radial_steps: int = 160
     voxel_resolution: int = 64
-    iou_resolution: int = 96
+    iou_resolution: int = 96  # voxels across the true bounding diameter for the IoU
 
     def __post_init__(self) -> None:
         require(set(self.methods) <= set(METHODS), f"sfs.methods: must be among {METHODS}, got {self.methods}")

@@ -20,7 +20,8 @@ from prlearn.config import dataset_spec
 from prlearn.files import write_csv, write_json
 from prlearn.render.dataset import ensure_dataset
 from prlearn.render.store import StoredDataset
-from prlearn.schema import build
+from prlearn.schema import build, defaults_of
+from prlearn.tasks import register_defaults
 from prlearn.viz.coi import plot_perspective_error, plot_primitive_offsets, plot_sphere_offsets, plot_study
 
 #: The primitives tabulated by default: shapes of the seed's programme, in arbitrary length units.
@@ -123,3 +124,7 @@ def run_coi_bias(cfg: dict, out: Path) -> dict:
         report["catalog"] = catalog_outputs(ensure_dataset(spec, cfg["progress"]), study, out, cfg["progress"])
     write_json(out / "report.json", report)
     return report
+
+
+register_defaults("coi_bias", {"study": defaults_of(StudyConfig()), "analytic": {
+    "render_check": defaults_of(RenderCheckConfig()), "primitives": defaults_of(PrimitiveTableConfig())}})

@@ -11,7 +11,8 @@ from prlearn.pose.keyfeatures import MODELS, KeyFeatureModel, build_models
 from prlearn.pose.scenario import TESTS, CameraConfig, ScenarioConfig
 from prlearn.pose.target import deos_like_target, load_target
 from prlearn.pose.tracker import TrackerConfig
-from prlearn.schema import build
+from prlearn.schema import build, defaults_of
+from prlearn.tasks import register_defaults
 
 
 def _models(names: list, target, geometry, harris: dict) -> list[KeyFeatureModel]:
@@ -39,3 +40,7 @@ def run_pose(cfg: dict, out: Path) -> dict:
     report = run_experiment(target, models, scenarios, camera, out, tracker, features, cfg["render"]["spp"],
                             cfg["render"]["variant"], cfg["progress"])
     return report
+
+
+register_defaults("pose", {"camera": defaults_of(CameraConfig()), "scenario": defaults_of(ScenarioConfig(), drop=("test",)),
+                          "tracker": defaults_of(TrackerConfig()), "features": defaults_of(FeatureConfig())})

@@ -6,8 +6,9 @@ from pathlib import Path
 
 from prlearn.files import write_csv, write_json
 from prlearn.keypoints.graphs import save_graphs
-from prlearn.schema import build
+from prlearn.schema import build, defaults_of
 from prlearn.shape.recognition import RESULT_COLUMNS, RecognitionConfig, run_recognition, summary
+from prlearn.tasks import register_defaults
 
 
 def run_graph_recognition(cfg: dict, out: Path) -> dict:
@@ -21,3 +22,6 @@ def run_graph_recognition(cfg: dict, out: Path) -> dict:
     report = {"summary": table}
     write_json(out / "report.json", report)
     return report
+
+
+register_defaults("recognition", {"recognition": defaults_of(RecognitionConfig())})

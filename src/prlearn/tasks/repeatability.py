@@ -10,7 +10,8 @@ import numpy as np
 from prlearn.files import write_csv, write_json
 from prlearn.keypoints.dog import detect
 from prlearn.keypoints.study import RESULT_COLUMNS, RepeatabilityConfig, median_table, run_repeatability, study_meshes
-from prlearn.schema import build
+from prlearn.schema import build, defaults_of
+from prlearn.tasks import register_defaults
 from prlearn.viz.keypoints import render_keypoints
 from prlearn.viz.repeatability import plot_repeatability
 
@@ -19,12 +20,12 @@ from prlearn.viz.repeatability import plot_repeatability
 class KeypointPictureConfig:
     """The Fig. 2-like picture (``picture`` in ``conf/repeatability.yaml``)."""
 
-    mesh: str = "bunny"
+    mesh: str = "bunny"  # falls back to the first study mesh without pymeshlab
     operator: str = "mesh"
     size_px: int = 512
     spp: int = 32
-    max_keypoints: int = 300
-    view: tuple[float, float, float] = (0.4, 0.3, 1.0)
+    max_keypoints: int = 300  # the strongest |response| (all are saved to keypoints.ply)
+    view: tuple[float, float, float] = (0.4, 0.3, 1.0)  # camera direction from the mesh centre (mesh frame)
     variant: str = "auto"
 
 
@@ -75,3 +76,7 @@ def run_repeatability_study(cfg: dict, out: Path) -> dict:
     study = build(RepeatabilityConfig, cfg["study"], "study")
     picture = build(KeypointPictureConfig, cfg["picture"], "picture")
     return repeatability_outputs(study, picture, out, cfg["progress"])
+
+
+register_defaults("repeatability", {"study": defaults_of(RepeatabilityConfig()),
+                                     "picture": defaults_of(KeypointPictureConfig())})

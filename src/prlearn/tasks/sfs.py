@@ -5,8 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from prlearn.files import write_csv, write_json
-from prlearn.schema import build
+from prlearn.schema import build, defaults_of
 from prlearn.shape.study import RESULT_COLUMNS, SfsConfig, median_by, run_sfs
+from prlearn.tasks import register_defaults
 from prlearn.viz.shape import plot_iou_vs_views
 
 
@@ -22,3 +23,6 @@ def run_sfs_study(cfg: dict, out: Path) -> dict:
     report = {"median_iou": medians}
     write_json(out / "report.json", report)
     return report
+
+
+register_defaults("sfs", {"sfs": defaults_of(SfsConfig())})
