@@ -11,6 +11,7 @@ defaults:
   - render: default
   - model: five_conv
   - optim: default
+  - stream: default
   - trainer: cpu
   - callbacks: default
   - logger: csv
@@ -27,7 +28,9 @@ routing: blend               # at inference: blend = average the networks traine
                              # the 4 deg overlaps); operational = the one network whose operational range holds it
 
 data:
-  sensors: [crisp, blurry]   # both sensor settings train one network per bin
+  source: stored             # stored: the dataset's train split; stream: views rendered while training (the stream
+                             # group; no training PNG is written, the dataset gives validation and test images)
+  sensors: [crisp, blurry]   # both sensor settings train one network per bin (validate it, with source=stream)
   batch_size: 64             # 128 gave 1.2 points less on bin 0 in the same epochs (docs/recognition.md)
   in_memory: auto            # auto: hold a bin's uint16 images in RAM when they fit in half the free RAM, else read
                              # lazily; either way a recipe without augmentation trains on float32 crops in RAM (1 KiB each)

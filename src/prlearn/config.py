@@ -3,7 +3,8 @@ composed Hydra config (a plain dict) turned into the library's typed objects.
 
 Registration: importing this module stores in Hydra's ConfigStore one node per config group
 whose schema is a dataclass (``camera/default``, ``sensor/default``, ``bins/seed``,
-``dataset/default``, ``render/default``, ``model/five_conv``, ``optim/default``), made from the
+``dataset/default``, ``render/default``, ``model/five_conv``, ``optim/default``,
+``stream/default``), made from the
 dataclass defaults (:func:`prlearn.schema.defaults_of`): a default is written once, in the
 dataclass, and ``conf/`` holds only what differs (experiments, other options). Hydra's
 struct mode refuses an unknown override; :func:`prlearn.schema.build` gives a one-line error
@@ -25,8 +26,9 @@ from prlearn.geometry.phase import SEED_BINS, bins_from_config, pair_from_config
 from prlearn.learn.evaluation import EvalSettings
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe
+from prlearn.learn.stream import StreamSettings
 from prlearn.learn.training import DataSettings, TrainSettings
-from prlearn.render.sensor import DEFAULT_SENSORS, SensorModel
+from prlearn.render.sensor import DEFAULT_SENSORS, SensorModel, SensorRanges
 from prlearn.render.spec import SPLITS, DatasetSpec
 from prlearn.schema import build, defaults_of
 
@@ -49,6 +51,7 @@ def group_defaults() -> dict[tuple[str, str], object]:
         ("render", "default"): {k: defaults_of(spec)[k] for k in RENDER_KEYS},
         ("model", "five_conv"): defaults_of(ModelConfig()),
         ("optim", "default"): defaults_of(Recipe()),
+        ("stream", "default"): defaults_of(StreamSettings()),
     }
 
 
@@ -132,10 +135,19 @@ def data_settings(cfg: dict) -> DataSettings:
     return build(DataSettings, data, "data")
 
 
+def stream_settings(cfg: dict) -> StreamSettings | None:
+    """The streamed views of a run (``stream``), or None when ``data.source`` is ``stored``."""
+    if cfg["data"].get("source", "stored") != "stream":
+        return None
+    stream = dict(cfg["stream"])
+    sensors = build(SensorRanges, dict(stream.pop("sensors", {})), "stream.sensors")
+    return build(StreamSettings, {**stream, "sensors": sensors}, "stream")
+
+
 def train_settings(cfg: dict) -> TrainSettings:
     """Everything ``prlearn.learn.training`` needs, from the composed ``conf/train.yaml``."""
     return TrainSettings(
-        dataset=dataset_spec(cfg), outliers=outlier_spec(cfg),
+        dataset=dataset_spec(cfg), outliers=outlier_spec(cfg), stream=stream_settings(cfg),
         model=ModelConfig.from_dict(cfg["model"]), recipe=Recipe.from_dict(cfg["optim"]),
         data=data_settings(cfg), trainer=cfg["trainer"], callbacks=cfg.get("callbacks") or {},
         loggers=cfg.get("logger") or {}, bins=bins_to_train(cfg), seed=int(cfg.get("seed", 0)),

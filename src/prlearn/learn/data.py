@@ -207,7 +207,31 @@ class CropImages(Dataset):
         return self.crops[rows], torch.from_numpy(self.labels[rows.numpy()])
 
 
-class RecognitionDataModule(L.LightningDataModule):
+class CropSource(L.LightningDataModule):
+    """A data module of one bin that can serve training batches as the network's crops.
+
+    ``RecognizerModule.setup`` sets :attr:`normalize` (a copy of the network's input
+    normalisation) when the recipe has no augmentation; training steps then skip it.
+    Subclasses say what they trained on: :attr:`val_images` (raw, for validation and
+    calibration), :attr:`train_images_per_epoch` and :attr:`outlier_images`.
+    """
+
+    normalize: Callable[[torch.Tensor], torch.Tensor] | None = None
+
+    @property
+    def val_images(self) -> BinImages:
+        raise NotImplementedError
+
+    @property
+    def train_images_per_epoch(self) -> int:
+        raise NotImplementedError
+
+    @property
+    def outlier_images(self) -> int:
+        raise NotImplementedError
+
+
+class RecognitionDataModule(CropSource):
     """Training and validation images of one phase bin, all sensor settings mixed (crisp and blurry).
 
     ``outliers``: a dataset of objects outside the catalog (``catalog.path: outliers``)
@@ -269,6 +293,18 @@ class RecognitionDataModule(L.LightningDataModule):
 
     def val_dataloader(self) -> DataLoader:
         return self._loader(self.splits["val"], shuffle=False)
+
+    @property
+    def val_images(self) -> BinImages:
+        return self.splits["val"]
+
+    @property
+    def train_images_per_epoch(self) -> int:
+        return len(self.splits["train"])
+
+    @property
+    def outlier_images(self) -> int:
+        return 0 if self.outliers is None else len(self.outliers)
 
 
 

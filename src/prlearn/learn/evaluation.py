@@ -137,16 +137,18 @@ def _accuracy_by_extent(data: BinImages, correct: np.ndarray, width: float) -> l
 
 def mahalanobis_fit_images(dataset: Path, num_bins: int, sensors: tuple[str, ...], names: tuple[str, ...],
                            limit: int | None) -> dict[int, BinImages]:
-    """Per bin, the training images the Mahalanobis Gaussians are fit to: about ``limit`` (None: all), every
-    n-th view of each object, so every class keeps its share."""
+    """Per bin, the images the Mahalanobis Gaussians are fit to: about ``limit`` (None: all) training images,
+    every n-th view of each object, so every class keeps its share; the validation images of a dataset without
+    a training split (a run trained on streamed views)."""
     store = StoredDataset.open(dataset)
+    split = "train" if (store.manifest["split"] == "train").any() else "val"
     out = {}
     for k in range(num_bins):
-        views = store.manifest.where("train", k)
+        views = store.manifest.where(split, k)
         stride = 1 if not limit else max(1, -(-len(views) * len(sensors) // int(limit)))
         chosen = np.concatenate([np.flatnonzero(views["object"] == name)[::stride]
                                  for name in dict.fromkeys(views["object"])])
-        out[k] = load_bin(store, k, "train", sensors, manifest=views.select(chosen), classes=names)
+        out[k] = load_bin(store, k, split, sensors, manifest=views.select(chosen), classes=names)
     return out
 
 

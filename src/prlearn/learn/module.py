@@ -23,7 +23,7 @@ from torch import nn
 
 from prlearn.errors import PrlearnError, require
 from prlearn.learn.augment import Augmentation
-from prlearn.learn.data import RecognitionDataModule
+from prlearn.learn.data import CropSource
 from prlearn.learn.model import FiveConvNet, ModelConfig
 from prlearn.schema import build
 
@@ -133,15 +133,15 @@ class RecognizerModule(L.LightningModule):
         return self.net(image.contiguous(memory_format=torch.channels_last))
 
     def setup(self, stage: str) -> None:
-        """With a recipe without augmentation, have a :class:`RecognitionDataModule` serve training crops made once.
+        """With a recipe without augmentation, have a :class:`CropSource` data module serve training crops.
 
-        Every epoch would otherwise normalise the same images to the same crops; making them
+        Stored images would otherwise be normalised to the same crops every epoch; making them
         once takes the input normalisation out of the training step (1.09-1.26 x faster on a
-        2-core CPU at 16 x 16, ``scripts/bench_train.py``). Validation and test still run on
-        raw images, end to end.
+        2-core CPU at 16 x 16, ``scripts/bench_train.py``); streamed views are cropped as they
+        are rendered. Validation and test still run on raw images, end to end.
         """
         datamodule = getattr(self._trainer, "datamodule", None)
-        self._train_on_crops = self.recipe.augment.is_identity and isinstance(datamodule, RecognitionDataModule)
+        self._train_on_crops = self.recipe.augment.is_identity and isinstance(datamodule, CropSource)
         if self._train_on_crops:
             datamodule.normalize = copy.deepcopy(self.net.normalize).cpu()
 

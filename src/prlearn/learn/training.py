@@ -28,10 +28,11 @@ from lightning.pytorch.utilities import rank_zero_only
 from prlearn.errors import PrlearnError, require
 from prlearn.files import write_json
 from prlearn.learn.calibration import fit_temperature, nll
-from prlearn.learn.data import BinImages, RecognitionDataModule
+from prlearn.learn.data import BinImages, CropSource, RecognitionDataModule
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe, RecognizerModule
 from prlearn.learn.run import bin_dir, calibration_path, checkpoint_path, done_path
+from prlearn.learn.stream import StreamDataModule, StreamSettings
 from prlearn.render.spec import DatasetSpec
 from prlearn.render.store import StoredDataset
 
@@ -41,16 +42,27 @@ log = logging.getLogger(__name__)
 CHECKPOINT_CALLBACK = "model_checkpoint"
 
 
+#: Where training images come from: the stored dataset's train split, or views rendered while training.
+SOURCES = ("stored", "stream")
+
+
 @dataclass(frozen=True)
 class DataSettings:
-    """How a bin's images feed training (the ``data`` group of ``conf/train.yaml``)."""
+    """How a bin's images feed training (the ``data`` group of ``conf/train.yaml``).
+
+    ``source``: ``stored`` trains on the dataset's train split (``sensors``, ``batch_size``);
+    ``stream`` on views rendered while training (``prlearn.learn.stream``; the stored dataset
+    gives the validation images).
+    """
 
     sensors: tuple[str, ...]
     batch_size: int
     in_memory: str | bool
     num_workers: int
+    source: str = "stored"
 
     def __post_init__(self) -> None:
+        require(self.source in SOURCES, f"data.source: must be one of {SOURCES}, got {self.source!r}")
         require(self.sensors, "data.sensors: name at least one sensor folder")
         require(self.batch_size >= 1, f"data.batch_size: must be >= 1, got {self.batch_size}")
         require(self.num_workers >= 0, f"data.num_workers: must be >= 0, got {self.num_workers}")
@@ -67,6 +79,7 @@ class TrainSettings:
 
     dataset: DatasetSpec
     outliers: DatasetSpec | None
+    stream: StreamSettings | None  # the streamed views when data.source is stream
     model: ModelConfig
     recipe: Recipe
     data: DataSettings
@@ -86,6 +99,8 @@ class TrainSettings:
                 f"callbacks: need a '{CHECKPOINT_CALLBACK}' entry (a ModelCheckpoint: the run's best.ckpt and last.ckpt)")
         for name, node in {**self.callbacks, **self.loggers}.items():
             require(isinstance(node, Mapping) and "_target_" in node, f"callbacks/logger '{name}': needs a _target_")
+        require((self.stream is not None) == (self.data.source == "stream"),
+                "data.source: stream needs the stream settings (and stored needs none)")
 
     def epochs(self, bin_index: int) -> int | None:
         """``max_epochs`` of one bin: a warm-started bin trains ``warm_epochs`` when that is set."""
@@ -110,9 +125,20 @@ def build_trainer(settings: TrainSettings, folder: Path, bin_index: int) -> L.Tr
                                  if name == CHECKPOINT_CALLBACK else {}))
                  for name, node in settings.callbacks.items()]
     loggers = [_instantiate(node, f"logger.{name}", save_dir=folder) for name, node in settings.loggers.items()]
+    streamed = {"reload_dataloaders_every_n_epochs": 1} if settings.stream is not None else {}  # new views each epoch
     return _instantiate(settings.trainer, "trainer", default_root_dir=folder, logger=loggers or False,
                         callbacks=callbacks, enable_progress_bar=settings.progress, enable_model_summary=False,
-                        max_epochs=settings.epochs(bin_index))
+                        max_epochs=settings.epochs(bin_index), **streamed)
+
+
+def build_datamodule(settings: TrainSettings, bin_index: int, dataset: Path, outliers: Path | None) -> CropSource:
+    """Bin k's training and validation data: the stored train split, or the stream."""
+    data = settings.data
+    if settings.stream is None:
+        return RecognitionDataModule(dataset, bin_index, data.sensors, data.batch_size, data.in_memory,
+                                     data.num_workers, settings.seed, outliers)
+    return StreamDataModule(settings.dataset, dataset, bin_index, settings.stream, data.sensors,
+                            num_workers=data.num_workers, seed=settings.seed, outliers=outliers)
 
 
 def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: Path,
@@ -122,7 +148,6 @@ def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: P
     ``dataset`` and ``outliers``: the rendered folders of ``settings.dataset`` and ``settings.outliers``.
     """
     done = done_path(run_dir, bin_index)
-    sensors = settings.data.sensors
     if done.is_file():
         if rank_zero_only.rank == 0:
             log.info("bin %d: already trained (%s)", bin_index, done)
@@ -130,9 +155,7 @@ def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: P
     names = StoredDataset.open(dataset).manifest.class_names()
     seed = settings.seed
     L.seed_everything(seed + bin_index, workers=True, verbose=False)
-    data = settings.data
-    datamodule = RecognitionDataModule(dataset, bin_index, sensors, data.batch_size, data.in_memory,
-                                       data.num_workers, seed, outliers)
+    datamodule = build_datamodule(settings, bin_index, dataset, outliers)
     module = RecognizerModule(settings.model.as_dict(), settings.recipe.as_dict(), list(names), bin_index, seed)
     folder = bin_dir(run_dir, bin_index)
     trainer = build_trainer(settings, folder, bin_index)
@@ -147,10 +170,10 @@ def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: P
     best_module = RecognizerModule.load_from_checkpoint(best, map_location="cpu")
     result = trainer.validate(best_module, datamodule=datamodule, verbose=False)[0]
     metrics = {"bin": bin_index, "val_acc": float(result["val_acc"]), "epochs": trainer.current_epoch,
-               "train_seconds": round(seconds, 1), "train_images": len(datamodule.splits["train"]),
-               "outlier_images": len(datamodule.outliers) if datamodule.outliers is not None else 0,
+               "train_seconds": round(seconds, 1), "source": settings.data.source,
+               "train_images": datamodule.train_images_per_epoch, "outlier_images": datamodule.outlier_images,
                "threads": torch.get_num_threads()}
-    metrics["temperature"] = calibrate_bin(run_dir, bin_index, datamodule.splits["val"], best_module)["temperature"]
+    metrics["temperature"] = calibrate_bin(run_dir, bin_index, datamodule.val_images, best_module)["temperature"]
     if trainer.is_global_zero:
         write_json(done, metrics)
     return metrics

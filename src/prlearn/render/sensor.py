@@ -68,15 +68,89 @@ class SensorModel:
             return blurred * k[:, None, None]
         return blurred * float(self.exposure)
 
-    def apply(self, radiance: np.ndarray, rngs: list[np.random.Generator]) -> np.ndarray:
-        """Sensor images (uint16 DN) [N, H, W] from clean radiance [N, H, W], one Generator per image."""
-        expected = self.electrons(self.blur(radiance))
+    def apply(self, radiance: np.ndarray, rngs: list[np.random.Generator], background_e: float = 0.0) -> np.ndarray:
+        """Sensor images (uint16 DN) [N, H, W] from clean radiance [N, H, W], one Generator per image.
+
+        ``background_e``: a uniform stray-light level (electrons per pixel) added to the signal
+        before the shot noise; the auto exposure sets the object's peak without it.
+        """
+        expected = self.electrons(self.blur(radiance)) + background_e
         out = np.empty(expected.shape, dtype=np.uint16)
         gain = self.full_well_e / self.max_dn
         for i, rng in enumerate(rngs):
             e = rng.poisson(expected[i]) + rng.normal(0.0, self.read_noise_e, expected[i].shape)
             out[i] = np.clip(np.rint(e / gain + self.bias_dn), 0, self.max_dn)
         return out
+
+
+@dataclass(frozen=True)
+class SensorRanges:
+    """Ranges a randomised sensor is drawn from, uniformly and independently per image ([min, max] each).
+
+    ``peak_fraction`` is the auto exposure's level (the brightest blurred pixel at that
+    fraction of the full well); ``background_e`` is stray light in electrons per pixel.
+    Full well and bit depth stay fixed.
+    """
+
+    psf_sigma_px: tuple[float, float] = (0.3, 2.5)
+    read_noise_e: tuple[float, float] = (5.0, 60.0)
+    peak_fraction: tuple[float, float] = (0.15, 0.95)
+    bias_dn: tuple[float, float] = (50.0, 200.0)
+    background_e: tuple[float, float] = (0.0, 100.0)
+    full_well_e: float = 20000.0
+    bits: int = 16
+
+    def __post_init__(self) -> None:
+        for name in ("psf_sigma_px", "read_noise_e", "peak_fraction", "bias_dn", "background_e"):
+            lo, hi = getattr(self, name)
+            require(0 <= lo <= hi, f"stream.sensors.{name}: need 0 <= min <= max, got [{lo}, {hi}]")
+        require(self.peak_fraction[1] <= 1 and self.peak_fraction[0] > 0, "stream.sensors.peak_fraction: must lie in (0, 1]")
+
+    def draw(self, rng: np.random.Generator, count: int) -> dict[str, np.ndarray]:
+        """``count`` sensors' parameters (arrays [count] per range field), drawn from ``rng``."""
+        u = rng.random((count, 5))
+        names = ("psf_sigma_px", "read_noise_e", "peak_fraction", "bias_dn", "background_e")
+        return {name: lo + u[:, k] * (hi - lo) for k, name in enumerate(names) for lo, hi in [getattr(self, name)]}
+
+    def images(self, radiance: np.ndarray, seeds: np.ndarray, draws: int) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """``draws`` sensor images (uint16 DN) per clean radiance image [N, H, W], at rows i * draws + d, and the
+        drawn parameters ([N * draws] each).
+
+        View i's Generator ``default_rng([seeds[i], SENSOR_STREAM])`` (a stream apart from the
+        one its geometry is drawn from) draws its images' parameters and noise, so each image
+        is reproducible from its view's seed. The stages are
+        :class:`SensorModel`'s (PSF, auto exposure, shot and read noise, quantisation) plus
+        the stray light; shot noise is Poisson where the expected count is below
+        ``POISSON_BELOW`` electrons and its normal approximation N(e, e) above (one draw per
+        pixel with the read noise: N(e, e + read^2); the Poisson skewness there is below 0.32,
+        under a read noise of at least a few electrons).
+        """
+        n, h, w = radiance.shape
+        rngs = [np.random.default_rng([int(seed), SENSOR_STREAM]) for seed in seeds]
+        p = {key: np.concatenate(values) for key, values in zip(
+            ("psf_sigma_px", "read_noise_e", "peak_fraction", "bias_dn", "background_e"),
+            zip(*(self.draw(rng, draws).values() for rng in rngs)))}
+        z = np.concatenate([rng.standard_normal((draws, h, w), dtype=np.float32) for rng in rngs])
+        source = radiance.astype(np.float64)
+        blurred = np.stack([gaussian_filter(source[k // draws], p["psf_sigma_px"][k], mode="constant")
+                            for k in range(n * draws)])
+        peak = blurred.reshape(n * draws, -1).max(axis=1)
+        scale = np.where(peak > 0, p["peak_fraction"] * self.full_well_e / np.maximum(peak, 1e-300), 0.0)
+        e = blurred * scale[:, None, None] + p["background_e"][:, None, None]
+        read = p["read_noise_e"][:, None, None]
+        signal = e + z * np.sqrt(e + read**2)
+        for k in np.flatnonzero((e < POISSON_BELOW).any(axis=(1, 2))):
+            low = e[k] < POISSON_BELOW
+            signal[k][low] = rngs[k // draws].poisson(e[k][low]) + z[k][low] * read[k, 0, 0]
+        gain = self.full_well_e / (2**self.bits - 1)
+        dn = np.clip(np.rint(signal / gain + p["bias_dn"][:, None, None]), 0, 2**self.bits - 1)
+        return dn.astype(np.uint16), p
+
+
+#: Second entropy word of a randomised sensor's Generator (the view's geometry uses the seed alone).
+SENSOR_STREAM = 0x53454E53  # "SENS"
+#: Expected electrons below which :meth:`SensorRanges.images` draws exact Poisson shot noise.
+POISSON_BELOW = 10.0
 
 
 DEFAULT_SENSORS = (

@@ -1,0 +1,279 @@
+"""Training views rendered while training runs: no PNG is written, and every batch holds views never seen before.
+
+A stream batch is a pure function of (run seed, bin, global batch index g): for each catalog
+object o (in label order) and each j < ``views_per_object``, view (g, o, j) has the seed
+``SeedSequence([STREAM_TAG, seed, bin, g, crc32(o), j])`` (a different entropy than any
+stored image's, ``prlearn.render.dataset.image_seed``); its geometry is drawn from the bin's
+training phase range exactly as a stored training view's (``prlearn.render.views``), it is
+rendered by the batched renderer at ``spp`` samples per pixel, and each of its
+``sensor_draws`` images gets its own sensor drawn from ``sensors`` (:class:`SensorRanges`)
+with the Generator ``default_rng([view seed, SENSOR_STREAM])``, which also draws the noise
+(:meth:`prlearn.render.sensor.SensorRanges.images`).
+
+A view with no lit surface (a radiance peak of 0: boxy spacecraft at high phase) is
+resampled with the seed of attempt k = 1, 2, ... (``SeedSequence([..., j, k])``) until it
+sees one, so no class holds pure-noise images.
+
+Rendering: the views of ``batches_per_block`` consecutive batches of a rank are rendered per
+object in one pass (the batched renderer's cost is per pass, and an image does not depend on
+the views that share its pass), then yielded batch by batch.
+
+Sharding: with R ranks and W DataLoader workers, rank r takes the batches g = e * B + i
+(epoch e, i < B = ``batches_per_epoch``) with i = r (mod R); its list is cut into blocks of
+``batches_per_block``, and worker w renders the blocks m = w (mod W). No view is drawn twice;
+the batches a rank sees in an epoch do not depend on W, their order does (the DataLoader
+takes one batch from each worker in turn). The stream's position is the epoch: a resumed run
+(Lightning resumes at an epoch boundary) continues with the next epoch's batches, bit for bit.
+"""
+
+from __future__ import annotations
+
+import zlib
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch.utils.data import DataLoader, IterableDataset, get_worker_info
+
+from prlearn.catalog import load_catalog, select_objects
+from prlearn.errors import PrlearnError, require
+from prlearn.learn.data import BinImages, CropSource, batch_loader, load_bin
+from prlearn.render.sensor import SensorRanges
+from prlearn.render.spec import DatasetSpec
+from prlearn.render.store import StoredDataset, to_unit
+from prlearn.schema import plain
+
+#: First entropy word of every stream seed: keeps stream seeds apart from stored image seeds.
+STREAM_TAG = 0x5743_5452  # "STRW"
+#: Last entropy word of the Generator that picks a batch's outlier images.
+OUTLIER_WORD = 0x4F55_544C  # "OUTL"
+#: Resampling attempts for a view with no lit surface before giving up with an error.
+MAX_ATTEMPTS = 64
+
+
+@dataclass(frozen=True)
+class StreamSettings:
+    """How training views are streamed (the ``stream`` group): batch = objects x views_per_object x sensor_draws."""
+
+    views_per_object: int = 2
+    sensor_draws: int = 2
+    batches_per_epoch: int = 480
+    batches_per_block: int = 32
+    spp: int = 4
+    outliers_per_batch: int = 4    # stored outlier images added to each batch (label -1) when the recipe uses them
+    sensors: SensorRanges = field(default_factory=SensorRanges)
+
+    def __post_init__(self) -> None:
+        for name in ("views_per_object", "sensor_draws", "batches_per_epoch", "batches_per_block", "spp"):
+            require(getattr(self, name) >= 1, f"stream.{name}: must be >= 1, got {getattr(self, name)}")
+        require(self.outliers_per_batch >= 0, f"stream.outliers_per_batch: must be >= 0, got {self.outliers_per_batch}")
+
+
+def view_seed(seed: int, bin_index: int, batch: int, object_name: str, j: int, attempt: int = 0) -> int:
+    """The 64-bit seed of streamed view (batch, object, j), at resampling attempt ``attempt``."""
+    entropy = [STREAM_TAG, seed, bin_index, batch, zlib.crc32(object_name.encode()), j]
+    return int(np.random.SeedSequence(entropy + ([attempt] if attempt else [])).generate_state(1, np.uint64)[0])
+
+
+def rank_batches(epoch: int, batches_per_epoch: int, rank: int = 0, world: int = 1) -> range:
+    """The global indices of the batches rank ``rank`` of ``world`` draws in one epoch, in order."""
+    return range(epoch * batches_per_epoch + rank, (epoch + 1) * batches_per_epoch, world)
+
+
+def worker_blocks(batches: range, per_block: int, worker: int = 0, workers: int = 1) -> list[range]:
+    """The blocks of ``per_block`` consecutive batches of ``batches`` that worker ``worker`` of ``workers`` renders."""
+    blocks = [batches[k:k + per_block] for k in range(0, len(batches), per_block)]
+    return blocks[worker::workers]
+
+
+class StreamedViews(IterableDataset):
+    """An endless-by-epoch stream of training batches (images [B, 1, H, W], labels [B]) of one bin.
+
+    ``dataset``: the run's dataset spec (camera, bins, extents, offsets, catalog, variant);
+    its ``spp`` is replaced by the stream's. ``normalize``: when given (the network's input
+    normalisation), batches hold its crops instead of raw images. ``world`` / ``rank``: the
+    data-parallel layout (from Lightning under DDP). ``outliers``: images of objects outside
+    the catalog, as the batches hold them (crops or raw); batch g appends
+    ``outliers_per_batch`` of them with label -1, chosen by ``default_rng([STREAM_TAG, seed,
+    bin, g, OUTLIER_WORD])``. Set :attr:`epoch` before iterating.
+    """
+
+    def __init__(self, dataset: DatasetSpec, bin_index: int, settings: StreamSettings, seed: int = 0,
+                 normalize: Callable[[torch.Tensor], torch.Tensor] | None = None, rank: int = 0, world: int = 1,
+                 outliers: torch.Tensor | None = None):
+        super().__init__()
+        require(bin_index < len(dataset.bins), f"bin: {bin_index} is not a bin of dataset {dataset.name}")
+        self.dataset, self.bin_index, self.settings, self.seed = dataset, bin_index, settings, seed
+        self.normalize, self.rank, self.world, self.outliers = normalize, rank, world, outliers
+        self.epoch = 0
+        self._renderers = None  # built in the process that iterates (a DataLoader worker has its own)
+        self.resampled = 0  # views with no lit surface replaced, in this process
+
+    def __len__(self) -> int:
+        """Batches per epoch of this rank (all its workers together)."""
+        return len(rank_batches(0, self.settings.batches_per_epoch, self.rank, self.world))
+
+    def _setup(self) -> None:
+        from prlearn.render.dataset import make_renderer
+        from prlearn.render.variant import use_variant
+
+        variant = use_variant(self.dataset.variant)
+        catalog = select_objects(load_catalog(self.dataset.catalog_path), list(self.dataset.objects))
+        self.objects = sorted(catalog, key=lambda o: o.label)
+        self.labels = {o.name: i for i, o in enumerate(self.objects)}  # class i = i-th object in label order
+        self._renderers = {o.name: make_renderer(o, self.dataset.camera, self.settings.spp, variant)
+                           for o in self.objects}
+
+    def __iter__(self) -> Iterator[tuple[torch.Tensor, torch.Tensor]]:
+        info = get_worker_info()
+        worker, workers = (info.id, info.num_workers) if info is not None else (0, 1)
+        if info is not None:
+            torch.set_num_threads(1)  # the workers share the cores with the training step
+        batches = rank_batches(self.epoch, self.settings.batches_per_epoch, self.rank, self.world)
+        for block in worker_blocks(batches, self.settings.batches_per_block, worker, workers):
+            yield from self.block(block)
+
+    def batch(self, g: int) -> tuple[torch.Tensor, torch.Tensor]:
+        """Global batch ``g`` alone (the same tensors as inside any block)."""
+        return self.block(range(g, g + 1))[0]
+
+    def block(self, batches: range) -> list[tuple[torch.Tensor, torch.Tensor]]:
+        """The batches ``batches``: images (crops when ``normalize`` is set) [B, 1, S, S] and labels [B], objects
+        in label order within each batch; each object's views of the whole block rendered in one pass."""
+        if self._renderers is None:
+            self._setup()
+        n, draws = self.settings.views_per_object, self.settings.sensor_draws
+        images, labels = [], []
+        for obj in self.objects:  # [len(batches) * n * draws] images each, batch-major
+            radiance, seeds = self._lit_views(obj, batches)
+            drawn = self.settings.sensors.images(radiance, seeds, draws)[0]
+            images.append(drawn.reshape(len(batches), n * draws, *radiance.shape[1:]))
+            labels.append(np.full((len(batches), n * draws), self.labels[obj.name], dtype=np.int64))
+        images = torch.from_numpy(to_unit(np.concatenate(images, axis=1)))  # [batches, objects * n * draws, H, W]
+        labels = torch.from_numpy(np.concatenate(labels, axis=1))
+        flat = images.reshape(-1, 1, *images.shape[2:])
+        if self.normalize is not None:
+            with torch.no_grad():
+                flat = self.normalize(flat)
+        flat = flat.reshape(len(batches), -1, *flat.shape[1:])
+        return [self._with_outliers(g, flat[k], labels[k]) for k, g in enumerate(batches)]
+
+    def _with_outliers(self, g: int, images: torch.Tensor, labels: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        count = self.settings.outliers_per_batch
+        if self.outliers is None or not count:
+            return images, labels
+        rng = np.random.default_rng([STREAM_TAG, self.seed, self.bin_index, g, OUTLIER_WORD])
+        chosen = torch.from_numpy(rng.choice(len(self.outliers), size=count, replace=len(self.outliers) < count))
+        return torch.cat([images, self.outliers[chosen]]), torch.cat([labels, torch.full((count,), -1)])
+
+    def _lit_views(self, obj, batches: range) -> tuple[np.ndarray, np.ndarray]:
+        """Radiance [V, H, W] and seeds [V] of the object's views in ``batches`` (batch-major), each lit."""
+        from prlearn.render.views import ViewSampling
+
+        spec, b = self.dataset, self.dataset.bins[self.bin_index]
+        sampling = ViewSampling(b.range_for_split("train"), spec.extent_px, spec.max_offset_px)
+        n = self.settings.views_per_object
+        keys = [(g, j) for g in batches for j in range(n)]
+        seeds = np.array([view_seed(self.seed, self.bin_index, g, obj.name, j) for g, j in keys], dtype=np.uint64)
+        radiance = self._render(obj, seeds, sampling)
+        for attempt in range(1, MAX_ATTEMPTS + 1):
+            dark = np.flatnonzero(radiance.reshape(len(keys), -1).max(axis=1) <= 0)
+            if not dark.size:
+                return radiance, seeds
+            self.resampled += dark.size
+            seeds[dark] = [view_seed(self.seed, self.bin_index, keys[i][0], obj.name, keys[i][1], attempt) for i in dark]
+            radiance[dark] = self._render(obj, seeds[dark], sampling)
+        raise PrlearnError(f"{obj.name}: no lit surface in {MAX_ATTEMPTS} views of bin {self.bin_index}; "
+                           "is the sun behind it over the whole phase range?")
+
+    def _render(self, obj, seeds: np.ndarray, sampling) -> np.ndarray:
+        from prlearn.render.views import sample_views
+
+        views = sample_views([int(s) for s in seeds], [sampling] * len(seeds), self.dataset.camera,
+                             obj.bounding_radius_m)
+        return self._renderers[obj.name](views).radiance
+
+
+class StreamDataModule(CropSource):
+    """Streamed training batches (:class:`StreamedViews`) and the stored validation images of one bin.
+
+    ``stored``: the run's rendered dataset, for validation (its ``val`` split, ``sensors``)
+    and class names; its training split is not read. ``outliers``: a stored outlier dataset
+    (``catalog.path: outliers``) whose images of this bin join the batches. The stream's
+    epoch is the trainer's (``reload_dataloaders_every_n_epochs=1`` rebuilds the loader each
+    epoch), so a resumed fit continues the stream; the checkpoint also keeps the stream's
+    settings, and resuming with others is refused.
+    """
+
+    def __init__(self, spec: DatasetSpec, stored: Path, bin_index: int, settings: StreamSettings,
+                 sensors: tuple[str, ...], batch_size: int = 512, num_workers: int = 0, seed: int = 0,
+                 outliers: Path | None = None):
+        super().__init__()
+        self.spec, self.stored, self.bin_index, self.settings = spec, Path(stored), bin_index, settings
+        self.sensors, self.batch_size, self.num_workers, self.seed = tuple(sensors), batch_size, num_workers, seed
+        self.outlier_dataset = None if outliers is None else Path(outliers)
+        self._val: BinImages | None = None
+        self._outliers: BinImages | None = None
+
+    def setup(self, stage: str | None = None) -> None:
+        if self._val is not None:
+            return
+        store = StoredDataset.open(self.stored)
+        names = store.manifest.class_names()
+        catalog = tuple(o.name for o in sorted(
+            select_objects(load_catalog(self.spec.catalog_path), list(self.spec.objects)), key=lambda o: o.label))
+        require(names == catalog, f"{self.stored}: its objects {list(names)} are not the streamed catalog's {list(catalog)}")
+        self._val, self._num_objects = load_bin(store, self.bin_index, "val", self.sensors), len(names)
+        if self.outlier_dataset is not None:
+            self._outliers = load_bin(self.outlier_dataset, self.bin_index, "train", self.sensors, classes=names)
+
+    def views(self, epoch: int) -> StreamedViews:
+        """The stream of one epoch, as this rank draws it."""
+        trainer = getattr(self, "trainer", None)
+        rank, world = (trainer.global_rank, trainer.world_size) if trainer is not None else (0, 1)
+        stream = StreamedViews(self.spec, self.bin_index, self.settings, self.seed, self.normalize, rank, world,
+                               self._outlier_batch_images())
+        stream.epoch = epoch
+        return stream
+
+    def _outlier_batch_images(self) -> torch.Tensor | None:
+        if self._outliers is None:
+            return None
+        images, _ = self._outliers.tensors()
+        if self.normalize is None:
+            return images
+        with torch.no_grad():
+            return torch.cat([self.normalize(images[k:k + 1024]) for k in range(0, len(images), 1024)])
+
+    def train_dataloader(self) -> DataLoader:
+        trainer = getattr(self, "trainer", None)
+        epoch = trainer.current_epoch if trainer is not None else 0
+        workers = self.num_workers
+        return DataLoader(self.views(epoch), batch_size=None, num_workers=workers,
+                          multiprocessing_context="spawn" if workers else None)  # Dr.Jit's threads do not survive fork
+
+    def val_dataloader(self) -> DataLoader:
+        return batch_loader(self._val, self.batch_size, shuffle=False)
+
+    @property
+    def val_images(self) -> BinImages:
+        return self._val
+
+    @property
+    def train_images_per_epoch(self) -> int:
+        s = self.settings
+        return s.batches_per_epoch * self._num_objects * s.views_per_object * s.sensor_draws
+
+    @property
+    def outlier_images(self) -> int:
+        return 0 if self._outliers is None else self.settings.batches_per_epoch * self.settings.outliers_per_batch
+
+    def state_dict(self) -> dict:
+        return {"stream": plain(self.settings), "seed": self.seed}
+
+    def load_state_dict(self, state: dict) -> None:
+        mine = self.state_dict()
+        require(state == mine, f"stream: the checkpoint was trained on the stream {state}, this run asks for {mine}; "
+                "resume with the run's own stream settings")
