@@ -50,6 +50,16 @@ eval:                        # scripts/evaluate.py
     seed: 2002
   extent_bin_px: 2
   mahalanobis_fit_images: 4000  # per bin: training images the Mahalanobis Gaussians are fit to (null: all)
+  sensor_sweep:              # accuracy versus the sensor (prlearn.learn.robustness), a test-only dataset
+    images_per_object_per_bin: 20
+    seed: 4004
+    nominal: crisp           # the sensor setting each parameter is varied around, alone
+    psf_sigma_px: [0.3, 0.5, 1.0, 1.5, 2.0, 2.5]
+    read_noise_e: [5, 15, 30, 45, 60]
+    peak_fraction: [0.15, 0.3, 0.5, 0.7, 0.95]
+    combined:                # off-nominal together, inside the stream's training ranges
+      - {read_noise_e: 40, peak_fraction: 0.3, psf_sigma_px: 1.0}
+      - {read_noise_e: 40, peak_fraction: 0.3, psf_sigma_px: 2.0}
 
 hydra:
   sweep:

@@ -1,7 +1,7 @@
 """Training throughput of the default bin network against the machine's matmul limit, in one run.
 
 Prints one JSON line: ``train_images_per_s`` (forward + backward + AdamW step of the
-default ``conf/model/five_conv.yaml`` network with the default augmentation and optimiser, at the default
+default network (``ModelConfig()``, the ``model`` group's default) with the default recipe (``Recipe()``), at the default
 batch size (``data.batch_size`` of ``conf/train.yaml``), 64 x 64 uint16 images held in RAM
 as a bin of ``--bin-images`` items and fed through the training DataLoader),
 ``achieved_gflops`` (3x forward multiply-add FLOPs of the convolutions and FC layers per
@@ -35,7 +35,7 @@ import yaml
 
 from prlearn.learn.data import BinImages, CropImages, batch_loader
 from prlearn.learn.model import ModelConfig, training_flops_per_image
-from prlearn.learn.module import RecognizerModule
+from prlearn.learn.module import Recipe, RecognizerModule
 
 CONF = Path(__file__).resolve().parent.parent / "conf"
 
@@ -59,9 +59,7 @@ def default_batch_size() -> int:
 
 
 def default_module() -> RecognizerModule:
-    model = yaml.safe_load((CONF / "model" / "five_conv.yaml").read_text())
-    recipe = yaml.safe_load((CONF / "optim" / "default.yaml").read_text())
-    return RecognizerModule(ModelConfig.from_dict(model).as_dict(), recipe, [str(i) for i in range(14)], 0)
+    return RecognizerModule(ModelConfig().as_dict(), Recipe().as_dict(), [str(i) for i in range(14)], 0)
 
 
 def synthetic_bin(count: int, seed: int = 0) -> BinImages:

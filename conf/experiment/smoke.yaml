@@ -26,6 +26,7 @@ trainer:
 eval:
   extent_sweep: {extent_px: [2, 24], images_per_object_per_bin: 4, seed: 1001}
   novelty: {images_per_object_per_bin: 2, seed: 2002}
+  sensor_sweep: {images_per_object_per_bin: 2}
 stream:                            # with data.source=stream: 12 batches of 6 objects x 2 views x 2 sensor draws
   batches_per_epoch: 12
   batches_per_block: 12

@@ -16,6 +16,7 @@ called by the task functions of ``prlearn.tasks`` only, so nothing below them re
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 from hydra.core.config_store import ConfigStore
@@ -26,6 +27,7 @@ from prlearn.geometry.phase import SEED_BINS, bins_from_config, pair_from_config
 from prlearn.learn.evaluation import EvalSettings
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe
+from prlearn.learn.robustness import SWEPT, SensorSweep
 from prlearn.learn.stream import StreamSettings
 from prlearn.learn.training import DataSettings, TrainSettings
 from prlearn.render.sensor import DEFAULT_SENSORS, SensorModel, SensorRanges
@@ -160,6 +162,17 @@ def eval_settings(run_cfg: dict, renders: str | Path | None = None) -> EvalSetti
     cfg = run_cfg if renders is None else {**run_cfg, "paths": {**run_cfg["paths"], "renders": str(renders)}}
     settings = dict(cfg["eval"])
     name, test_only = cfg["dataset"]["name"], {"train": 0.0, "val": 0.0, "test": 1.0}
+    sweep = settings.pop("sensor_sweep", None)
+    if sweep is not None:
+        sweep = dict(sweep)
+        nominal = dataset_spec(cfg).sensors
+        which = sweep.pop("nominal", nominal[0].name)
+        require(which in [s.name for s in nominal], f"eval.sensor_sweep.nominal: {which!r} is not one of the run's sensors")
+        plan = SensorSweep(next(s for s in nominal if s.name == which),
+                           {p: tuple(float(v) for v in sweep.pop(p)) for p in SWEPT if p in sweep},
+                           tuple(dict(c) for c in sweep.pop("combined", None) or ()))
+        spec = dataset_spec(cfg, name=f"{name}_sensors", splits=test_only, **sweep)
+        settings["sensor_sweep"] = (replace(spec, sensors=plan.sensors()), plan)
     return build(EvalSettings, {
         "test": dataset_spec(cfg),
         "extent": dataset_spec(cfg, name=f"{name}_extent", splits=test_only, **settings.pop("extent_sweep")),

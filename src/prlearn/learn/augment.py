@@ -27,7 +27,7 @@ from prlearn.errors import require
 
 @dataclass(frozen=True)
 class Augmentation:
-    """Random changes of a training batch; all off by default, as in ``conf/optim/default.yaml``."""
+    """Random changes of a training batch; all off by default (the ``optim=default`` recipe)."""
 
     rot90: bool = False                   # random multiples of 90 deg about the boresight
     flip: bool = False                    # mirror half of the images left-right

@@ -34,10 +34,11 @@ from prlearn.learn.checkpoints import load_recognizer
 from prlearn.learn.data import BinImages, load_bin
 from prlearn.learn.novelty import BinReference, ClassGaussians, embed_all
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
+from prlearn.learn.robustness import SensorSweep, sweep_table
 from prlearn.render.dataset import ensure_dataset
 from prlearn.render.spec import DatasetSpec
 from prlearn.render.store import StoredDataset
-from prlearn.viz.recognition import plot_accuracy_vs_extent, plot_confusion, plot_novelty
+from prlearn.viz.recognition import plot_accuracy_vs_extent, plot_confusion, plot_novelty, plot_sensor_sweep
 
 Predictor = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (images [N,1,H,W] float32, phase_deg [N]) -> logits
 
@@ -95,10 +96,25 @@ class EvalSettings:
     batch_size: int = 512
     extent_bin_px: float = 2.0
     mahalanobis_fit_images: int | None = 4000
+    sensor_sweep: tuple[DatasetSpec, SensorSweep] | None = None  # its test-only dataset and sensors
 
     def render(self, progress: bool) -> dict[str, Path]:
         """The three test sets' folders, rendered on first use."""
         return {key: ensure_dataset(getattr(self, key), progress) for key in ("test", "extent", "novel")}
+
+
+def sensor_sweep_rows(predict: Predictor, settings: EvalSettings, names: tuple[str, ...], min_extent_px: float,
+                      progress: bool) -> list[dict]:
+    """Accuracy per swept sensor and bin (``prlearn.learn.robustness``) on the sweep's own test renders."""
+    spec, sweep = settings.sensor_sweep
+    path = ensure_dataset(spec, progress)
+    correct, bins, large = {}, {}, {}
+    for sensor in sweep.sensors():
+        data = load_bin(path, None, "test", (sensor.name,), in_memory=False, classes=names)
+        logits = predict_all(predict, data, settings.batch_size, progress, f"sweep {sensor.name}")
+        correct[sensor.name], bins[sensor.name] = logits.argmax(1) == data.labels, data.bins
+        large[sensor.name] = data.extent_px >= min_extent_px
+    return sweep_table(sweep, correct, bins, large)
 
 
 def _accuracy_by_bin(data: BinImages, correct: np.ndarray, min_extent: float) -> list[dict]:
@@ -273,5 +289,10 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
                     **novelty},
         "figures": _figures(out, confusion, names, tables["accuracy_vs_extent"], logits["test"], logits["novel"]),
     }
+    if settings.sensor_sweep is not None:
+        rows = sensor_sweep_rows(predict, settings, names, min_extent_px, progress)
+        write_csv(out / "sensor_sweep.csv", rows, list(rows[0]))
+        report["sensor_sweep"] = rows
+        report["figures"].append(str(plot_sensor_sweep(rows, out / "sensor_sweep.png")))
     write_json(out / "report.json", report)
     return report

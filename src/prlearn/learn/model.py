@@ -22,8 +22,8 @@ from prlearn.schema import build
 class ModelConfig:
     """Architecture of one bin network; ``asdict`` of it is stored in checkpoints and ONNX metadata.
 
-    The defaults are ``conf/model/five_conv.yaml``'s (a test keeps them equal), so ``FiveConvNet()`` from
-    Python is the network the configs train.
+    These defaults are the ``model=five_conv`` config group's (``prlearn.config`` registers them), so
+    ``FiveConvNet()`` from Python is the network the configs train.
     """
 
     input_size: int = 16           # side of the scale-normalised crop the convolutions see

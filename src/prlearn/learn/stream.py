@@ -111,6 +111,10 @@ class StreamedViews(IterableDataset):
         self._renderers = None  # built in the process that iterates (a DataLoader worker has its own)
         self.resampled = 0  # views with no lit surface replaced, in this process
 
+    def __getstate__(self) -> dict:
+        """What a DataLoader worker receives: the settings, not the scenes (each process builds its own)."""
+        return {**self.__dict__, "_renderers": None}
+
     def __len__(self) -> int:
         """Batches per epoch of this rank (all its workers together)."""
         return len(rank_batches(0, self.settings.batches_per_epoch, self.rank, self.world))
@@ -216,6 +220,8 @@ class StreamDataModule(CropSource):
         self.outlier_dataset = None if outliers is None else Path(outliers)
         self._val: BinImages | None = None
         self._outliers: BinImages | None = None
+        self._stream: StreamedViews | None = None
+        self._stream_key: tuple | None = None
 
     def setup(self, stage: str | None = None) -> None:
         if self._val is not None:
@@ -230,13 +236,16 @@ class StreamDataModule(CropSource):
             self._outliers = load_bin(self.outlier_dataset, self.bin_index, "train", self.sensors, classes=names)
 
     def views(self, epoch: int) -> StreamedViews:
-        """The stream of one epoch, as this rank draws it."""
+        """The stream of one epoch, as this rank draws it (one stream object, so its scenes are built once)."""
         trainer = getattr(self, "trainer", None)
         rank, world = (trainer.global_rank, trainer.world_size) if trainer is not None else (0, 1)
-        stream = StreamedViews(self.spec, self.bin_index, self.settings, self.seed, self.normalize, rank, world,
-                               self._outlier_batch_images())
-        stream.epoch = epoch
-        return stream
+        key = (id(self.normalize), rank, world)
+        if self._stream is None or self._stream_key != key:
+            self._stream = StreamedViews(self.spec, self.bin_index, self.settings, self.seed, self.normalize, rank,
+                                         world, self._outlier_batch_images())
+            self._stream_key = key
+        self._stream.epoch = epoch
+        return self._stream
 
     def _outlier_batch_images(self) -> torch.Tensor | None:
         if self._outliers is None:

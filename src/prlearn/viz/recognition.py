@@ -57,3 +57,28 @@ def plot_novelty(known: np.ndarray, novel: np.ndarray, path: Path, score: str = 
     ax.legend()
     ax.set_title("Novelty detection")
     return save_figure(fig, path)
+
+
+def plot_sensor_sweep(rows: list[dict], path: Path) -> Path:
+    """Accuracy (all bins, and per bin) against each swept sensor parameter, the nominal value marked."""
+    parameters = [p for p in ("psf_sigma_px", "read_noise_e", "peak_fraction") if any(r["parameter"] == p for r in rows)]
+    labels = {"psf_sigma_px": "PSF sigma (px)", "read_noise_e": "read noise (e-)", "peak_fraction": "peak / full well"}
+    fig, axes = plt.subplots(1, len(parameters), figsize=(4 * len(parameters), 3.4), squeeze=False, sharey=True)
+    nominal = [r for r in rows if r["parameter"] == "nominal"]
+    for ax, p in zip(axes[0], parameters):
+        for k in sorted({r["bin"] for r in rows}, key=str):
+            line = sorted((r[p], r["accuracy"]) for r in rows if r["bin"] == k and r["parameter"] in (p, "nominal"))
+            if line:
+                x, y = zip(*line)
+                ax.plot(x, y, "o-" if k == "all" else ".-", lw=2.5 if k == "all" else 1,
+                        color="black" if k == "all" else None, label="all bins" if k == "all" else f"bin {k}")
+        if nominal:
+            ax.axvline(nominal[0][p], color="grey", ls=":", lw=1)
+        ax.set_xlabel(labels[p])
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("test accuracy")
+    axes[0][0].set_ylim(0, 1)
+    axes[0][-1].legend(fontsize=7, loc="lower left")
+    fig.suptitle("Accuracy versus the sensor (each parameter varied alone around the nominal sensor)", fontsize=9)
+    fig.tight_layout()
+    return save_figure(fig, path)

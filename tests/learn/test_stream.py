@@ -1,0 +1,119 @@
+"""Streamed training views: deterministic, resumable, disjoint across ranks and workers, lit, sensors in range,
+and a network trained on them learns."""
+
+import numpy as np
+import pytest
+import torch
+from torch.utils.data import DataLoader
+
+from prlearn.errors import PrlearnError
+from prlearn.learn.stream import StreamDataModule, StreamedViews, StreamSettings, rank_batches, view_seed, worker_blocks
+from prlearn.render.sensor import SensorRanges
+
+SETTINGS = StreamSettings(views_per_object=2, sensor_draws=2, batches_per_epoch=6, batches_per_block=2, spp=2)
+
+
+@pytest.fixture
+def stream_spec(tiny_spec):
+    return tiny_spec(name="streamed")
+
+
+def test_two_streams_with_one_seed_give_identical_batches_and_another_seed_others(stream_spec):
+    a, b = StreamedViews(stream_spec, 1, SETTINGS, seed=3), StreamedViews(stream_spec, 1, SETTINGS, seed=3)
+    first, second = list(a), list(b)
+    assert len(first) == SETTINGS.batches_per_epoch and first[0][0].shape == (2 * 2 * 2, 1, 24, 24)
+    for (x, y), (u, v) in zip(first, second):
+        assert torch.equal(x, u) and torch.equal(y, v)
+    other = next(iter(StreamedViews(stream_spec, 1, SETTINGS, seed=4)))
+    assert not torch.equal(other[0], first[0][0])
+    assert first[0][1].tolist() == [0] * 4 + [1] * 4  # objects in label order, views x sensor draws each
+
+
+def test_every_epoch_has_new_views_and_a_resumed_epoch_continues_the_stream_exactly(stream_spec):
+    stream = StreamedViews(stream_spec, 0, SETTINGS, seed=0)
+    epoch0 = list(stream)
+    stream.epoch = 1
+    epoch1 = list(stream)
+    assert not any(torch.equal(x, u) for (x, _), (u, _) in zip(epoch0, epoch1))
+    resumed = StreamedViews(stream_spec, 0, SETTINGS, seed=0)  # a fresh process, told the checkpoint's epoch
+    resumed.epoch = 1
+    assert all(torch.equal(x, u) for (x, _), (u, _) in zip(epoch1, resumed))
+    assert torch.equal(resumed.batch(SETTINGS.batches_per_epoch + 3)[0], epoch1[3][0])  # batch g alone = in its block
+
+
+def test_ranks_and_workers_draw_disjoint_batches_that_cover_the_epoch():
+    for world in (1, 2, 3):
+        for workers in (1, 2, 4):
+            drawn = [g for r in range(world) for w in range(workers)
+                     for block in worker_blocks(rank_batches(2, 10, r, world), 3, w, workers) for g in block]
+            assert sorted(drawn) == list(range(20, 30))  # every batch of epoch 2 once
+    assert view_seed(0, 1, 5, "dawn", 0) != view_seed(0, 1, 5, "dawn", 1) != view_seed(0, 1, 6, "dawn", 0)
+
+
+def test_dataloader_workers_split_the_stream_without_repeating_a_batch(stream_spec):
+    stream = StreamedViews(stream_spec, 0, SETTINGS, seed=0)
+    alone = {tuple(x.flatten()[:50].tolist()) for x, _ in stream}
+    loader = DataLoader(StreamedViews(stream_spec, 0, SETTINGS, seed=0), batch_size=None, num_workers=2,
+                        multiprocessing_context="spawn")
+    parallel = [tuple(x.flatten()[:50].tolist()) for x, _ in loader]
+    assert len(parallel) == len(set(parallel)) == SETTINGS.batches_per_epoch and set(parallel) == alone
+
+
+def test_no_streamed_view_is_without_a_lit_surface(tiny_spec):
+    spec = tiny_spec(name="dark", objects=("dawn",), bins=tiny_spec().bins[:1] + (_high_phase_bin(),))
+    stream = StreamedViews(spec, 1, StreamSettings(views_per_object=40, batches_per_block=1, spp=2), seed=0)
+    stream._setup()
+    radiance, seeds = stream._lit_views(stream.objects[0], range(0, 1))
+    assert (radiance.reshape(40, -1).max(axis=1) > 0).all()
+    assert stream.resampled > 0  # Dawn at 104-138 deg phase: some views see no lit surface and were redrawn
+    assert len(set(seeds.tolist())) == 40
+
+
+def _high_phase_bin():
+    from prlearn.geometry.phase import PhaseBin
+
+    return PhaseBin(1, (104.0, 138.0), (108.0, 134.0))
+
+
+def test_sensor_draws_stay_in_their_ranges_and_follow_the_views_seed():
+    ranges = SensorRanges(psf_sigma_px=(0.5, 2.0), read_noise_e=(10.0, 50.0), peak_fraction=(0.2, 0.9),
+                          bias_dn=(80.0, 120.0), background_e=(0.0, 20.0))
+    radiance = np.zeros((30, 24, 24), dtype=np.float32)
+    radiance[:, 8:16, 9:15] = 1.0
+    seeds = np.arange(30, dtype=np.uint64) * 7919
+    images, drawn = ranges.images(radiance, seeds, 3)
+    assert images.shape == (90, 24, 24) and images.dtype == np.uint16
+    for name, values in drawn.items():
+        lo, hi = getattr(ranges, name)
+        assert values.shape == (90,) and lo <= values.min() and values.max() <= hi, name
+    again, _ = ranges.images(radiance[5:6], seeds[5:6], 3)  # one view alone: the same three images
+    assert np.array_equal(again, images[15:18])
+    peak_dn = images.reshape(90, -1).max(axis=1) - drawn["bias_dn"]
+    assert np.corrcoef(peak_dn, drawn["peak_fraction"])[0, 1] > 0.95  # auto exposure puts the peak there
+    with pytest.raises(PrlearnError, match="stream.sensors.read_noise_e"):
+        SensorRanges(read_noise_e=(10.0, 5.0))
+
+
+def test_resuming_with_other_stream_settings_is_refused(stream_spec, dataset):
+    module = StreamDataModule(stream_spec, dataset, 0, SETTINGS, ("crisp",))
+    state = module.state_dict()
+    StreamDataModule(stream_spec, dataset, 0, SETTINGS, ("crisp",)).load_state_dict(state)
+    other = StreamDataModule(stream_spec, dataset, 0, StreamSettings(spp=8), ("crisp",))
+    with pytest.raises(PrlearnError, match="stream: the checkpoint was trained on the stream"):
+        other.load_state_dict(state)
+
+
+def test_a_network_trained_on_the_stream_alone_learns(tmp_path):
+    from prlearn.render.store import StoredDataset
+    from prlearn.tasks.learning import run_evaluate, run_train
+    from tests.composed import composed
+
+    cfg = composed("train", "experiment=smoke", "data.source=stream", f"paths.renders={tmp_path}/renders",
+                   "dataset.name=smoke_eval", "dataset.splits={train:0.0,val:0.5,test:0.5}",
+                   "dataset.images_per_object_per_bin=8", "progress=false",
+                   "eval.extent_sweep.images_per_object_per_bin=2", "eval.novelty.images_per_object_per_bin=2")
+    run = run_train(cfg, tmp_path / "run")
+    store = StoredDataset.open(tmp_path / "renders" / "smoke_eval")
+    assert not (store.manifest["split"] == "train").any()  # no training PNG was written
+    report = run_evaluate(run, progress=False)
+    assert report["accuracy"] > 2.0 / 6  # chance is 1/6
