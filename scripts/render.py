@@ -16,7 +16,8 @@ from prlearn.tasks.render import run_render
 @user_errors_exit
 def main(cfg: DictConfig) -> None:
     report, sheet = run_render(plain(cfg))
-    print(f"rendered {report.rendered} images ({report.skipped} already done) with {report.variant} into {report.path}")
+    print(f"rendered {report.rendered} images ({report.skipped} already done) with {report.variant} into {report.path}"
+          f"; {report.redrawn} views drawn again (no lit surface)")
     if sheet is not None:
         print(f"manifest: {report.path / 'manifest.csv'}\ncontact sheet: {sheet}")
     else:

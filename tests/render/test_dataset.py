@@ -148,3 +148,28 @@ def test_a_foreign_folder_is_neither_written_nor_deleted(tiny_spec, overwrite):
     with pytest.raises(PrlearnError, match="exists and is not a prlearn dataset"):
         render_dataset(spec, overwrite=overwrite, progress=False)
     assert sorted(p.name for p in spec.path.iterdir()) == ["thesis.tex"]
+
+
+def test_views_without_a_lit_surface_are_drawn_again_and_still_re_render_alone(tiny_spec):
+    """Dawn at 104-138 deg phase: some views see only its shadowed side; none may stay a pure-noise image."""
+    from prlearn.geometry.phase import PhaseBin
+    from prlearn.render.dataset import image_seed
+    from prlearn.render.store import StoredDataset
+
+    spec = tiny_spec(name="lit", objects=("dawn",), images_per_object_per_bin=30, split_fractions=(1.0, 0.0, 0.0),
+                     bins=(PhaseBin(0, (104.0, 138.0), (108.0, 134.0)),))
+    report = render_dataset(spec, progress=False)
+    manifest = StoredDataset.open(spec.path).manifest
+    assert report.redrawn > 0 and (manifest["radiance_peak"] > 0).all()
+    redrawn = [i for i in range(30) if int(manifest["seed"][i]) != image_seed(spec.seed, "dawn", 0, "train", i)]
+    assert 0 < len(redrawn) <= report.redrawn  # a view may be drawn again more than once
+    from prlearn.catalog import load_catalog, select_objects
+    from prlearn.render.views import ViewSampling, sample_views
+
+    dawn = select_objects(load_catalog(), ["dawn"])[0]
+    i = redrawn[0]  # its geometry is the one its recorded seed draws
+    view = sample_views([int(manifest["seed"][i])], [ViewSampling((104.0, 138.0), spec.extent_px, spec.max_offset_px)],
+                        spec.camera, dawn.bounding_radius_m)
+    assert np.allclose(view.pos_cam[0], [manifest[f"pos_{a}"][i] for a in "xyz"])
+    again = render_dataset(spec, progress=False)  # the finished dataset is kept as it is
+    assert again.rendered == 0 and again.skipped == 30

@@ -33,7 +33,7 @@ import yaml
 from tqdm import tqdm
 
 from prlearn.catalog import CatalogObject, load_catalog, select_objects
-from prlearn.errors import require
+from prlearn.errors import PrlearnError, require
 from prlearn.files import atomic_write_text, atomic_writer, remove_stale_temporaries, write_csv, write_png
 from prlearn.geometry.camera import PinholeCamera
 from prlearn.geometry.phase import projected_sun_direction
@@ -54,10 +54,41 @@ MANIFEST_COLUMNS = [
 ]
 
 
-def image_seed(dataset_seed: int, object_name: str, bin_index: int, split: str, index: int) -> int:
-    """The 64-bit seed of one image (see the module docstring)."""
+#: The lock's ``views`` entry: every view sees a lit surface (``render_lit``).
+LIT_VIEWS = "lit"
+#: Redraws of a view that sees no lit surface before the job gives up with an error.
+MAX_ATTEMPTS = 64
+
+
+def image_seed(dataset_seed: int, object_name: str, bin_index: int, split: str, index: int, attempt: int = 0) -> int:
+    """The 64-bit seed of one image (see the module docstring); ``attempt`` k > 0 is its k-th redraw."""
     entropy = [dataset_seed, zlib.crc32(object_name.encode()), bin_index, SPLITS.index(split), index]
-    return int(np.random.SeedSequence(entropy).generate_state(1, np.uint64)[0])
+    return int(np.random.SeedSequence(entropy + ([attempt] if attempt else [])).generate_state(1, np.uint64)[0])
+
+
+def render_lit(spec: DatasetSpec, chunk, renderer: Renderer) -> tuple[list[int], ViewBatch, RenderedViews, int]:
+    """Seeds, views and renders of a chunk in which every view sees a lit surface, and how many were redrawn.
+
+    A view with no lit surface (radiance peak 0: a boxy spacecraft at high phase, its sunlit
+    faces turned away) is drawn again from the seed of attempt 1, 2, ...; an image's
+    ``seed`` column is the seed it was finally drawn from, so it still re-renders alone.
+    """
+    seeds = [image_seed(spec.seed, o.name, b, s, i) for o, b, s, i in chunk]
+    rendered = renderer(_views(spec, chunk, seeds))
+    redrawn = 0
+    for attempt in range(1, MAX_ATTEMPTS + 1):
+        dark = np.flatnonzero(rendered.radiance.reshape(len(chunk), -1).max(axis=1) <= 0)
+        if not dark.size:
+            return seeds, _views(spec, chunk, seeds), rendered, redrawn
+        redrawn += dark.size
+        for i in dark:
+            o, b, s, index = chunk[i]
+            seeds[i] = image_seed(spec.seed, o.name, b, s, index, attempt)
+        again = renderer(_views(spec, [chunk[i] for i in dark], [seeds[i] for i in dark]))
+        rendered.radiance[dark], rendered.coverage[dark] = again.radiance, again.coverage
+    o, b, s, index = chunk[dark[0]]
+    raise PrlearnError(f"{o.name}: bin {b} {s} image {index} sees no lit surface in {MAX_ATTEMPTS} draws; "
+                       "is its whole phase range behind the object?")
 
 
 def sensor_rng(seed: int, sensor_name: str) -> np.random.Generator:
@@ -169,6 +200,8 @@ def _check_lock(spec: DatasetSpec, lock: dict, overwrite: bool) -> None:
 
 def _describe_difference(key: str, old: dict, new: dict) -> str:
     """A lock key that differs; for ``catalog`` also the objects whose meshes differ."""
+    if key == "views":
+        return "views (this dataset may hold views that see no lit surface, which are now drawn again)"
     if key != "catalog":
         return key
     if not isinstance(old.get(key), dict):
@@ -191,6 +224,7 @@ class RenderReport:
     skipped: int
     complete: bool
     variant: str
+    redrawn: int = 0  # views drawn again because they saw no lit surface (``render_lit``)
 
 
 def render_dataset(spec: DatasetSpec, shard: int = 0, num_shards: int = 1, overwrite: bool = False,
@@ -201,7 +235,7 @@ def render_dataset(spec: DatasetSpec, shard: int = 0, num_shards: int = 1, overw
     catalog = select_objects(load_catalog(spec.catalog_path), list(spec.objects))
     variant = use_variant(spec.variant)
     meshes = {obj.name: obj.fingerprint() for obj in catalog}
-    _check_lock(spec, {**spec.lock(), "variant": variant, "catalog": meshes}, overwrite and shard == 0)
+    _check_lock(spec, {**spec.lock(), "variant": variant, "catalog": meshes, "views": LIT_VIEWS}, overwrite and shard == 0)
     remove_stale_temporaries(spec.path)
     chunks = plan(spec, catalog)
     mine = [(cid, c) for cid, c in enumerate(chunks) if cid % num_shards == shard]
@@ -209,26 +243,28 @@ def render_dataset(spec: DatasetSpec, shard: int = 0, num_shards: int = 1, overw
     total, rendered = sum(len(c) for _, c in mine), sum(len(c) for _, c in todo)
     with tqdm(total=total, initial=total - rendered, desc=f"render {spec.name}", unit="img",
               disable=not progress) as bar:
-        _render_chunks(spec, todo, variant, bar.update)
-    return RenderReport(spec.path, rendered, total - rendered, merge_manifest(spec, len(chunks)), variant)
+        redrawn = _render_chunks(spec, todo, variant, bar.update)
+    if redrawn:
+        log.info("%s: %d of %d views saw no lit surface and were drawn again", spec.name, redrawn, rendered)
+    return RenderReport(spec.path, rendered, total - rendered, merge_manifest(spec, len(chunks)), variant, redrawn)
 
 
-def _render_chunks(spec: DatasetSpec, todo: list, variant: str, done: Callable[[int], object]) -> None:
+def _render_chunks(spec: DatasetSpec, todo: list, variant: str, done: Callable[[int], object]) -> int:
     """Render chunks in order; a writer thread applies the sensors and writes each chunk's files.
 
     Sensor stages and PNG writes of one chunk overlap the rendering of the next (both release
     the GIL); at most two chunks wait for the writer, so memory stays flat.
     """
     renderers: dict[str, Renderer] = {}
+    redrawn_total = 0
     with ThreadPoolExecutor(max_workers=1) as writer:
         pending: list[tuple[Future, int]] = []
         for cid, chunk in todo:
             obj = chunk[0][0]
             if obj.name not in renderers:
                 renderers = {obj.name: make_renderer(obj, spec.camera, spec.spp, variant)}  # one scene at a time
-            seeds = [image_seed(spec.seed, o.name, b, s, i) for o, b, s, i in chunk]
-            views = _views(spec, chunk, seeds)
-            rendered = renderers[obj.name](views)
+            seeds, views, rendered, redrawn = render_lit(spec, chunk, renderers[obj.name])
+            redrawn_total += redrawn
             rows = manifest_rows(spec, chunk, seeds, views, rendered)
             pending.append((writer.submit(_write_chunk, spec, cid, rows, rendered), len(chunk)))
             while len(pending) > 2 or (pending and pending[0][0].done()):
@@ -238,6 +274,7 @@ def _render_chunks(spec: DatasetSpec, todo: list, variant: str, done: Callable[[
         for future, n in pending:
             future.result()
             done(n)
+    return redrawn_total
 
 
 def merge_manifest(spec: DatasetSpec, num_chunks: int) -> bool:
