@@ -10,7 +10,10 @@ import numpy as np
 import pytest
 
 from prlearn.coi.study import METHODS, StudyConfig, run_study
+from prlearn.errors import PrlearnError
 from prlearn.render import render_dataset
+from prlearn.tasks.coi_bias import run_coi_bias
+from tests.composed import composed
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -45,16 +48,20 @@ def test_summary_covers_every_group_and_method(study):
     assert first["mean_urad"] == pytest.approx(first["mean_px"] * 100, rel=0.05)  # 10 um / 0.1 m = 100 urad/px
 
 
-def _script(tmp_path, *overrides):
-    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+def _tiny(tmp_path) -> list[str]:
     variant = os.environ.get("PRLEARN_TEST_VARIANT")
     extra = [f"render.variant={variant}", f"analytic.render_check.variant={variant}"] if variant else []
-    tiny = ["dataset.name=coi", "dataset.objects=[bennu,voyager]", "dataset.images_per_object_per_bin=8",
+    return ["dataset.name=coi", "dataset.objects=[bennu,voyager]", "dataset.images_per_object_per_bin=8",
             "camera.width=32", "camera.height=32", "dataset.extent_px=[12,24]", "render.spp=4",
             "analytic.render_check.size_px=40", "analytic.render_check.spp=8", "analytic.primitives.n_attitudes=6",
             "analytic.primitives.resolution=24", "analytic.primitives.phase_step_deg=45", "progress=false",
-            f"paths.renders={tmp_path}/renders", f"paths.outputs={tmp_path}/outputs", f"hydra.run.dir={tmp_path}/run"]
-    return subprocess.run([sys.executable, str(ROOT / "scripts" / "coi_bias.py"), *tiny, *extra, *overrides],
+            f"paths.renders={tmp_path}/renders", f"paths.outputs={tmp_path}/outputs", *extra]
+
+
+def _script(tmp_path, *overrides):
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    return subprocess.run([sys.executable, str(ROOT / "scripts" / "coi_bias.py"), *_tiny(tmp_path),
+                           f"hydra.run.dir={tmp_path}/run", *overrides],
                           capture_output=True, text=True, cwd=tmp_path, env=env, timeout=600)
 
 
@@ -73,11 +80,13 @@ def test_coi_bias_script_writes_tables_figures_and_report(tmp_path):
 
 
 @pytest.mark.parametrize("override, message", [
-    ("+study.colour=red", "error: study: unknown key(s) ['colour']"),
-    ("dataset.images_per_object_per_bin=0", "error: dataset.images_per_object_per_bin: must be >= 1"),
+    ("+study.colour=red", "study: unknown key(s) ['colour']"),
+    ("dataset.images_per_object_per_bin=0", "dataset.images_per_object_per_bin: must be >= 1"),
 ])
 def test_bad_config_is_one_line_before_any_work(tmp_path, override, message):
-    result = _script(tmp_path, override)
-    assert result.returncode == 2
-    assert result.stderr.strip().splitlines()[-1].startswith(message)
-    assert not (tmp_path / "run" / "sphere_offsets.png").exists()
+    out = tmp_path / "run"
+    out.mkdir()
+    with pytest.raises(PrlearnError) as info:
+        run_coi_bias(composed("coi_bias", *_tiny(tmp_path), override), out)
+    assert str(info.value).startswith(message) and "\n" not in str(info.value)
+    assert not (out / "sphere_offsets.png").exists()

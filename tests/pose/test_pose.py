@@ -15,6 +15,8 @@ from prlearn.pose.keyfeatures import KeyFeatureModel, manual_model
 from prlearn.pose.scenario import CameraConfig, ScenarioConfig, ground_truth
 from prlearn.pose.target import deos_like_target
 from prlearn.pose.tracker import TrackerConfig, project, solve_pose
+from prlearn.tasks.pose import run_pose
+from tests.composed import composed
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -132,8 +134,9 @@ def test_pose_script_runs_both_tests_end_to_end(tmp_path):
     assert "| model |" in result.stdout and "PnP" in result.stdout
 
 
-def test_pose_script_bad_config_is_one_line(tmp_path):
-    result = _pose_script(tmp_path, "tests=[docking]")
-    assert result.returncode == 2 and result.stderr.strip().splitlines()[-1].startswith("error: tests:")
-    result = _pose_script(tmp_path, "models=[sift]", "tests=[approach]")
-    assert result.returncode == 2 and "sift" in result.stderr.strip().splitlines()[-1]
+def test_pose_bad_config_is_one_line(tmp_path):
+    with pytest.raises(PrlearnError, match="^tests: "):
+        run_pose(composed("pose", "tests=[docking]"), tmp_path)
+    with pytest.raises(PrlearnError, match="sift") as info:
+        run_pose(composed("pose", "models=[sift]", "tests=[approach]", "camera.render_width=256"), tmp_path)
+    assert "\n" not in str(info.value)

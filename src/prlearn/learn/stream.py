@@ -89,7 +89,7 @@ def worker_blocks(batches: range, per_block: int, worker: int = 0, workers: int 
 
 
 class StreamedViews(IterableDataset):
-    """An endless-by-epoch stream of training batches (images [B, 1, H, W], labels [B]) of one bin.
+    """One epoch of streamed training batches (images [B, 1, H, W], labels [B]) of one bin per iteration.
 
     ``dataset``: the run's dataset spec (camera, bins, extents, offsets, catalog, variant);
     its ``spp`` is replaced by the stream's. ``normalize``: when given (the network's input
@@ -108,12 +108,12 @@ class StreamedViews(IterableDataset):
         self.dataset, self.bin_index, self.settings, self.seed = dataset, bin_index, settings, seed
         self.normalize, self.rank, self.world, self.outliers = normalize, rank, world, outliers
         self.epoch = 0
-        self._renderers = None  # built in the process that iterates (a DataLoader worker has its own)
+        self._renderers = self.objects = None  # built in the process that iterates (a worker has its own)
         self.resampled = 0  # views with no lit surface replaced, in this process
 
     def __getstate__(self) -> dict:
         """What a DataLoader worker receives: the settings, not the scenes (each process builds its own)."""
-        return {**self.__dict__, "_renderers": None}
+        return {**self.__dict__, "_renderers": None, "objects": None}
 
     def __len__(self) -> int:
         """Batches per epoch of this rank (all its workers together)."""
