@@ -117,3 +117,15 @@ def test_a_network_trained_on_the_stream_alone_learns(tmp_path):
     assert not (store.manifest["split"] == "train").any()  # no training PNG was written
     report = run_evaluate(run, progress=False)
     assert report["accuracy"] > 2.0 / 6  # chance is 1/6
+
+
+def test_the_data_module_streams_the_epoch_the_trainer_is_at(stream_spec, dataset):
+    """A fit resumed from a checkpoint at epoch e (the trainer's current_epoch) draws epoch e's batches."""
+    from types import SimpleNamespace
+
+    module = StreamDataModule(stream_spec, dataset, 0, SETTINGS, ("crisp",))
+    module.setup()
+    module.trainer = SimpleNamespace(current_epoch=3, global_rank=0, world_size=1)
+    first = next(iter(module.train_dataloader()))
+    expected = StreamedViews(stream_spec, 0, SETTINGS, seed=0).batch(3 * SETTINGS.batches_per_epoch)
+    assert torch.equal(first[0], expected[0]) and module.train_images_per_epoch == 6 * 2 * 2 * 2
