@@ -38,7 +38,7 @@ import torch
 from torch.utils.data import DataLoader, IterableDataset, get_worker_info
 
 from prlearn.catalog import load_catalog, select_objects
-from prlearn.errors import PrlearnError, require
+from prlearn.errors import require
 from prlearn.learn.data import BinImages, CropSource, batch_loader, load_bin
 from prlearn.render.sensor import SensorRanges
 from prlearn.render.spec import DatasetSpec
@@ -49,8 +49,6 @@ from prlearn.schema import plain
 STREAM_TAG = 0x5743_5452  # "STRW"
 #: Last entropy word of the Generator that picks a batch's outlier images.
 OUTLIER_WORD = 0x4F55_544C  # "OUTL"
-#: Resampling attempts for a view with no lit surface before giving up with an error.
-MAX_ATTEMPTS = 64
 
 
 @dataclass(frozen=True)
@@ -174,30 +172,26 @@ class StreamedViews(IterableDataset):
 
     def _lit_views(self, obj, batches: range) -> tuple[np.ndarray, np.ndarray]:
         """Radiance [V, H, W] and seeds [V] of the object's views in ``batches`` (batch-major), each lit."""
+        from prlearn.render.dataset import render_lit
         from prlearn.render.views import ViewSampling
 
         spec, b = self.dataset, self.dataset.bins[self.bin_index]
         sampling = ViewSampling(b.range_for_split("train"), spec.extent_px, spec.max_offset_px)
         n = self.settings.views_per_object
         keys = [(g, j) for g in batches for j in range(n)]
-        seeds = np.array([view_seed(self.seed, self.bin_index, g, obj.name, j) for g, j in keys], dtype=np.uint64)
-        radiance = self._render(obj, seeds, sampling)
-        for attempt in range(1, MAX_ATTEMPTS + 1):
-            dark = np.flatnonzero(radiance.reshape(len(keys), -1).max(axis=1) <= 0)
-            if not dark.size:
-                return radiance, seeds
-            self.resampled += dark.size
-            seeds[dark] = [view_seed(self.seed, self.bin_index, keys[i][0], obj.name, keys[i][1], attempt) for i in dark]
-            radiance[dark] = self._render(obj, seeds[dark], sampling)
-        raise PrlearnError(f"{obj.name}: no lit surface in {MAX_ATTEMPTS} views of bin {self.bin_index}; "
-                           "is the sun behind it over the whole phase range?")
+        seeds, rendered, redrawn = render_lit(
+            len(keys), lambda i, attempt: view_seed(self.seed, self.bin_index, keys[i][0], obj.name, keys[i][1], attempt),
+            lambda rows, seeds: self._render(obj, seeds, sampling),
+            lambda i: f"{obj.name}: streamed view {keys[i]} of bin {self.bin_index}")
+        self.resampled += redrawn
+        return rendered.radiance, np.array(seeds, dtype=np.uint64)
 
-    def _render(self, obj, seeds: np.ndarray, sampling) -> np.ndarray:
+    def _render(self, obj, seeds: list[int], sampling):
         from prlearn.render.views import sample_views
 
         views = sample_views([int(s) for s in seeds], [sampling] * len(seeds), self.dataset.camera,
                              obj.bounding_radius_m)
-        return self._renderers[obj.name](views).radiance
+        return self._renderers[obj.name](views)
 
 
 class StreamDataModule(CropSource):

@@ -66,28 +66,30 @@ def image_seed(dataset_seed: int, object_name: str, bin_index: int, split: str, 
     return int(np.random.SeedSequence(entropy + ([attempt] if attempt else [])).generate_state(1, np.uint64)[0])
 
 
-def render_lit(spec: DatasetSpec, chunk, renderer: Renderer) -> tuple[list[int], ViewBatch, RenderedViews, int]:
-    """Seeds, views and renders of a chunk in which every view sees a lit surface, and how many were redrawn.
+def render_lit(n: int, seed_of: Callable[[int, int], int], render: Callable[[list[int], list[int]], RenderedViews],
+               describe: Callable[[int], str]) -> tuple[list[int], RenderedViews, int]:
+    """Render views 0..n-1, each seeing a lit surface; returns their final seeds, the renders and the redraw count.
 
-    A view with no lit surface (radiance peak 0: a boxy spacecraft at high phase, its sunlit
-    faces turned away) is drawn again from the seed of attempt 1, 2, ...; an image's
-    ``seed`` column is the seed it was finally drawn from, so it still re-renders alone.
+    View i is drawn from ``seed_of(i, 0)``; a view with no lit surface (radiance peak 0: a
+    boxy spacecraft at high phase, its sunlit faces turned away) is drawn again from
+    ``seed_of(i, 1)``, ``seed_of(i, 2)``, ... ``render(indices, seeds)`` renders the views at
+    ``indices`` from those seeds; an image does not depend on the views that share its pass,
+    so a redrawn view's render is the one its final seed gives alone. ``describe(i)`` names
+    view i in the error raised after ``MAX_ATTEMPTS`` dark draws.
     """
-    seeds = [image_seed(spec.seed, o.name, b, s, i) for o, b, s, i in chunk]
-    rendered = renderer(_views(spec, chunk, seeds))
+    seeds = [seed_of(i, 0) for i in range(n)]
+    rendered = render(list(range(n)), seeds)
     redrawn = 0
     for attempt in range(1, MAX_ATTEMPTS + 1):
-        dark = np.flatnonzero(rendered.radiance.reshape(len(chunk), -1).max(axis=1) <= 0)
+        dark = np.flatnonzero(rendered.radiance.reshape(n, -1).max(axis=1) <= 0)
         if not dark.size:
-            return seeds, _views(spec, chunk, seeds), rendered, redrawn
+            return seeds, rendered, redrawn
         redrawn += dark.size
         for i in dark:
-            o, b, s, index = chunk[i]
-            seeds[i] = image_seed(spec.seed, o.name, b, s, index, attempt)
-        again = renderer(_views(spec, [chunk[i] for i in dark], [seeds[i] for i in dark]))
+            seeds[i] = seed_of(int(i), attempt)
+        again = render(dark.tolist(), [seeds[i] for i in dark])
         rendered.radiance[dark], rendered.coverage[dark] = again.radiance, again.coverage
-    o, b, s, index = chunk[dark[0]]
-    raise PrlearnError(f"{o.name}: bin {b} {s} image {index} sees no lit surface in {MAX_ATTEMPTS} draws; "
+    raise PrlearnError(f"{describe(int(dark[0]))} sees no lit surface in {MAX_ATTEMPTS} draws; "
                        "is its whole phase range behind the object?")
 
 
@@ -180,6 +182,23 @@ def make_renderer(obj: CatalogObject, camera: PinholeCamera, spp: int, variant: 
     return ReferenceRenderer(obj, camera, spp).render
 
 
+def _render_chunk_lit(spec: DatasetSpec, chunk, renderer: Renderer) -> tuple[list[int], RenderedViews, int]:
+    """A chunk's renders, every view lit (:func:`render_lit`); the manifest's ``seed`` is each view's final seed,
+    so every image still re-renders alone."""
+    def seed_of(i: int, attempt: int) -> int:
+        obj, b, split, index = chunk[i]
+        return image_seed(spec.seed, obj.name, b, split, index, attempt)
+
+    def render(rows: list[int], seeds: list[int]) -> RenderedViews:
+        return renderer(_views(spec, [chunk[i] for i in rows], seeds))
+
+    def describe(i: int) -> str:
+        obj, b, split, index = chunk[i]
+        return f"{obj.name}: bin {b} {split} image {index}"
+
+    return render_lit(len(chunk), seed_of, render, describe)
+
+
 def _check_lock(spec: DatasetSpec, lock: dict, overwrite: bool) -> None:
     """Create the dataset folder with its lock, or check an existing one's lock against this job's."""
     path = spec.path / "config.yaml"
@@ -263,7 +282,8 @@ def _render_chunks(spec: DatasetSpec, todo: list, variant: str, done: Callable[[
             obj = chunk[0][0]
             if obj.name not in renderers:
                 renderers = {obj.name: make_renderer(obj, spec.camera, spec.spp, variant)}  # one scene at a time
-            seeds, views, rendered, redrawn = render_lit(spec, chunk, renderers[obj.name])
+            seeds, rendered, redrawn = _render_chunk_lit(spec, chunk, renderers[obj.name])
+            views = _views(spec, chunk, seeds)
             redrawn_total += redrawn
             rows = manifest_rows(spec, chunk, seeds, views, rendered)
             pending.append((writer.submit(_write_chunk, spec, cid, rows, rendered), len(chunk)))
