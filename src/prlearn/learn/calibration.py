@@ -4,7 +4,7 @@ Guo, Pleiss, Sun and Weinberger (2017), "On calibration of modern neural network
 section 4.2: divide the logits z by a temperature T > 0 fitted to minimise the negative
 log-likelihood on held-out (validation) images. Accuracy is unchanged (argmax of z / T is
 argmax of z); only the confidence moves. Each bin stores its T in
-``RUN/bin<k>/calibration.json``; :func:`prlearn.learn.evaluation.load_recognizer` applies
+``RUN/bin<k>/calibration.json``; :func:`prlearn.learn.checkpoints.load_recognizer` applies
 it inside the networks, so the ONNX export carries it too.
 """
 
