@@ -11,6 +11,4 @@ trainer:
   max_epochs: 48
   accelerator: auto
 warm_epochs: 48
-eval:
-  extent_sweep: {extent_px: [2, 48], images_per_object_per_bin: 100, seed: 1001}
-  novelty: {images_per_object_per_bin: 100, seed: 2002}
+# The evaluation sets are quick_stream's: they share the dataset name (quick_eval), so their sizes must match.
