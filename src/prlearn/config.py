@@ -157,24 +157,29 @@ def train_settings(cfg: dict) -> TrainSettings:
         progress=bool(cfg.get("progress", True)))
 
 
+def with_renders(cfg: dict, renders: str | Path | None) -> dict:
+    """``cfg`` with its datasets under ``renders`` (``paths.renders``); unchanged for None."""
+    return cfg if renders is None else {**cfg, "paths": {**cfg["paths"], "renders": str(renders)}}
+
+
 def eval_settings(run_cfg: dict, renders: str | Path | None = None) -> EvalSettings:
     """The evaluation of a run, from its saved ``config.yaml`` (``renders``: another datasets root)."""
-    cfg = run_cfg if renders is None else {**run_cfg, "paths": {**run_cfg["paths"], "renders": str(renders)}}
+    cfg = with_renders(run_cfg, renders)
     settings = dict(cfg["eval"])
     name, test_only = cfg["dataset"]["name"], {"train": 0.0, "val": 0.0, "test": 1.0}
+    test = dataset_spec(cfg)
     sweep = settings.pop("sensor_sweep", None)
     if sweep is not None:
         sweep = dict(sweep)
-        nominal = dataset_spec(cfg).sensors
-        which = sweep.pop("nominal", nominal[0].name)
-        require(which in [s.name for s in nominal], f"eval.sensor_sweep.nominal: {which!r} is not one of the run's sensors")
-        plan = SensorSweep(next(s for s in nominal if s.name == which),
-                           {p: tuple(float(v) for v in sweep.pop(p)) for p in SWEPT if p in sweep},
+        which = sweep.pop("nominal", test.sensors[0].name)
+        nominal = [s for s in test.sensors if s.name == which]
+        require(nominal, f"eval.sensor_sweep.nominal: {which!r} is not one of the run's sensors")
+        plan = SensorSweep(nominal[0], {p: tuple(float(v) for v in sweep.pop(p)) for p in SWEPT if p in sweep},
                            tuple(dict(c) for c in sweep.pop("combined", None) or ()))
         spec = dataset_spec(cfg, name=f"{name}_sensors", splits=test_only, **sweep)
         settings["sensor_sweep"] = (replace(spec, sensors=plan.sensors()), plan)
     return build(EvalSettings, {
-        "test": dataset_spec(cfg),
+        "test": test,
         "extent": dataset_spec(cfg, name=f"{name}_extent", splits=test_only, **settings.pop("extent_sweep")),
         "novel": dataset_spec(cfg, name=f"{name}_novel", splits=test_only, objects=[], catalog_path="novel",
                               **settings.pop("novelty")),

@@ -54,13 +54,17 @@ def test_experiment_builds_dataset_network_recipe_trainer_and_evaluation(experim
     assert evaluation.test == settings.dataset and evaluation.novel.catalog_path == "novel"
 
 
-@pytest.mark.parametrize("trainer", TRAINERS)
-def test_every_trainer_option_composes_into_lightning_arguments(trainer):
+@pytest.mark.parametrize("trainer, expected", [
+    ("cpu", {"accelerator": "cpu", "devices": 1, "strategy": "auto"}),
+    ("gpu", {"accelerator": "gpu", "devices": 1, "strategy": "auto"}),
+    ("ddp", {"accelerator": "gpu", "devices": 2, "strategy": "ddp"}),
+])
+def test_every_trainer_option_composes_into_lightning_arguments(trainer, expected, tmp_path):
     node = composed("train", f"trainer={trainer}")["trainer"]
     assert node["_target_"] == "lightning.Trainer" and node["max_epochs"] >= 1
-    if trainer == "cpu":
-        assert isinstance(build_trainer(train_settings(composed("train")), Path("/tmp/x"), 0),
-                          L.Trainer)
+    assert {k: node[k] for k in expected} == expected
+    if trainer == "cpu":  # the others need GPUs to instantiate
+        assert isinstance(build_trainer(train_settings(composed("train")), tmp_path, 0), L.Trainer)
 
 
 def test_adding_early_stopping_is_a_config_choice(tmp_path):

@@ -78,8 +78,7 @@ class BinImages(Dataset):
         """A whole batch in one read (the DataLoader's batched fetch; :func:`batch_loader` passes it through
         as is): images [B, 1, H, W] / 65535 and labels [B], the same values as item by item."""
         rows = np.asarray(indices, dtype=np.int64)
-        stack = self.images[rows] if self.images is not None else np.stack([self.image(i) for i in rows])
-        return torch.from_numpy(to_unit(stack))[:, None], torch.from_numpy(self.labels[rows])
+        return torch.from_numpy(self.unit_images(rows)), torch.from_numpy(self.labels[rows])
 
     def subset(self, rows: np.ndarray) -> BinImages:
         """The items at ``rows`` (indices), in that order."""
@@ -95,12 +94,14 @@ class BinImages(Dataset):
 
     def tensors(self) -> tuple[torch.Tensor, torch.Tensor]:
         """All images [N, 1, H, W] float32 and labels [N] (for evaluation)."""
-        stack = self.images if self.images is not None else np.stack([self.image(i) for i in range(len(self))])
-        return torch.from_numpy(to_unit(stack))[:, None], torch.from_numpy(self.labels)
+        return torch.from_numpy(self.unit_images()), torch.from_numpy(self.labels)
 
-    def unit_images(self, rows: np.ndarray) -> np.ndarray:
-        """Images [len(rows), 1, H, W] float32 (value / 65535) at these item indices."""
-        stack = self.images[rows] if self.images is not None else np.stack([self.image(i) for i in rows])
+    def unit_images(self, rows: np.ndarray | None = None) -> np.ndarray:
+        """Images [len(rows), 1, H, W] float32 (value / 65535) at these item indices (None: every item)."""
+        if self.images is not None:
+            stack = self.images if rows is None else self.images[rows]
+        else:
+            stack = np.stack([self.image(i) for i in (range(len(self)) if rows is None else rows)])
         return to_unit(stack)[:, None]
 
 

@@ -83,10 +83,11 @@ def predict_all(predict: Predictor, data: BinImages, batch_size: int, progress: 
 
 @dataclass(frozen=True)
 class EvalSettings:
-    """What evaluating a run needs (its ``eval`` and ``data.sensors`` config, and its three test sets).
+    """What evaluating a run needs (its ``eval`` and ``data.sensors`` config, and its test sets).
 
     ``test``: the run's own dataset (its ``test`` split is used); ``extent``: the test-only
-    extent sweep; ``novel``: test-only images of the held-out objects.
+    extent sweep; ``novel``: test-only images of the held-out objects; ``sensor_sweep``: the
+    test-only sweep dataset and its sensors (``prlearn.learn.robustness``), or None.
     """
 
     test: DatasetSpec

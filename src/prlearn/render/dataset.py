@@ -264,7 +264,7 @@ def render_dataset(spec: DatasetSpec, shard: int = 0, num_shards: int = 1, overw
               disable=not progress) as bar:
         redrawn = _render_chunks(spec, todo, variant, bar.update)
     if redrawn:
-        log.info("%s: %d of %d views saw no lit surface and were drawn again", spec.name, redrawn, rendered)
+        log.info("%s: %d redraws of views that saw no lit surface, among %d views", spec.name, redrawn, rendered)
     return RenderReport(spec.path, rendered, total - rendered, merge_manifest(spec, len(chunks)), variant, redrawn)
 
 

@@ -63,24 +63,39 @@ class SensorModel:
     def electrons(self, blurred: np.ndarray) -> np.ndarray:
         """Expected electrons per pixel for blurred radiance images [N, H, W]."""
         if self.exposure == "auto":
-            peak = blurred.reshape(len(blurred), -1).max(axis=1)
-            k = np.where(peak > 0, self.peak_fraction * self.full_well_e / np.maximum(peak, 1e-300), 0.0)
-            return blurred * k[:, None, None]
+            return blurred * auto_exposure(blurred, self.peak_fraction, self.full_well_e)[:, None, None]
         return blurred * float(self.exposure)
 
-    def apply(self, radiance: np.ndarray, rngs: list[np.random.Generator], background_e: float = 0.0) -> np.ndarray:
-        """Sensor images (uint16 DN) [N, H, W] from clean radiance [N, H, W], one Generator per image.
-
-        ``background_e``: a uniform stray-light level (electrons per pixel) added to the signal
-        before the shot noise; the auto exposure sets the object's peak without it.
-        """
-        expected = self.electrons(self.blur(radiance)) + background_e
+    def apply(self, radiance: np.ndarray, rngs: list[np.random.Generator]) -> np.ndarray:
+        """Sensor images (uint16 DN) [N, H, W] from clean radiance [N, H, W], one Generator per image."""
+        expected = self.electrons(self.blur(radiance))
         out = np.empty(expected.shape, dtype=np.uint16)
         gain = self.full_well_e / self.max_dn
         for i, rng in enumerate(rngs):
             e = rng.poisson(expected[i]) + rng.normal(0.0, self.read_noise_e, expected[i].shape)
-            out[i] = np.clip(np.rint(e / gain + self.bias_dn), 0, self.max_dn)
+            out[i] = quantise(e, gain, self.bias_dn, self.max_dn)
         return out
+
+
+def auto_exposure(blurred: np.ndarray, peak_fraction, full_well_e: float) -> np.ndarray:
+    """Electrons per unit radiance [N] that put each blurred image's [N, H, W] brightest pixel at
+    ``peak_fraction`` (one value, or one per image) of the full well; 0 for an all-dark image."""
+    peak = blurred.reshape(len(blurred), -1).max(axis=1)
+    return np.where(peak > 0, peak_fraction * full_well_e / np.maximum(peak, 1e-300), 0.0)
+
+
+def quantise(electrons: np.ndarray, gain: float, bias_dn, max_dn: int) -> np.ndarray:
+    """DN = round(e / gain + bias), clipped to [0, max_dn] (float values, ready for uint16)."""
+    return np.clip(np.rint(electrons / gain + bias_dn), 0, max_dn)
+
+
+#: The fields of :class:`SensorRanges` drawn per image, in the order their uniform numbers are drawn.
+RANGED = ("psf_sigma_px", "read_noise_e", "peak_fraction", "bias_dn", "background_e")
+
+#: Second entropy word of a randomised sensor's Generator (the view's geometry uses the seed alone).
+SENSOR_STREAM = 0x53454E53  # "SENS"
+#: Expected electrons below which :meth:`SensorRanges.images` draws exact Poisson shot noise.
+POISSON_BELOW = 10.0
 
 
 @dataclass(frozen=True)
@@ -101,16 +116,15 @@ class SensorRanges:
     bits: int = 16
 
     def __post_init__(self) -> None:
-        for name in ("psf_sigma_px", "read_noise_e", "peak_fraction", "bias_dn", "background_e"):
+        for name in RANGED:
             lo, hi = getattr(self, name)
             require(0 <= lo <= hi, f"stream.sensors.{name}: need 0 <= min <= max, got [{lo}, {hi}]")
         require(self.peak_fraction[1] <= 1 and self.peak_fraction[0] > 0, "stream.sensors.peak_fraction: must lie in (0, 1]")
 
     def draw(self, rng: np.random.Generator, count: int) -> dict[str, np.ndarray]:
         """``count`` sensors' parameters (arrays [count] per range field), drawn from ``rng``."""
-        u = rng.random((count, 5))
-        names = ("psf_sigma_px", "read_noise_e", "peak_fraction", "bias_dn", "background_e")
-        return {name: lo + u[:, k] * (hi - lo) for k, name in enumerate(names) for lo, hi in [getattr(self, name)]}
+        u = rng.random((count, len(RANGED)))
+        return {name: lo + u[:, k] * (hi - lo) for k, name in enumerate(RANGED) for lo, hi in [getattr(self, name)]}
 
     def images(self, radiance: np.ndarray, seeds: np.ndarray, draws: int) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """``draws`` sensor images (uint16 DN) per clean radiance image [N, H, W], at rows i * draws + d, and the
@@ -127,15 +141,13 @@ class SensorRanges:
         """
         n, h, w = radiance.shape
         rngs = [np.random.default_rng([int(seed), SENSOR_STREAM]) for seed in seeds]
-        p = {key: np.concatenate(values) for key, values in zip(
-            ("psf_sigma_px", "read_noise_e", "peak_fraction", "bias_dn", "background_e"),
-            zip(*(self.draw(rng, draws).values() for rng in rngs)))}
+        drawn = [self.draw(rng, draws) for rng in rngs]
+        p = {name: np.concatenate([d[name] for d in drawn]) for name in RANGED}
         z = np.concatenate([rng.standard_normal((draws, h, w), dtype=np.float32) for rng in rngs])
         source = radiance.astype(np.float64)
         blurred = np.stack([gaussian_filter(source[k // draws], p["psf_sigma_px"][k], mode="constant")
                             for k in range(n * draws)])
-        peak = blurred.reshape(n * draws, -1).max(axis=1)
-        scale = np.where(peak > 0, p["peak_fraction"] * self.full_well_e / np.maximum(peak, 1e-300), 0.0)
+        scale = auto_exposure(blurred, p["peak_fraction"], self.full_well_e)
         e = blurred * scale[:, None, None] + p["background_e"][:, None, None]
         read = p["read_noise_e"][:, None, None]
         signal = e + z * np.sqrt(e + read**2)
@@ -143,14 +155,7 @@ class SensorRanges:
             low = e[k] < POISSON_BELOW
             signal[k][low] = rngs[k // draws].poisson(e[k][low]) + z[k][low] * read[k, 0, 0]
         gain = self.full_well_e / (2**self.bits - 1)
-        dn = np.clip(np.rint(signal / gain + p["bias_dn"][:, None, None]), 0, 2**self.bits - 1)
-        return dn.astype(np.uint16), p
-
-
-#: Second entropy word of a randomised sensor's Generator (the view's geometry uses the seed alone).
-SENSOR_STREAM = 0x53454E53  # "SENS"
-#: Expected electrons below which :meth:`SensorRanges.images` draws exact Poisson shot noise.
-POISSON_BELOW = 10.0
+        return quantise(signal, gain, p["bias_dn"][:, None, None], 2**self.bits - 1).astype(np.uint16), p
 
 
 DEFAULT_SENSORS = (

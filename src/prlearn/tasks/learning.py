@@ -11,7 +11,7 @@ from pathlib import Path
 
 from lightning.pytorch.utilities import rank_zero_only
 
-from prlearn.config import dataset_spec, eval_settings, train_settings
+from prlearn.config import dataset_spec, eval_settings, train_settings, with_renders
 from prlearn.learn.checkpoints import load_recognizer
 from prlearn.learn.evaluation import evaluate_run
 from prlearn.learn.export import export_recognizer, parity_images
@@ -47,9 +47,7 @@ def run_evaluate(run_dir: str | Path, source: str = "checkpoint", progress: bool
 def run_export(run_dir: str | Path, routing: str | None = None, renders: str | Path | None = None) -> dict:
     """Export a trained run to ``RUN/onnx/`` (``prlearn.learn.export``), checked on its own test images."""
     run_dir = Path(run_dir)
-    cfg = load_run_config(run_dir)
-    if renders is not None:
-        cfg = {**cfg, "paths": {**cfg["paths"], "renders": str(renders)}}
+    cfg = with_renders(load_run_config(run_dir), renders)
     images, phase_deg = parity_images(dataset_spec(cfg).path, cfg["data"]["sensors"][0])
     return export_recognizer(load_recognizer(run_dir, routing), run_dir / "onnx", images, phase_deg)
 
