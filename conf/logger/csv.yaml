@@ -1,5 +1,6 @@
 # Lightning loggers by name, each built with hydra.utils.instantiate and save_dir = the bin's folder.
+# MetricsCSVLogger is Lightning's CSV log that a resumed fit continues (prlearn.learn.logs).
 csv:
-  _target_: lightning.pytorch.loggers.CSVLogger
+  _target_: prlearn.learn.logs.MetricsCSVLogger
   name: logs
   version: ""

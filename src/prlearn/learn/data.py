@@ -252,6 +252,7 @@ class RecognitionDataModule(CropSource):
         self.splits: dict[str, BinImages] = {}
         self.outliers: BinImages | None = None
         self._train_crops: CropImages | None = None
+        self._order = torch.Generator().manual_seed(seed)  # the training order: each epoch draws from it
         self.normalize = normalize
 
     @property
@@ -277,7 +278,7 @@ class RecognitionDataModule(CropSource):
             require(not known, f"{self.outlier_dataset}: outlier dataset holds catalog object(s) {sorted(known)}")
 
     def _loader(self, data: BinImages | CropImages, shuffle: bool) -> DataLoader:
-        return batch_loader(data, self.batch_size, shuffle, self.seed, self.num_workers)
+        return batch_loader(data, self.batch_size, shuffle, self._order if shuffle else self.seed, self.num_workers)
 
     def train_set(self) -> BinImages | CropImages:
         """The training images (and outliers), as crops when ``normalize`` is given (made on first use)."""
@@ -307,12 +308,23 @@ class RecognitionDataModule(CropSource):
     def outlier_images(self) -> int:
         return 0 if self.outliers is None else len(self.outliers)
 
+    def state_dict(self) -> dict:
+        """The training order's generator, as a checkpoint saves it: a resumed fit shuffles its next epoch
+        as the uninterrupted fit would have."""
+        return {"order": self._order.get_state()}
+
+    def load_state_dict(self, state: dict) -> None:
+        if "order" in state:
+            self._order.set_state(state["order"])
 
 
-def batch_loader(data: BinImages | CropImages, batch_size: int, shuffle: bool, seed: int = 0, num_workers: int = 0) -> DataLoader:
+
+def batch_loader(data: BinImages | CropImages, batch_size: int, shuffle: bool, seed: int | torch.Generator = 0,
+                 num_workers: int = 0) -> DataLoader:
     """Batches (images [B, 1, H, W], labels [B]) of ``data``, each read in one piece (``__getitems__``);
-    shuffled by a generator seeded with ``seed``, the last partial batch dropped when shuffling."""
-    return DataLoader(data, batch_size=batch_size, shuffle=shuffle, generator=torch.Generator().manual_seed(seed),
+    shuffled by ``seed`` (a Generator, or a new one seeded with it), the last partial batch dropped when shuffling."""
+    generator = seed if isinstance(seed, torch.Generator) else torch.Generator().manual_seed(seed)
+    return DataLoader(data, batch_size=batch_size, shuffle=shuffle, generator=generator,
                       num_workers=num_workers, persistent_workers=num_workers > 0, collate_fn=_as_is,
                       drop_last=shuffle and len(data) > batch_size)
 

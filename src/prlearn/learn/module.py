@@ -145,6 +145,17 @@ class RecognizerModule(L.LightningModule):
         if self._train_on_crops:
             datamodule.normalize = copy.deepcopy(self.net.normalize).cpu()
 
+    def on_save_checkpoint(self, checkpoint: dict) -> None:
+        """Keep the random states training draws from (dropout: torch's global generator; the augmentation's
+        own), so a fit resumed from this checkpoint continues bit for bit."""
+        checkpoint["rng"] = {"torch": torch.get_rng_state(), "augment": self._augment_rng.get_state()}
+
+    def on_load_checkpoint(self, checkpoint: dict) -> None:
+        rng = checkpoint.get("rng")
+        if rng is not None:
+            torch.set_rng_state(rng["torch"])
+            self._augment_rng.set_state(rng["augment"])
+
     def on_before_batch_transfer(self, batch, dataloader_idx: int):
         """Augment training batches on the CPU, before they move to the accelerator (seeded, per bin)."""
         images, labels = batch

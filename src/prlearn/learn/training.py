@@ -6,8 +6,8 @@ Hydra nodes (``_target_`` plus arguments, ``conf/trainer``, ``conf/callbacks``,
 ``conf/logger``) built with ``hydra.utils.instantiate`` for each bin, so multi-GPU training is
 Lightning's own strategies (``trainer=ddp``) and a new callback or logger is a YAML entry.
 The run folder's layout (``prlearn.learn.run``) fixes where checkpoints and logs go: the
-``model_checkpoint`` callback always writes ``bin<k>/checkpoints/best.ckpt`` and
-``last.ckpt``, and each logger's ``save_dir`` is ``bin<k>``.
+``model_checkpoint`` callback always writes ``bin<k>/checkpoints/best.ckpt``, the run's own
+:func:`resume_checkpoint` ``last.ckpt``, and each logger's ``save_dir`` is ``bin<k>``.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ import hydra
 import hydra.errors
 import lightning as L
 import torch
+from lightning.pytorch.callbacks import ModelCheckpoint
 from lightning.pytorch.utilities import rank_zero_only
 
 from prlearn.errors import PrlearnError, require
@@ -96,7 +97,7 @@ class TrainSettings:
         require(self.warm_epochs is None or isinstance(self.warm_epochs, int) and not isinstance(self.warm_epochs, bool)
                 and self.warm_epochs > 0, f"warm_epochs: must be a positive integer, got {self.warm_epochs!r}")
         require(CHECKPOINT_CALLBACK in self.callbacks,
-                f"callbacks: need a '{CHECKPOINT_CALLBACK}' entry (a ModelCheckpoint: the run's best.ckpt and last.ckpt)")
+                f"callbacks: need a '{CHECKPOINT_CALLBACK}' entry (a ModelCheckpoint: the run's best.ckpt)")
         for name, node in {**self.callbacks, **self.loggers}.items():
             require(isinstance(node, Mapping) and "_target_" in node, f"callbacks/logger '{name}': needs a _target_")
         require((self.stream is not None) == (self.data.source == "stream"),
@@ -118,12 +119,24 @@ def _instantiate(node: Mapping, where: str, **kwargs):
         raise PrlearnError(f"{where}: {message[-1] if message else exc}") from None
 
 
+def resume_checkpoint(folder: Path) -> ModelCheckpoint:
+    """The checkpoint a killed fit resumes from: ``checkpoints/last.ckpt``, rewritten after every epoch.
+
+    Lightning's own ``save_last`` writes it only when the monitored metric improves, so a
+    kill would lose every epoch since the best one; this one has no monitor and saves each
+    epoch (the model, optimiser, scheduler, data order and RNG states, see
+    ``RecognizerModule.on_save_checkpoint``).
+    """
+    return ModelCheckpoint(dirpath=folder / "checkpoints", filename="last", monitor=None, save_top_k=1,
+                           enable_version_counter=False)
+
+
 def build_trainer(settings: TrainSettings, folder: Path, bin_index: int) -> L.Trainer:
     """Bin k's Lightning Trainer: checkpoints and logs in the bin's folder of the run."""
-    callbacks = [_instantiate(node, f"callbacks.{name}",
-                              **({"dirpath": folder / "checkpoints", "filename": "best"}
-                                 if name == CHECKPOINT_CALLBACK else {}))
+    best = {"dirpath": folder / "checkpoints", "filename": "best", "save_last": False}
+    callbacks = [_instantiate(node, f"callbacks.{name}", **(best if name == CHECKPOINT_CALLBACK else {}))
                  for name, node in settings.callbacks.items()]
+    callbacks.append(resume_checkpoint(folder))
     loggers = [_instantiate(node, f"logger.{name}", save_dir=folder) for name, node in settings.loggers.items()]
     streamed = {"reload_dataloaders_every_n_epochs": 1} if settings.stream is not None else {}  # new views each epoch
     return _instantiate(settings.trainer, "trainer", default_root_dir=folder, logger=loggers or False,

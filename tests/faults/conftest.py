@@ -1,0 +1,25 @@
+"""Fixtures of the fault-injection suite: one smoke dataset rendered per session, shared read-only."""
+
+from __future__ import annotations
+
+import pytest
+
+from prlearn.config import train_settings
+from prlearn.render.dataset import ensure_dataset
+from tests.composed import composed
+
+
+def smoke_config(renders, *overrides: str) -> dict:
+    """``experiment=smoke`` trained on bin 0 only, for 3 epochs, from the renders under ``renders``."""
+    return composed("train", "experiment=smoke", "bin=0", "trainer.max_epochs=3", f"paths.renders={renders}",
+                    "progress=false", *overrides)
+
+
+@pytest.fixture(scope="session")
+def smoke_renders(tmp_path_factory):
+    """A renders folder holding the smoke dataset and its outliers (do not write into it)."""
+    renders = tmp_path_factory.mktemp("smoke_renders")
+    settings = train_settings(smoke_config(renders))
+    ensure_dataset(settings.dataset, progress=False)
+    ensure_dataset(settings.outliers, progress=False)
+    return renders
