@@ -22,6 +22,8 @@ task_name: train/${experiment_name}
 bin: all
 seed: 0
 progress: true
+overwrite: false             # true: delete the run folder's checkpoints, logs and reports first (a resumed run with
+                             # another config is refused otherwise)
 warm_start: true             # bin k starts from bin k-1's best weights (bins train in order); false: from scratch
 warm_epochs: null            # epochs of a warm-started bin (null: trainer.max_epochs, like bin 0)
 routing: blend               # at inference: blend = average the networks trained on an image's phase (both, in

@@ -12,6 +12,7 @@ import csv
 import io
 import json
 import os
+import re
 import tempfile
 from pathlib import Path
 
@@ -21,6 +22,17 @@ from PIL import Image
 from prlearn.errors import PrlearnError
 
 TMP_SUFFIX = ".tmp"
+#: A name that becomes a folder or file-name prefix (an object, a dataset, a sensor setting): letters, digits,
+#: ``_``, ``-``, ``.``, starting with a letter or digit, so never empty, absolute, hidden or ``..``.
+SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
+
+
+def check_name(name, field: str, what: str = "name") -> str:
+    """``name`` if it is a safe file-name component (:data:`SAFE_NAME`), else a one-line error naming ``field``."""
+    if not (isinstance(name, str) and SAFE_NAME.fullmatch(name)):
+        raise PrlearnError(f"{field}: {name!r} is not a usable {what} (letters, digits, _ - . only, starting with a "
+                           "letter or digit, at most 64 characters): it names folders and files")
+    return name
 
 
 def _umask() -> int:
@@ -34,33 +46,57 @@ FILE_MODE = 0o666 & ~_umask()
 
 
 @contextlib.contextmanager
-def atomic_writer(path: Path, mode: str = "wb"):
-    """Open a temporary file beside ``path``; on a clean exit it is renamed over ``path``, else deleted."""
+def atomic_writer(path: Path, mode: str = "wb", owner: str = "", durable: bool = False):
+    """Open a temporary file beside ``path``; on a clean exit it is renamed over ``path``, else deleted.
+
+    ``owner`` tags the temporary name (``.<name>.<owner>.XXXX.tmp``) so a job can later remove
+    what it alone left behind (:func:`remove_stale_temporaries`) while another job writes beside
+    it. ``durable``: the file's bytes and the rename reach the disk (``fsync`` of the file and
+    of its folder) before this returns: for files that declare work complete.
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=TMP_SUFFIX)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.{owner + '.' if owner else ''}",
+                               suffix=TMP_SUFFIX)
     try:
         with os.fdopen(fd, mode, **({} if "b" in mode else {"newline": ""})) as f:
             yield f
+            if durable:
+                f.flush()
+                os.fsync(f.fileno())
         os.chmod(tmp, FILE_MODE)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+    if durable:
+        fsync_folder(path.parent)
 
 
-def atomic_write_bytes(path: Path, data: bytes) -> None:
+def fsync_folder(folder: Path) -> None:
+    """Make the entries of ``folder`` (new names, renames) durable."""
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def atomic_write_bytes(path: Path, data: bytes, owner: str = "", durable: bool = False) -> None:
     """Write ``data`` to ``path`` atomically (temporary file in the same folder, then rename)."""
-    with atomic_writer(path) as f:
+    with atomic_writer(path, owner=owner, durable=durable) as f:
         f.write(data)
 
 
-def atomic_write_text(path: Path, text: str) -> None:
-    atomic_write_bytes(path, text.encode())
+def atomic_write_text(path: Path, text: str, owner: str = "", durable: bool = False) -> None:
+    atomic_write_bytes(path, text.encode(), owner, durable)
 
 
-def remove_stale_temporaries(root: Path) -> int:
-    """Delete temporary files an interrupted job left under ``root``; returns how many."""
-    stale = list(root.rglob(f".*{TMP_SUFFIX}")) if root.exists() else []
+def remove_stale_temporaries(root: Path, owner: str) -> int:
+    """Delete the temporary files a killed job tagged ``owner`` left under ``root``; returns how many.
+
+    Only ``owner``'s: another job (a concurrent render shard) may be writing beside them.
+    """
+    stale = list(root.rglob(f".*.{owner}.*{TMP_SUFFIX}")) if root.exists() else []
     for p in stale:
         p.unlink(missing_ok=True)
     return len(stale)
@@ -79,9 +115,9 @@ def png_bytes(image: np.ndarray) -> bytes:
     return buf.getvalue()
 
 
-def write_png(path: Path, image: np.ndarray) -> None:
+def write_png(path: Path, image: np.ndarray, owner: str = "") -> None:
     """Write a uint8/uint16 greyscale image to ``path`` as PNG, atomically."""
-    atomic_write_bytes(path, png_bytes(image))
+    atomic_write_bytes(path, png_bytes(image), owner)
 
 
 def read_png(path: Path) -> np.ndarray:
@@ -94,18 +130,29 @@ def read_png(path: Path) -> np.ndarray:
     return array.astype(np.uint16) if array.dtype.kind in "iu" and array.dtype.itemsize > 1 else array
 
 
-def write_json(path: Path, value) -> None:
+def read_json(path: Path) -> dict:
+    """A JSON object from ``path``; a one-line error naming the file when it is not one."""
+    try:
+        value = json.loads(Path(path).read_bytes())
+    except (OSError, ValueError) as exc:
+        raise PrlearnError(f"{path}: not a readable JSON file ({str(exc).splitlines()[0]})") from None
+    if not isinstance(value, dict):
+        raise PrlearnError(f"{path}: expected a JSON object, got {type(value).__name__}")
+    return value
+
+
+def write_json(path: Path, value, durable: bool = False) -> None:
     """Write ``value`` as indented JSON, atomically."""
-    atomic_write_text(path, json.dumps(value, indent=2) + "\n")
+    atomic_write_text(path, json.dumps(value, indent=2) + "\n", durable=durable)
 
 
-def write_csv(path: Path, rows: list[dict], columns: list[str]) -> None:
+def write_csv(path: Path, rows: list[dict], columns: list[str], owner: str = "", durable: bool = False) -> None:
     """Write dict rows as CSV with a header, atomically."""
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
     writer.writeheader()
     writer.writerows(rows)
-    atomic_write_text(path, buf.getvalue())
+    atomic_write_text(path, buf.getvalue(), owner, durable)
 
 
 def read_csv(path: Path) -> list[dict]:

@@ -63,11 +63,11 @@ def test_interrupted_job_resumes_without_duplicates(tiny_spec, monkeypatch, tmp_
     calls = {"n": 0}
     original = dataset_module.write_csv
 
-    def crash_on_third_chunk(path, rows, columns):
+    def crash_on_third_chunk(path, rows, columns, *args, **kwargs):
         calls["n"] += 1
         if calls["n"] == 3:
             raise KeyboardInterrupt  # as if the job were killed between chunks
-        original(path, rows, columns)
+        original(path, rows, columns, *args, **kwargs)
 
     monkeypatch.setattr(dataset_module, "write_csv", crash_on_third_chunk)
     with pytest.raises(KeyboardInterrupt):

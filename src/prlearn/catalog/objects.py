@@ -24,6 +24,7 @@ from prlearn.catalog.outliers import OUTLIER_NAMES, outlier_object
 from prlearn.catalog.parts import assemble
 from prlearn.catalog.satellites import SATELLITES
 from prlearn.errors import PrlearnError, require
+from prlearn.files import check_name
 
 KINDS = ("satellite", "asteroid")
 DEFAULT_MATERIAL = {"satellite": "white_paint", "asteroid": "regolith"}
@@ -147,25 +148,34 @@ def _user_object(raw: dict, index: int, base: Path) -> tuple[str, str, trimesh.T
         require(key in raw, f"{entry}.{key}: missing")
     unknown = set(raw) - {"name", "kind", "mesh", "material", "size_m"}
     require(not unknown, f"{entry}: unknown keys {sorted(unknown)}")
-    name, kind = str(raw["name"]), str(raw["kind"])
+    name, kind = check_name(raw["name"], f"{entry}.name", "object name"), str(raw["kind"])
     entry = f"objects[{index}] ({name})"
     require(kind in KINDS, f"{entry}.kind: must be one of {KINDS}, got {kind!r}")
     mesh = _centre(_load_user_mesh((base / str(raw["mesh"])).resolve(), entry))
     if "size_m" in raw:
-        size = float(raw["size_m"])
-        require(size > 0, f"{entry}.size_m: must be > 0")
-        mesh.apply_scale(size / float(mesh.extents.max()))
+        size = raw["size_m"]
+        require(isinstance(size, (int, float)) and not isinstance(size, bool) and np.isfinite(size) and size > 0,
+                f"{entry}.size_m: must be a positive number of metres, got {size!r}")
+        mesh.apply_scale(float(size) / float(mesh.extents.max()))
     return name, kind, mesh, str(raw.get("material", DEFAULT_MATERIAL[kind]))
+
+
+#: The top-level keys of a catalog YAML.
+CATALOG_KEYS = ("objects", "include_builtin")
 
 
 def _read_yaml(path: Path) -> dict:
     require(path.is_file(), f"catalog.path: file not found: {path}")
     try:
-        doc = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise PrlearnError(f"catalog.path: invalid YAML in {path}: {str(exc).splitlines()[0]}") from None
+        doc = yaml.safe_load(path.read_bytes().decode("utf-8"))
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise PrlearnError(f"catalog.path: invalid YAML (UTF-8) in {path}: {str(exc).splitlines()[0]}") from None
     require(isinstance(doc, dict) and isinstance(doc.get("objects"), list) and doc["objects"],
             f"catalog.path: {path} needs a non-empty top-level 'objects:' list")
+    unknown = sorted(set(doc) - set(CATALOG_KEYS))
+    require(not unknown, f"catalog.path: unknown top-level key(s) {unknown} in {path}; known: {list(CATALOG_KEYS)}")
+    require(isinstance(doc.get("include_builtin", True), bool),
+            f"catalog.path: include_builtin must be true or false in {path}, got {doc.get('include_builtin')!r}")
     return doc
 
 

@@ -8,12 +8,12 @@ with ``torch.load(weights_only=True)``, so loading runs no pickled code.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import torch
 
 from prlearn.errors import PrlearnError, require
+from prlearn.files import read_json
 from prlearn.geometry.phase import bins_from_config
 from prlearn.learn.model import FiveConvNet, ModelConfig
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
@@ -23,18 +23,22 @@ from prlearn.learn.run import calibration_path, checkpoint_path, load_run_config
 NETWORK_PREFIX = "net."
 
 
-def load_bin_network(path: Path, expected: ModelConfig) -> tuple[FiveConvNet, tuple[str, ...]]:
-    """The network of one checkpoint (eval mode) and its class names, checked against ``expected``."""
+def load_bin_network(path: Path, expected: ModelConfig, bin_index: int | None = None) -> tuple[FiveConvNet, tuple[str, ...]]:
+    """The network of one checkpoint (eval mode) and its class names, checked against ``expected`` (and, when
+    given, against the phase bin whose slot it fills: another bin's network would answer for the wrong phases)."""
     path = Path(path)
     require(path.is_file(), f"{path}: checkpoint missing; train this bin first")
     try:
         checkpoint = torch.load(path, map_location="cpu", weights_only=True)
         hparams, state = checkpoint["hyper_parameters"], checkpoint["state_dict"]
         stored = ModelConfig.from_dict(hparams["model"])
+        trained_bin = hparams.get("bin_index")
     except Exception as exc:  # noqa: BLE001 (a foreign file fails in many ways)
         raise PrlearnError(f"{path}: not a checkpoint of a prlearn bin network ({str(exc).splitlines()[0]})") from None
     require(stored == expected, f"{path}: trained with model config {stored.as_dict()}, but the run config "
             f"says {expected.as_dict()}; evaluate it with the run it came from")
+    require(bin_index is None or trained_bin == bin_index,
+            f"{path}: a network of bin {trained_bin} in the slot of bin {bin_index}; copy each bin's own checkpoint")
     net = FiveConvNet(stored).to(memory_format=torch.channels_last)  # as trained (RecognizerModule)
     net.load_state_dict({k[len(NETWORK_PREFIX):]: v for k, v in state.items() if k.startswith(NETWORK_PREFIX)})
     return net.eval(), tuple(hparams["class_names"])
@@ -45,7 +49,7 @@ def temperature(run_dir: Path, bin_index: int) -> float:
     path = calibration_path(run_dir, bin_index)
     if not path.is_file():
         return 1.0
-    value = json.loads(path.read_text()).get("temperature")
+    value = read_json(path).get("temperature")
     require(isinstance(value, (int, float)) and value > 0, f"{path}: temperature must be a positive number, got {value!r}")
     return float(value)
 
@@ -60,7 +64,7 @@ def load_recognizer(run_dir: str | Path, routing: str | None = None) -> PhaseBin
     bins = bins_from_config(cfg["bins"])
     trained_bins(run_dir, len(bins))
     expected = ModelConfig.from_dict(cfg["model"])
-    loaded = [load_bin_network(checkpoint_path(run_dir, k), expected) for k in range(len(bins))]
+    loaded = [load_bin_network(checkpoint_path(run_dir, k), expected, k) for k in range(len(bins))]
     names = loaded[0][1]
     require(all(n == names for _, n in loaded), f"{run_dir}: the bin networks were trained on different object lists")
     for k, (net, _) in enumerate(loaded):

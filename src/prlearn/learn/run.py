@@ -11,12 +11,21 @@
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import yaml
 
-from prlearn.errors import require
+from prlearn.errors import PrlearnError, require
 from prlearn.files import atomic_write_text
+
+#: Config entries a resumed run may change: where things are, how they are computed or reported, never what
+#: is learned (``trainer.devices`` and the like change the hardware; ``eval`` and ``logger`` what is reported).
+RESUMABLE = ("bin", "overwrite", "progress", "paths", "eval", "routing", "logger", "render.batch_size",
+             "data.num_workers", "data.in_memory", "trainer.accelerator", "trainer.devices", "trainer.strategy",
+             "trainer.num_nodes", "callbacks.model_checkpoint.save_last")
+#: What a training run writes into its folder (``overwrite=true`` deletes these and nothing else).
+RUN_ENTRIES = ("config.yaml", "bin*", "eval", "onnx")
 
 
 def bin_dir(run_dir: Path, bin_index: int) -> Path:
@@ -37,6 +46,52 @@ def calibration_path(run_dir: Path, bin_index: int) -> Path:
 
 def save_run_config(run_dir: Path, config: dict) -> None:
     atomic_write_text(Path(run_dir) / "config.yaml", yaml.safe_dump(config, sort_keys=False))
+
+
+def _flat(config: dict, prefix: str = "") -> dict:
+    """Nested mappings as one level of dotted keys (``data.batch_size``)."""
+    out = {}
+    for key, value in config.items():
+        name = f"{prefix}{key}"
+        out.update(_flat(value, f"{name}.") if isinstance(value, dict) and value else {name: value})
+    return out
+
+
+def _resumable(key: str) -> bool:
+    return any(key == r or key.startswith(f"{r}.") for r in RESUMABLE)
+
+
+def config_differences(old: dict, new: dict) -> list[str]:
+    """The dotted keys in which two run configs differ in what the networks learn (:data:`RESUMABLE` aside)."""
+    a, b = _flat(old), _flat(new)
+    return sorted(k for k in set(a) | set(b) if a.get(k, "<absent>") != b.get(k, "<absent>") and not _resumable(k))
+
+
+def start_run(run_dir: Path, config: dict, overwrite: bool = False) -> None:
+    """Write the run's ``config.yaml``, or check it against an unfinished run's before resuming that run.
+
+    A run folder trains all its bins with one config: a resumed run that differs in what is
+    learned is refused (the one-line error names the keys), unless ``overwrite`` deletes the
+    run's own files (:data:`RUN_ENTRIES`) to start over. Differences in :data:`RESUMABLE` keys
+    are taken, and the saved config updated to them.
+    """
+    run_dir = Path(run_dir)
+    path = run_dir / "config.yaml"
+    if overwrite and path.is_file():
+        for pattern in RUN_ENTRIES:
+            for entry in run_dir.glob(pattern):
+                shutil.rmtree(entry) if entry.is_dir() else entry.unlink()
+    if path.is_file():
+        try:
+            old = yaml.safe_load(path.read_text())
+        except (OSError, ValueError, yaml.YAMLError) as exc:
+            raise PrlearnError(f"{path}: unreadable run config ({str(exc).splitlines()[0]}); "
+                               "use overwrite=true to start the run over") from None
+        differing = config_differences(old if isinstance(old, dict) else {}, config)
+        require(not differing, f"run_dir: {run_dir} was trained with another config (differs in: "
+                f"{', '.join(differing[:8])}{' ...' if len(differing) > 8 else ''}); resume it with its own "
+                "config, or start over with overwrite=true, or choose another hydra.run.dir")
+    save_run_config(run_dir, config)
 
 
 def load_run_config(run_dir: Path) -> dict:

@@ -12,7 +12,6 @@ The run folder's layout (``prlearn.learn.run``) fixes where checkpoints and logs
 
 from __future__ import annotations
 
-import json
 import logging
 import time
 from collections.abc import Mapping
@@ -27,7 +26,7 @@ from lightning.pytorch.callbacks import ModelCheckpoint
 from lightning.pytorch.utilities import rank_zero_only
 
 from prlearn.errors import PrlearnError, require
-from prlearn.files import write_json
+from prlearn.files import read_json, write_json
 from prlearn.learn.calibration import fit_temperature, nll
 from prlearn.learn.data import BinImages, CropSource, RecognitionDataModule
 from prlearn.learn.model import ModelConfig
@@ -164,7 +163,7 @@ def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: P
     if done.is_file():
         if rank_zero_only.rank == 0:
             log.info("bin %d: already trained (%s)", bin_index, done)
-        return json.loads(done.read_text())
+        return read_json(done)
     names = StoredDataset.open(dataset).manifest.class_names()
     seed = settings.seed
     L.seed_everything(seed + bin_index, workers=True, verbose=False)
@@ -188,7 +187,7 @@ def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: P
                "threads": torch.get_num_threads()}
     metrics["temperature"] = calibrate_bin(run_dir, bin_index, datamodule.val_images, best_module)["temperature"]
     if trainer.is_global_zero:
-        write_json(done, metrics)
+        write_json(done, metrics, durable=True)
     return metrics
 
 

@@ -15,12 +15,18 @@ Seeds: image (object, bin, split, index) has the 64-bit seed
 SeedSequence([dataset seed, crc32(object), bin, split id, index]); it alone sets the
 view geometry, the render's sample pattern and (with the sensor's name) the sensor noise,
 so any image can be regenerated alone. Work is cut into chunks of ``batch_size`` images of
-one object; shard k of n renders the chunks whose id is k mod n.
+one object; shard k of n renders the chunks whose id is k mod n. The chunk size is the
+lock's ``chunk_size`` (the ``batch_size`` of the job that started the dataset), so a job
+resumed with another ``batch_size`` cuts the work as the files on disk were cut. A resumed job
+checks that every file a finished chunk's part lists is on disk and renders the chunk again
+if one is missing. Temporary files carry their shard's tag, so a shard's start-up clean-up
+leaves other shards' writes alone; parts, lock and manifest are written durably (``fsync``).
 """
 
 from __future__ import annotations
 
 import logging
+import os
 import shutil
 import zlib
 from collections.abc import Callable
@@ -34,10 +40,11 @@ from tqdm import tqdm
 
 from prlearn.catalog import CatalogObject, load_catalog, select_objects
 from prlearn.errors import PrlearnError, require
-from prlearn.files import atomic_write_text, atomic_writer, remove_stale_temporaries, write_csv, write_png
+from prlearn.files import atomic_write_text, atomic_writer, read_csv, remove_stale_temporaries, write_csv, write_png
 from prlearn.geometry.camera import PinholeCamera
 from prlearn.geometry.phase import projected_sun_direction
 from prlearn.geometry.rotations import matrix_to_quat
+from prlearn.render.materials import bsdf_dict
 from prlearn.render.raycast import RenderedViews, render_views_batched
 from prlearn.render.reference import ReferenceRenderer
 from prlearn.render.scene import object_scene
@@ -98,13 +105,16 @@ def sensor_rng(seed: int, sensor_name: str) -> np.random.Generator:
     return np.random.default_rng([seed, zlib.crc32(sensor_name.encode())])
 
 
-def plan(spec: DatasetSpec, catalog: list[CatalogObject]) -> list[list[tuple[CatalogObject, int, str, int]]]:
-    """All images as chunks of (object, bin, split, index), at most ``batch_size`` per chunk, one object each."""
+def plan(spec: DatasetSpec, catalog: list[CatalogObject],
+         chunk_size: int | None = None) -> list[list[tuple[CatalogObject, int, str, int]]]:
+    """All images as chunks of (object, bin, split, index), at most ``chunk_size`` (default ``batch_size``)
+    per chunk, one object each."""
+    size = chunk_size or spec.batch_size
     counts = spec.split_counts()
     chunks = []
     for obj in catalog:
         items = [(obj, b.index, split, i) for b in spec.bins for split in SPLITS for i in range(counts[split])]
-        chunks += [items[k:k + spec.batch_size] for k in range(0, len(items), spec.batch_size)]
+        chunks += [items[k:k + size] for k in range(0, len(items), size)]
     return chunks
 
 
@@ -152,23 +162,45 @@ def manifest_rows(spec: DatasetSpec, chunk, seeds: list[int], views: ViewBatch, 
     return [{k: (repr(float(v)) if isinstance(v, (float, np.floating)) else v) for k, v in r.items()} for r in rows]
 
 
-def _write_images(spec: DatasetSpec, rows: list[dict], rendered: RenderedViews) -> None:
+def _write_images(spec: DatasetSpec, rows: list[dict], rendered: RenderedViews, owner: str) -> None:
     root = spec.path
     peaks = rendered.radiance.reshape(len(rows), -1).max(axis=1)
     clean = np.rint(rendered.radiance / np.where(peaks > 0, peaks, 1.0)[:, None, None] * 65535)
     sensor_images = {s.name: s.apply(rendered.radiance, [sensor_rng(r["seed"], s.name) for r in rows])
                      for s in spec.sensors}
     for i, row in enumerate(rows):
-        write_png(root / "clean" / row["file"], clean[i].astype(np.uint16))
-        write_png(root / "mask" / row["file"], np.rint(rendered.coverage[i] * 255).astype(np.uint8))
+        write_png(root / "clean" / row["file"], clean[i].astype(np.uint16), owner)
+        write_png(root / "mask" / row["file"], np.rint(rendered.coverage[i] * 255).astype(np.uint8), owner)
         for name, images in sensor_images.items():
-            write_png(root / name / row["file"], images[i])
+            write_png(root / name / row["file"], images[i], owner)
 
 
-def _write_chunk(spec: DatasetSpec, chunk_id: int, rows: list[dict], rendered: RenderedViews) -> None:
+def _write_chunk(spec: DatasetSpec, chunk_id: int, rows: list[dict], rendered: RenderedViews, owner: str) -> None:
     """Images first, then the chunk's manifest part: the chunk counts as done only once that exists."""
-    _write_images(spec, rows, rendered)
-    write_csv(_chunk_part(spec, chunk_id), rows, MANIFEST_COLUMNS)
+    _write_images(spec, rows, rendered, owner)
+    write_csv(_chunk_part(spec, chunk_id), rows, MANIFEST_COLUMNS, owner, durable=True)
+
+
+def image_files(spec: DatasetSpec, file: str) -> list[Path]:
+    """The files one manifest row stands for: clean render, mask and one image per sensor setting."""
+    return [spec.path / folder / file for folder in ("clean", "mask", *(s.name for s in spec.sensors))]
+
+
+def _chunk_on_disk(spec: DatasetSpec, chunk_id: int) -> bool:
+    """Whether chunk ``chunk_id`` is done: its part exists and every file it lists is there and not empty.
+
+    A part whose files are not all there (deleted, or lost in a crash) is removed, with the
+    manifest it was merged into, so the chunk is rendered again.
+    """
+    part = _chunk_part(spec, chunk_id)
+    if not part.exists():
+        return False
+    if all(f.is_file() and f.stat().st_size > 0 for row in read_csv(part) for f in image_files(spec, row["file"])):
+        return True
+    log.warning("%s: files of chunk %d are missing; rendering it again", spec.name, chunk_id)
+    part.unlink(missing_ok=True)
+    (spec.path / "manifest.csv").unlink(missing_ok=True)
+    return False
 
 
 Renderer = Callable[[ViewBatch], RenderedViews]
@@ -199,22 +231,52 @@ def _render_chunk_lit(spec: DatasetSpec, chunk, renderer: Renderer) -> tuple[lis
     return render_lit(len(chunk), seed_of, render, describe)
 
 
-def _check_lock(spec: DatasetSpec, lock: dict, overwrite: bool) -> None:
-    """Create the dataset folder with its lock, or check an existing one's lock against this job's."""
+#: The lock entry that fixes how the work is cut (``plan``): not part of the bytes, but of the files' layout.
+CHUNK_SIZE = "chunk_size"
+
+
+def _check_lock(spec: DatasetSpec, lock: dict, overwrite: bool, owner: str) -> int:
+    """Create the dataset folder with its lock, or check an existing one's lock against this job's;
+    returns the dataset's chunk size (a new dataset's is ``spec.batch_size``)."""
     path = spec.path / "config.yaml"
     foreign = spec.path.is_dir() and not path.exists() and any(spec.path.iterdir())
     require(not foreign, f"{spec.path} exists and is not a prlearn dataset (no config.yaml); "
             "nothing was written or deleted there: choose another dataset.name or paths.renders")
     if overwrite and spec.path.exists():
         shutil.rmtree(spec.path)
-    if path.exists():
-        old = yaml.safe_load(path.read_text())
-        differing = sorted(k for k in set(old) | set(lock) if old.get(k) != lock.get(k))
-        require(not differing, f"dataset {spec.path} was rendered with a different config "
-                f"(differs in: {', '.join(_describe_difference(k, old, lock) for k in differing)}); "
-                "use overwrite=true or another dataset.name")
-    else:
-        atomic_write_text(path, yaml.safe_dump(lock, sort_keys=True))
+    if not path.exists():
+        atomic_write_text(path, yaml.safe_dump({**lock, CHUNK_SIZE: spec.batch_size}, sort_keys=True), owner,
+                          durable=True)
+        return spec.batch_size
+    old = _read_lock(path)
+    differing = sorted(k for k in (set(old) | set(lock)) - {CHUNK_SIZE} if old.get(k) != lock.get(k))
+    require(not differing, f"dataset {spec.path} was rendered with a different config "
+            f"(differs in: {', '.join(_describe_difference(k, old, lock) for k in differing)}); "
+            "use overwrite=true or another dataset.name")
+    chunk_size = old.get(CHUNK_SIZE) or _chunk_size_of_parts(spec) or spec.batch_size
+    if CHUNK_SIZE not in old:  # a dataset started before the chunk size was locked: lock the one its parts show
+        atomic_write_text(path, yaml.safe_dump({**old, CHUNK_SIZE: chunk_size}, sort_keys=True), owner, durable=True)
+    if chunk_size != spec.batch_size:
+        log.info("%s: cut into the dataset's own chunks of %d images (render.batch_size=%d is used for new "
+                 "datasets only)", spec.name, chunk_size, spec.batch_size)
+    return int(chunk_size)
+
+
+def _read_lock(path: Path) -> dict:
+    try:
+        old = yaml.safe_load(path.read_bytes().decode("utf-8"))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise PrlearnError(f"{path}: unreadable dataset lock ({str(exc).splitlines()[0]}); "
+                           "use overwrite=true to render the dataset again") from None
+    require(isinstance(old, dict), f"{path}: not a dataset lock; use overwrite=true to render the dataset again")
+    return old
+
+
+def _chunk_size_of_parts(spec: DatasetSpec) -> int | None:
+    """The chunk size the existing parts were cut with: their largest row count (exact: an object with fewer
+    images than the chunk size is one chunk under any size at least as large)."""
+    counts = [sum(1 for _ in open(p)) - 1 for p in (spec.path / "parts").glob("chunk_*.csv")]
+    return max(counts) if counts else None
 
 
 def _describe_difference(key: str, old: dict, new: dict) -> str:
@@ -252,23 +314,29 @@ def render_dataset(spec: DatasetSpec, shard: int = 0, num_shards: int = 1, overw
     require(num_shards >= 1 and 0 <= shard < num_shards,
             f"shard: need 0 <= shard < num_shards, got {shard}/{num_shards}")
     catalog = select_objects(load_catalog(spec.catalog_path), list(spec.objects))
+    for obj in catalog:  # before the lock is written: a corrected catalog must not be refused as another config
+        for material in obj.material_names:
+            bsdf_dict(material)
     variant = use_variant(spec.variant)
     meshes = {obj.name: obj.fingerprint() for obj in catalog}
-    _check_lock(spec, {**spec.lock(), "variant": variant, "catalog": meshes, "views": LIT_VIEWS}, overwrite and shard == 0)
-    remove_stale_temporaries(spec.path)
-    chunks = plan(spec, catalog)
+    owner = f"shard{shard}of{num_shards}"
+    lock = {**spec.lock(), "variant": variant, "catalog": meshes, "views": LIT_VIEWS}
+    chunk_size = _check_lock(spec, lock, overwrite and shard == 0, owner)
+    remove_stale_temporaries(spec.path, owner)
+    chunks = plan(spec, catalog, chunk_size)
     mine = [(cid, c) for cid, c in enumerate(chunks) if cid % num_shards == shard]
-    todo = [(cid, c) for cid, c in mine if not _chunk_part(spec, cid).exists()]
+    todo = [(cid, c) for cid, c in mine if not _chunk_on_disk(spec, cid)]
     total, rendered = sum(len(c) for _, c in mine), sum(len(c) for _, c in todo)
     with tqdm(total=total, initial=total - rendered, desc=f"render {spec.name}", unit="img",
               disable=not progress) as bar:
-        redrawn = _render_chunks(spec, todo, variant, bar.update)
+        redrawn = _render_chunks(spec, todo, variant, bar.update, owner)
     if redrawn:
         log.info("%s: %d redraws of views that saw no lit surface, among %d views", spec.name, redrawn, rendered)
-    return RenderReport(spec.path, rendered, total - rendered, merge_manifest(spec, len(chunks)), variant, redrawn)
+    return RenderReport(spec.path, rendered, total - rendered, merge_manifest(spec, len(chunks), owner), variant,
+                        redrawn)
 
 
-def _render_chunks(spec: DatasetSpec, todo: list, variant: str, done: Callable[[int], object]) -> int:
+def _render_chunks(spec: DatasetSpec, todo: list, variant: str, done: Callable[[int], object], owner: str) -> int:
     """Render chunks in order; a writer thread applies the sensors and writes each chunk's files.
 
     Sensor stages and PNG writes of one chunk overlap the rendering of the next (both release
@@ -286,7 +354,7 @@ def _render_chunks(spec: DatasetSpec, todo: list, variant: str, done: Callable[[
             views = _views(spec, chunk, seeds)
             redrawn_total += redrawn
             rows = manifest_rows(spec, chunk, seeds, views, rendered)
-            pending.append((writer.submit(_write_chunk, spec, cid, rows, rendered), len(chunk)))
+            pending.append((writer.submit(_write_chunk, spec, cid, rows, rendered, owner), len(chunk)))
             while len(pending) > 2 or (pending and pending[0][0].done()):
                 future, n = pending.pop(0)
                 future.result()
@@ -297,12 +365,17 @@ def _render_chunks(spec: DatasetSpec, todo: list, variant: str, done: Callable[[
     return redrawn_total
 
 
-def merge_manifest(spec: DatasetSpec, num_chunks: int) -> bool:
-    """Write ``manifest.csv`` from every chunk's part if all exist; returns whether it did."""
+def merge_manifest(spec: DatasetSpec, num_chunks: int, owner: str = "merge") -> bool:
+    """Write ``manifest.csv`` from every chunk's part if all exist; returns whether it did.
+
+    The manifest declares the dataset complete: every image is flushed to disk first
+    (``os.sync``, one call instead of an ``fsync`` per file) and the manifest itself durably.
+    """
     parts = [_chunk_part(spec, cid) for cid in range(num_chunks)]
     if not all(p.exists() for p in parts):
         return False
-    with atomic_writer(spec.path / "manifest.csv", "w") as out:  # streamed: memory flat at any size
+    os.sync()
+    with atomic_writer(spec.path / "manifest.csv", "w", owner, durable=True) as out:  # streamed: memory flat
         out.write(",".join(MANIFEST_COLUMNS) + "\n")
         for p in parts:
             with open(p, newline="") as f:

@@ -23,6 +23,7 @@ import numpy as np
 from scipy.ndimage import gaussian_filter
 
 from prlearn.errors import require
+from prlearn.files import check_name
 
 
 @dataclass(frozen=True)
@@ -40,7 +41,7 @@ class SensorModel:
 
     def __post_init__(self) -> None:
         where = f"sensor {self.name!r}"
-        require(self.name.isidentifier(), f"{where}: name must be a plain identifier (it names a folder)")
+        check_name(self.name, f"{where}.name", "sensor name")
         require(self.psf_sigma_px >= 0, f"{where}.psf_sigma_px must be >= 0")
         require(self.full_well_e > 0, f"{where}.full_well_e must be > 0")
         require(self.read_noise_e >= 0, f"{where}.read_noise_e must be >= 0")

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from prlearn.errors import require
+from prlearn.files import check_name
 from prlearn.geometry.camera import PinholeCamera
 from prlearn.geometry.phase import SEED_BINS, PhaseBin
 from prlearn.render.sensor import DEFAULT_SENSORS, SensorModel
@@ -40,8 +41,7 @@ class DatasetSpec:
     batch_size: int = 128
 
     def __post_init__(self) -> None:
-        require(self.name and "/" not in self.name and self.name not in (".", ".."),
-                f"dataset.name: must be a plain folder name, got {self.name!r}")
+        check_name(self.name, "dataset.name", "folder name")
         require(self.images_per_object_per_bin >= 1,
                 f"dataset.images_per_object_per_bin: must be >= 1, got {self.images_per_object_per_bin}")
         require(len(self.split_fractions) == 3 and all(f >= 0 for f in self.split_fractions)

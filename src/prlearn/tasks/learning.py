@@ -15,7 +15,7 @@ from prlearn.config import dataset_spec, eval_settings, train_settings, with_ren
 from prlearn.learn.checkpoints import load_recognizer
 from prlearn.learn.evaluation import evaluate_run
 from prlearn.learn.export import export_recognizer, parity_images
-from prlearn.learn.run import load_run_config, save_run_config
+from prlearn.learn.run import load_run_config, start_run
 from prlearn.learn.training import train_bin
 from prlearn.render.dataset import ensure_dataset
 
@@ -26,7 +26,7 @@ def run_train(cfg: dict, run_dir: str | Path) -> Path:
     """Train the bins ``cfg['bin']`` selects into ``run_dir`` (rendering the datasets when missing)."""
     run_dir = Path(run_dir)
     settings = train_settings(cfg)  # a config typo fails here, before rendering anything
-    save_run_config(run_dir, {**cfg, "bin": "all"})
+    start_run(run_dir, {**cfg, "bin": "all"}, overwrite=bool(cfg.get("overwrite", False)))
     dataset = ensure_dataset(settings.dataset, progress=settings.progress)
     outliers = None if settings.outliers is None else ensure_dataset(settings.outliers, progress=settings.progress)
     for k in settings.bins:
