@@ -66,6 +66,11 @@ class ModelConfig:
         return build(cls, values, "model")
 
 
+#: The least peak above the background (in units of full scale: 16 DN of a 16-bit image) of an image with an
+#: object in it; a stored image of a lit object peaks at 15-95 % of full scale (``prlearn.render.sensor``).
+MIN_CONTRAST = 16 / 65535
+
+
 class InputNormalization(nn.Module):
     """Raw image in [0, 1] to a background-free, peak-normalised, scale-normalised crop.
 
@@ -86,6 +91,10 @@ class InputNormalization(nn.Module):
     Range (hence apparent extent), exposure, bias and albedo change the image but not the
     identity; this removes them inside the graph, so an exported model takes raw images
     and the network sees each object at one scale whatever its extent in pixels.
+
+    :meth:`crop_and_validity` also says which images can be recognised at all: every pixel
+    finite and in [0, 1] (the input convention), and a peak at least :data:`MIN_CONTRAST`
+    above the background (a blank or constant frame has no object to recognise).
     """
 
     def __init__(self, size: int, quantile: float, gamma: float, crop_scale: float, supersample: int = 1,
@@ -100,10 +109,20 @@ class InputNormalization(nn.Module):
         self.register_buffer("steps", steps, persistent=False)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.crop_and_validity(x)[0]
+
+    def crop_and_validity(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """The crops [N, 1, size, size] of images [N, 1, H, W] and whether each image is valid [N] (class docstring);
+        an invalid image's crop is made from its finite pixels and means nothing."""
         n, _, h, w = x.shape
         flat = x.reshape(n, h * w)
+        finite = torch.isfinite(flat)
+        in_range = (finite & (flat >= 0.0) & (flat <= 1.0)).all(dim=1)
+        flat = torch.where(finite, flat, torch.zeros_like(flat))  # keeps the arithmetic below finite
         y = torch.clamp(flat - self.background(flat), min=0.0)
-        y = y / (y.amax(dim=1, keepdim=True) + self.eps)
+        peak = y.amax(dim=1, keepdim=True)
+        valid = in_range & (peak[:, 0] >= MIN_CONTRAST)
+        y = y / (peak + self.eps)
         weight = y * (y > self.threshold).to(y.dtype)
         uc, vc, rg, cos, sin, hand = self.moments(weight, h, w)
         half = torch.clamp(self.crop_scale * rg, min=self.min_half_px)
@@ -120,7 +139,7 @@ class InputNormalization(nn.Module):
                                          align_corners=False)
         if self.supersample > 1:
             crop = nn.functional.avg_pool2d(crop, self.supersample)
-        return torch.pow(crop.clamp(min=0.0) + self.eps, self.gamma)
+        return torch.pow(crop.clamp(min=0.0) + self.eps, self.gamma), valid
 
     def background(self, flat: torch.Tensor) -> torch.Tensor:
         """The lower ``quantile`` [N, 1] of each row of pixels [N, P]: the (k+1)-th smallest, k = floor(q (P - 1)).
@@ -232,8 +251,12 @@ class FiveConvNet(nn.Module):
         self.register_buffer("temperature", torch.ones(()), persistent=False)
 
     def forward(self, image: torch.Tensor) -> torch.Tensor:
-        """Logits [N, num_classes] of images [N, 1, H, W] (16-bit values / 65535), divided by ``temperature``."""
-        return self.classify(self.normalize(image))
+        """Logits [N, num_classes] of images [N, 1, H, W] (16-bit values / 65535), divided by ``temperature``;
+        NaN for an image that cannot be recognised (non-finite or out-of-range pixels, no object above the
+        background: ``InputNormalization.crop_and_validity``), never a confident class."""
+        crop, valid = self.normalize.crop_and_validity(image)
+        logits = self.classify(crop)
+        return torch.where(valid.reshape(-1, 1), logits, torch.full_like(logits, float("nan")))
 
     def classify(self, crop: torch.Tensor) -> torch.Tensor:
         """Logits [N, num_classes] of crops [N, 1, S, S] made by ``normalize``, divided by ``temperature``."""

@@ -1,0 +1,139 @@
+"""Garbage in, flagged out: the recognisers (PyTorch, per-bin ONNX and combined ONNX alike) answer NaN logits, never
+a confident class, for images with non-finite or out-of-range pixels, blank or constant frames, and phases outside
+every bin; valid images in the same batch keep their logits."""
+
+from __future__ import annotations
+
+import numpy as np
+import onnxruntime as ort
+import pytest
+import torch
+from scipy.special import logsumexp
+
+from prlearn.errors import PrlearnError
+from prlearn.geometry.phase import SEED_BINS
+from prlearn.learn import FiveConvNet, ModelConfig, PhaseBinnedRecognizer
+from prlearn.learn.export import export_recognizer
+
+SIZE = 32
+
+
+def _image(seed: int = 0) -> np.ndarray:
+    """A plausible stored image / 65535: bias, a bright Gaussian blob, read noise."""
+    rng = np.random.default_rng(seed)
+    v, u = np.mgrid[0:SIZE, 0:SIZE]
+    blob = 0.6 * np.exp(-((u - 15.3) ** 2 + (v - 16.8) ** 2) / (2 * 3.0**2))
+    return np.clip(100 / 65535 + blob + rng.normal(0, 20 / 65535, (SIZE, SIZE)), 0, 1).astype(np.float32)
+
+
+def _garbage(kind: str) -> np.ndarray:
+    image = _image(1)
+    if kind == "one NaN pixel":
+        image[3, 4] = np.nan
+    elif kind == "all NaN":
+        image[:] = np.nan
+    elif kind == "+inf pixel":
+        image[10, 10] = np.inf
+    elif kind == "-inf pixel":
+        image[0, 0] = -np.inf
+    elif kind == "blank":
+        image[:] = 0.0
+    elif kind == "constant 0.5":
+        image[:] = 0.5
+    elif kind == "constant 1":
+        image[:] = 1.0
+    elif kind == "bias only":
+        image[:] = 100 / 65535
+    elif kind == "negative pixel":
+        image[5, 5] = -0.2
+    elif kind == "above full scale":
+        image[16, 16] = 1.5
+    elif kind == "8-bit scale":
+        image *= 255.0
+    elif kind == "16-bit scale":
+        image *= 65535.0
+    return image
+
+
+GARBAGE = ["one NaN pixel", "all NaN", "+inf pixel", "-inf pixel", "blank", "constant 0.5", "constant 1", "bias only",
+           "negative pixel", "above full scale", "8-bit scale", "16-bit scale"]
+BAD_PHASES = [float("nan"), float("inf"), -float("inf"), -5.0, 134.5, 180.0, 1e9]
+
+
+@pytest.fixture(scope="module")
+def recognizer() -> PhaseBinnedRecognizer:
+    torch.manual_seed(0)
+    config = ModelConfig(channels=(4, 4, 8, 8, 8), fc=(16, 16, 16), num_classes=3, head_pool=2)
+    nets = [FiveConvNet(config).eval() for _ in SEED_BINS]
+    return PhaseBinnedRecognizer(nets, SEED_BINS, ("a", "b", "c")).eval()
+
+
+@pytest.fixture(scope="module")
+def onnx_dir(recognizer, tmp_path_factory):
+    out = tmp_path_factory.mktemp("onnx")
+    images = np.stack([_image(s) for s in range(4)])[:, None]
+    export_recognizer(recognizer, out, images, np.array([10.0, 40.0, 70.0, 120.0], np.float32))
+    return out
+
+
+def _batch(kind: str) -> np.ndarray:
+    """[good, garbage, good] so a flag cannot leak across the batch."""
+    return np.stack([_image(2), _garbage(kind), _image(3)])[:, None]
+
+
+def _assert_flagged(logits: np.ndarray, bad_rows: list[int]) -> None:
+    assert logits.shape[0] == 3
+    for i in range(3):
+        assert np.isnan(logits[i]).all() if i in bad_rows else np.isfinite(logits[i]).all(), i
+
+
+@pytest.mark.parametrize("kind", GARBAGE)
+def test_pytorch_recognizer_flags_garbage_images(recognizer, kind):
+    with torch.no_grad():
+        logits = recognizer(torch.from_numpy(_batch(kind)), torch.full((3,), 40.0)).numpy()
+    _assert_flagged(logits, [1])
+
+
+@pytest.mark.parametrize("kind", GARBAGE)
+def test_combined_onnx_flags_garbage_images(onnx_dir, kind):
+    session = ort.InferenceSession(str(onnx_dir / "recognizer.onnx"), providers=["CPUExecutionProvider"])
+    logits = session.run(["logits"], {"image": _batch(kind), "phase_deg": np.full(3, 40.0, np.float32)})[0]
+    _assert_flagged(logits, [1])
+
+
+@pytest.mark.parametrize("kind", GARBAGE)
+def test_single_bin_onnx_flags_garbage_images(onnx_dir, kind):
+    session = ort.InferenceSession(str(onnx_dir / "bin2.onnx"), providers=["CPUExecutionProvider"])
+    _assert_flagged(session.run(["logits"], {"image": _batch(kind)})[0], [1])
+
+
+@pytest.mark.parametrize("phase", BAD_PHASES)
+def test_combined_onnx_gives_nan_for_a_phase_outside_every_bin(onnx_dir, phase):
+    session = ort.InferenceSession(str(onnx_dir / "recognizer.onnx"), providers=["CPUExecutionProvider"])
+    images = np.stack([_image(s) for s in range(3)])[:, None]
+    logits = session.run(["logits"], {"image": images, "phase_deg": np.array([40.0, phase, 100.0], np.float32)})[0]
+    _assert_flagged(logits, [1])
+
+
+@pytest.mark.parametrize("phase", BAD_PHASES)
+def test_pytorch_recognizer_names_a_phase_outside_every_bin(recognizer, phase):
+    images = torch.from_numpy(np.stack([_image(s) for s in range(2)])[:, None])
+    with pytest.raises(PrlearnError, match="^phase_deg: .* is outside every operational bin"):
+        recognizer(images, torch.tensor([40.0, phase]))
+
+
+def test_the_readme_novelty_recipe_rejects_what_has_no_answer(onnx_dir):
+    import json
+
+    session = ort.InferenceSession(str(onnx_dir / "recognizer.onnx"), providers=["CPUExecutionProvider"])
+    images = np.stack([_image(4), _garbage("one NaN pixel"), _image(5), _image(6)])[:, None]
+    phase_deg = np.array([20.0, 20.0, float("nan"), 60.0], np.float32)
+    logits = session.run(["logits"], {"image": images, "phase_deg": phase_deg})[0]
+    threshold = np.full(5, np.inf)  # accept every valid image, so only the invalid ones are rejected
+    bins = json.loads(session.get_modelmeta().custom_metadata_map["bins"])
+    upper = [b["operational_deg"][1] for b in bins]
+    routed = np.minimum(np.searchsorted(upper, phase_deg, side="right"), len(upper) - 1)
+    invalid = np.isnan(logits).any(axis=1)
+    energy = -logsumexp(np.nan_to_num(logits), axis=1)
+    novel = invalid | (energy > threshold[routed])
+    assert novel.tolist() == [False, True, True, False]
