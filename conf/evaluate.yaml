@@ -1,6 +1,7 @@
 # python scripts/evaluate.py run_dir=RUN [source=checkpoint|onnx] [paths.renders=DIR]; python scripts/export_onnx.py run_dir=RUN
 defaults:
   - paths: default
+  - override hydra/job_logging: stdout   # nothing written: a mistyped run_dir must not become a folder
   - _self_
 
 run_dir: ???
@@ -13,6 +14,6 @@ paths:
 hydra:
   output_subdir: null  # write nothing beside the run
   run:
-    dir: ${run_dir}
+    dir: .             # the working directory: Hydra creates nothing (the outputs go to RUN/eval, RUN/onnx)
   job:
     chdir: false

@@ -27,12 +27,13 @@ from prlearn.geometry.phase import SEED_BINS, bins_from_config, pair_from_config
 from prlearn.learn.evaluation import EvalSettings
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe
+from prlearn.learn.recognizer import ROUTINGS
 from prlearn.learn.robustness import SWEPT, SensorSweep
 from prlearn.learn.stream import StreamSettings
 from prlearn.learn.training import DataSettings, TrainSettings
 from prlearn.render.sensor import DEFAULT_SENSORS, SensorModel, SensorRanges
 from prlearn.render.spec import SPLITS, DatasetSpec
-from prlearn.schema import build, defaults_of
+from prlearn.schema import build, check_types, conforms, defaults_of, describe
 
 #: ``dataset`` group keys and the DatasetSpec fields they set (``splits`` sets ``split_fractions``).
 DATASET_KEYS = ("name", "objects", "images_per_object_per_bin", "extent_px", "max_offset_px", "seed")
@@ -66,13 +67,16 @@ def register_group_defaults() -> None:
 register_group_defaults()
 
 
-def dataset_spec(cfg: dict, **overrides) -> DatasetSpec:
+def dataset_spec(cfg: dict, where: str = "dataset", **overrides) -> DatasetSpec:
     """The DatasetSpec of a composed config (groups: paths, camera, bins, sensor, catalog, dataset, render).
 
     ``overrides`` replace ``dataset.*`` keys (``catalog_path`` replaces ``catalog.path``), so
-    one config names several related datasets (a test-only sweep, the novel objects).
+    one config names several related datasets (a test-only sweep, the novel objects);
+    ``where`` is the config node the overrides come from, for error messages.
     """
-    catalog_path = overrides.pop("catalog_path", cfg.get("catalog", {}).get("path"))
+    for group in ("dataset", "render", "camera", "sensor", "paths"):
+        require(isinstance(cfg.get(group), dict), f"{group}: missing config group (choose one, e.g. {group}=default)")
+    catalog_path = overrides.pop("catalog_path", (cfg.get("catalog") or {}).get("path"))
     ds = {**dict(cfg["dataset"]), **overrides}
     render = dict(cfg["render"])
     unknown = sorted(set(ds) - set(DATASET_KEYS) - {"splits"})
@@ -84,26 +88,43 @@ def dataset_spec(cfg: dict, **overrides) -> DatasetSpec:
             f"dataset.splits: must give fractions for exactly {SPLITS}")
     sensors = cfg["sensor"]
     require(isinstance(sensors, dict) and sensors, "sensor: must map sensor names to settings")
-    require(isinstance(ds.get("images_per_object_per_bin"), int),
-            "dataset.images_per_object_per_bin: must be an integer")
+    checked = ({f"dataset.{k}": ds[k] for k in DATASET_KEYS if k in ds} | {f"{where}.{k}": v for k, v in overrides.items()}
+               | {f"render.{k}": render[k] for k in render})
+    checked |= {f"dataset.splits.{k}": v for k, v in splits.items()}
     values = {
         "name": str(ds["name"]),
         "images_per_object_per_bin": ds["images_per_object_per_bin"],
-        "max_offset_px": float(ds["max_offset_px"]),
-        "seed": int(ds["seed"]),
-        "spp": int(render["spp"]),
-        "variant": str(render["variant"]),
-        "batch_size": int(render["batch_size"]),
+        "max_offset_px": ds["max_offset_px"],
+        "seed": ds["seed"],
+        "spp": render["spp"],
+        "variant": render["variant"],
+        "batch_size": render["batch_size"],
         "objects": tuple(ds.get("objects") or ()),
         "root": Path(cfg["paths"]["renders"]),
         "catalog_path": catalog_path,
-        "split_fractions": tuple(float(splits[s]) for s in SPLITS),
-        "bins": bins_from_config(cfg["bins"]),
+        "split_fractions": tuple(splits[s] for s in SPLITS),
+        "bins": bins_from_config(cfg.get("bins")),
         "extent_px": pair_from_config(ds["extent_px"], "dataset.extent_px"),
         "camera": build(PinholeCamera, dict(cfg["camera"]), "camera"),
         "sensors": tuple(build(SensorModel, {"name": k, **v}, f"sensor.{k}") for k, v in sensors.items()),
     }
+    for key, hint in DATASET_FIELD_TYPES.items():
+        require(conforms(values[key], hint), f"{_field_name(key, checked)}: must be {describe(hint)}, "
+                f"got {values[key]!r}")
     return build(DatasetSpec, values, "dataset")
+
+
+#: The DatasetSpec fields set from config values, with the types they must have.
+DATASET_FIELD_TYPES = {"images_per_object_per_bin": int, "max_offset_px": float, "seed": int, "spp": int,
+                       "variant": str, "batch_size": int, "objects": tuple[str, ...],
+                       "split_fractions": tuple[float, float, float]}
+
+
+def _field_name(key: str, checked: dict) -> str:
+    """The config key a DatasetSpec field came from (``split_fractions``: the splits)."""
+    if key == "split_fractions":
+        return "dataset.splits"
+    return next((name for name in reversed(checked) if name.endswith(f".{key}")), key)
 
 
 def outlier_spec(cfg: dict) -> DatasetSpec | None:
@@ -117,8 +138,8 @@ def outlier_spec(cfg: dict) -> DatasetSpec | None:
     settings = cfg["data"].get("outliers")
     require(isinstance(settings, dict) and settings,
             "optim.outlier_weight > 0 needs data.outliers: {images_per_object_per_bin: N, seed: S}")
-    return dataset_spec(cfg, name=f"{cfg['dataset']['name']}_outliers", splits={"train": 1.0, "val": 0.0, "test": 0.0},
-                        objects=[], catalog_path="outliers", **settings)
+    return dataset_spec(cfg, "data.outliers", name=f"{cfg['dataset']['name']}_outliers",
+                        splits={"train": 1.0, "val": 0.0, "test": 0.0}, objects=[], catalog_path="outliers", **settings)
 
 
 def bins_to_train(cfg: dict) -> tuple[int, ...]:
@@ -138,23 +159,28 @@ def data_settings(cfg: dict) -> DataSettings:
 
 
 def stream_settings(cfg: dict) -> StreamSettings | None:
-    """The streamed views of a run (``stream``), or None when ``data.source`` is ``stored``."""
-    if cfg["data"].get("source", "stored") != "stream":
-        return None
+    """The streamed views of a run (``stream``), or None when ``data.source`` is ``stored`` (the group is checked
+    either way, so a typo in it never waits for the run that uses it)."""
     stream = dict(cfg["stream"])
     sensors = build(SensorRanges, dict(stream.pop("sensors", {})), "stream.sensors")
-    return build(StreamSettings, {**stream, "sensors": sensors}, "stream")
+    settings = build(StreamSettings, {**stream, "sensors": sensors}, "stream")
+    return settings if cfg["data"].get("source", "stored") == "stream" else None
 
 
 def train_settings(cfg: dict) -> TrainSettings:
     """Everything ``prlearn.learn.training`` needs, from the composed ``conf/train.yaml``."""
+    check_types(cfg, {"seed": int, "warm_start": bool, "progress": bool, "overwrite": bool, "routing": str})
+    require(cfg.get("routing", "blend") in ROUTINGS, f"routing: must be one of {ROUTINGS}, got {cfg.get('routing')!r}")
+    dataset = dataset_spec(cfg)
+    unknown = sorted(set(cfg["data"]["sensors"]) - {s.name for s in dataset.sensors})
+    require(not unknown, f"data.sensors: {unknown} are not sensor settings of the dataset "
+            f"({[s.name for s in dataset.sensors]})")
     return TrainSettings(
-        dataset=dataset_spec(cfg), outliers=outlier_spec(cfg), stream=stream_settings(cfg),
+        dataset=dataset, outliers=outlier_spec(cfg), stream=stream_settings(cfg),
         model=ModelConfig.from_dict(cfg["model"]), recipe=Recipe.from_dict(cfg["optim"]),
         data=data_settings(cfg), trainer=cfg["trainer"], callbacks=cfg.get("callbacks") or {},
-        loggers=cfg.get("logger") or {}, bins=bins_to_train(cfg), seed=int(cfg.get("seed", 0)),
-        warm_start=bool(cfg.get("warm_start", False)), warm_epochs=cfg.get("warm_epochs"),
-        progress=bool(cfg.get("progress", True)))
+        loggers=cfg.get("logger") or {}, bins=bins_to_train(cfg), seed=cfg.get("seed", 0),
+        warm_start=cfg.get("warm_start", False), warm_epochs=cfg.get("warm_epochs"), progress=cfg.get("progress", True))
 
 
 def with_renders(cfg: dict, renders: str | Path | None) -> dict:
@@ -176,11 +202,12 @@ def eval_settings(run_cfg: dict, renders: str | Path | None = None) -> EvalSetti
         require(nominal, f"eval.sensor_sweep.nominal: {which!r} is not one of the run's sensors")
         plan = SensorSweep(nominal[0], {p: tuple(float(v) for v in sweep.pop(p)) for p in SWEPT if p in sweep},
                            tuple(dict(c) for c in sweep.pop("combined", None) or ()))
-        spec = dataset_spec(cfg, name=f"{name}_sensors", splits=test_only, **sweep)
+        spec = dataset_spec(cfg, "eval.sensor_sweep", name=f"{name}_sensors", splits=test_only, **sweep)
         settings["sensor_sweep"] = (replace(spec, sensors=plan.sensors()), plan)
     return build(EvalSettings, {
         "test": test,
-        "extent": dataset_spec(cfg, name=f"{name}_extent", splits=test_only, **settings.pop("extent_sweep")),
-        "novel": dataset_spec(cfg, name=f"{name}_novel", splits=test_only, objects=[], catalog_path="novel",
-                              **settings.pop("novelty")),
+        "extent": dataset_spec(cfg, "eval.extent_sweep", name=f"{name}_extent", splits=test_only,
+                               **settings.pop("extent_sweep")),
+        "novel": dataset_spec(cfg, "eval.novelty", name=f"{name}_novel", splits=test_only, objects=[],
+                              catalog_path="novel", **settings.pop("novelty")),
         "sensors": tuple(cfg["data"]["sensors"]), **settings}, "eval")

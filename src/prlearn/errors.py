@@ -13,3 +13,10 @@ def require(condition: bool, message: str) -> None:
     """Raise :class:`PrlearnError` with ``message`` unless ``condition`` holds."""
     if not condition:
         raise PrlearnError(message)
+
+
+def first_line(exc: BaseException, limit: int = 200) -> str:
+    """The first line of an exception's message (its type's name when the message is empty), at most ``limit``
+    characters: what a one-line error quotes of a library's exception."""
+    lines = str(exc).strip().splitlines()
+    return (lines[0] if lines else type(exc).__name__)[:limit]

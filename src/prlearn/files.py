@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from prlearn.errors import PrlearnError
+from prlearn.errors import PrlearnError, first_line
 
 TMP_SUFFIX = ".tmp"
 #: A name that becomes a folder or file-name prefix (an object, a dataset, a sensor setting): letters, digits,
@@ -135,7 +135,7 @@ def read_json(path: Path) -> dict:
     try:
         value = json.loads(Path(path).read_bytes())
     except (OSError, ValueError) as exc:
-        raise PrlearnError(f"{path}: not a readable JSON file ({str(exc).splitlines()[0]})") from None
+        raise PrlearnError(f"{path}: not a readable JSON file ({first_line(exc)})") from None
     if not isinstance(value, dict):
         raise PrlearnError(f"{path}: expected a JSON object, got {type(value).__name__}")
     return value

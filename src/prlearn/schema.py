@@ -10,6 +10,11 @@ library, so every layer may use it.
 from __future__ import annotations
 
 import dataclasses
+import functools
+import types
+import typing
+from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
 from prlearn.errors import PrlearnError, require
@@ -18,16 +23,93 @@ from prlearn.errors import PrlearnError, require
 def build(cls, values: dict, where: str):
     """``cls(**values)`` for a dataclass, with a one-line error naming any unknown or mistyped key.
 
-    YAML lists become tuples: the library's dataclasses are frozen and hold tuples.
+    Each value is checked against its field's annotation first (:func:`conforms`), so
+    ``spp=abc`` fails as ``<where>.spp: must be an integer, got 'abc'`` rather than deep in
+    the code that uses it. YAML lists become tuples: the library's dataclasses are frozen
+    and hold tuples.
     """
     require(isinstance(values, dict), f"{where}: must be a mapping")
     known = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(values) - known)
     require(not unknown, f"{where}: unknown key(s) {unknown}; known: {sorted(known)}")
+    hints = _hints(cls)
+    for key, value in values.items():
+        hint = hints.get(key, Any)
+        require(conforms(value, hint), f"{where}.{key}: must be {describe(hint)}, got {value!r}")
     try:
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
-    except TypeError as exc:
+    except (TypeError, ValueError) as exc:
         raise PrlearnError(f"{where}: {exc}") from None
+
+
+def check_types(values: dict, hints: dict, where: str = "") -> None:
+    """A one-line error for the first of ``values`` (a config's entries) that does not fit its hint in ``hints``."""
+    for key, hint in hints.items():
+        if key in values:
+            require(conforms(values[key], hint), f"{where}{key}: must be {describe(hint)}, got {values[key]!r}")
+
+
+@functools.cache
+def _hints(cls) -> dict:
+    """The resolved field annotations of a dataclass (none where they cannot be resolved: then nothing is checked)."""
+    try:
+        return typing.get_type_hints(cls)
+    except (NameError, TypeError):
+        return {}
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def conforms(value, hint) -> bool:
+    """Whether a config value fits a field annotation: bool, int, float (ints too), str, Path (or str), None,
+    unions, Literal, tuple[X, ...] / tuple[X, Y] / list[X] (lists or tuples), Mapping; other classes by isinstance
+    (a mapping is accepted for a dataclass, which its own build checks)."""
+    if hint is Any:
+        return True
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (typing.Union, types.UnionType):
+        return any(conforms(value, a) for a in args)
+    if origin is typing.Literal:
+        return value in args
+    if origin in (tuple, list):
+        if not isinstance(value, (tuple, list)):
+            return False
+        if origin is tuple and args and args[-1] is not Ellipsis:
+            return len(value) == len(args) and all(conforms(v, a) for v, a in zip(value, args))
+        return all(conforms(v, args[0]) for v in value) if args else True
+    if origin is not None:  # dict[...], Mapping[...], Callable[...]
+        return not isinstance(origin, type) or isinstance(value, origin)
+    if hint is type(None):
+        return value is None
+    if hint is bool:
+        return isinstance(value, bool)
+    if hint is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    if hint is float:
+        return _is_number(value)
+    if hint is Path:
+        return isinstance(value, (str, Path))
+    if isinstance(hint, type):
+        return isinstance(value, hint) or (dataclasses.is_dataclass(hint) and isinstance(value, Mapping))
+    return True
+
+
+def describe(hint) -> str:
+    """An annotation in words, for error messages."""
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (typing.Union, types.UnionType):
+        return " or ".join(describe(a) for a in args)
+    if origin is typing.Literal:
+        return "one of " + ", ".join(repr(a) for a in args)
+    if origin in (tuple, list):
+        if origin is tuple and args and args[-1] is not Ellipsis:
+            return f"a list of {len(args)} ({', '.join(describe(a) for a in args)})"
+        return f"a list of {describe(args[0]) if args else 'values'}"
+    words = {bool: "true or false", int: "an integer", float: "a number", str: "a string", Path: "a path",
+             type(None): "null"}
+    return words.get(hint, getattr(hint, "__name__", str(hint)))
 
 
 def plain(value: Any) -> Any:

@@ -23,3 +23,11 @@ def smoke_renders(tmp_path_factory):
     ensure_dataset(settings.dataset, progress=False)
     ensure_dataset(settings.outliers, progress=False)
     return renders
+
+
+@pytest.fixture(scope="session")
+def trained_bin0(smoke_renders, tmp_path_factory):
+    """A smoke run folder whose bin 0 trained 3 epochs, uninterrupted (do not write into it)."""
+    from prlearn.tasks.learning import run_train
+
+    return run_train(smoke_config(smoke_renders), tmp_path_factory.mktemp("whole") / "run")

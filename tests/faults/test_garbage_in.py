@@ -60,20 +60,29 @@ GARBAGE = ["one NaN pixel", "all NaN", "+inf pixel", "-inf pixel", "blank", "con
 BAD_PHASES = [float("nan"), float("inf"), -float("inf"), -5.0, 134.5, 180.0, 1e9]
 
 
-@pytest.fixture(scope="module")
-def recognizer() -> PhaseBinnedRecognizer:
+def tiny_recognizer() -> PhaseBinnedRecognizer:
+    """Five untrained tiny bin networks (3 classes) behind the seed's phase bins."""
     torch.manual_seed(0)
     config = ModelConfig(channels=(4, 4, 8, 8, 8), fc=(16, 16, 16), num_classes=3, head_pool=2)
     nets = [FiveConvNet(config).eval() for _ in SEED_BINS]
     return PhaseBinnedRecognizer(nets, SEED_BINS, ("a", "b", "c")).eval()
 
 
-@pytest.fixture(scope="module")
-def onnx_dir(recognizer, tmp_path_factory):
-    out = tmp_path_factory.mktemp("onnx")
+def export_tiny(out):
+    """``tiny_recognizer`` exported to ``out`` (bin<k>.onnx, recognizer.onnx); returns ``out``."""
     images = np.stack([_image(s) for s in range(4)])[:, None]
-    export_recognizer(recognizer, out, images, np.array([10.0, 40.0, 70.0, 120.0], np.float32))
+    export_recognizer(tiny_recognizer(), out, images, np.array([10.0, 40.0, 70.0, 120.0], np.float32))
     return out
+
+
+@pytest.fixture(scope="module")
+def recognizer() -> PhaseBinnedRecognizer:
+    return tiny_recognizer()
+
+
+@pytest.fixture(scope="module")
+def onnx_dir(tmp_path_factory):
+    return export_tiny(tmp_path_factory.mktemp("onnx"))
 
 
 def _batch(kind: str) -> np.ndarray:

@@ -41,13 +41,8 @@ def _metrics(run):
         return list(csv.DictReader(f))
 
 
-@pytest.fixture(scope="module")
-def uninterrupted(smoke_renders, tmp_path_factory):
-    return run_train(smoke_config(smoke_renders), tmp_path_factory.mktemp("whole") / "run")
-
-
 @pytest.mark.parametrize("epoch, batch", [(1, 0), (2, 7)])
-def test_killed_and_resumed_training_matches_the_uninterrupted_run(smoke_renders, uninterrupted, tmp_path,
+def test_killed_and_resumed_training_matches_the_uninterrupted_run(smoke_renders, trained_bin0, tmp_path,
                                                                    monkeypatch, epoch, batch):
     run = tmp_path / "run"
     with monkeypatch.context() as patch:
@@ -57,8 +52,8 @@ def test_killed_and_resumed_training_matches_the_uninterrupted_run(smoke_renders
     assert not (bin_dir(run, 0) / "done.json").exists()
     run_train(smoke_config(smoke_renders), run)
     for which in ("best", "last"):
-        whole, resumed = _weights(uninterrupted, which), _weights(run, which)
+        whole, resumed = _weights(trained_bin0, which), _weights(run, which)
         assert whole.keys() == resumed.keys()
         assert all(torch.equal(whole[k], resumed[k]) for k in whole), which
-    assert _metrics(run) == _metrics(uninterrupted)
+    assert _metrics(run) == _metrics(trained_bin0)
     assert [int(float(r["epoch"])) for r in _metrics(run) if r.get("train_acc")] == [0, 1, 2]  # every epoch kept

@@ -8,10 +8,10 @@ import lightning as L
 import pytest
 import torch
 from lightning.pytorch.callbacks import EarlyStopping, ModelCheckpoint
-from lightning.pytorch.loggers import CSVLogger
 
 from prlearn.config import eval_settings, train_settings
 from prlearn.errors import PrlearnError
+from prlearn.learn.logs import MetricsCSVLogger
 from prlearn.learn.module import RecognizerModule
 from prlearn.learn.training import build_trainer
 from tests.composed import CONF, PRIMARY, composed
@@ -72,7 +72,7 @@ def test_adding_early_stopping_is_a_config_choice(tmp_path):
     trainer = build_trainer(settings, tmp_path, 0)
     stop = next(c for c in trainer.callbacks if isinstance(c, EarlyStopping))
     assert stop.patience == 2 and stop.monitor == "val_acc"
-    assert [type(x) for x in trainer.loggers] == [CSVLogger] and trainer.loggers[0].save_dir == str(tmp_path)
+    assert [type(x) for x in trainer.loggers] == [MetricsCSVLogger] and trainer.loggers[0].save_dir == str(tmp_path)
 
 
 def test_a_bad_target_is_a_one_line_error_naming_the_entry(tmp_path):

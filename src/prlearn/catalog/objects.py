@@ -23,7 +23,7 @@ from prlearn.catalog.novel import NOVEL_ASTEROIDS, NOVEL_SATELLITES
 from prlearn.catalog.outliers import OUTLIER_NAMES, outlier_object
 from prlearn.catalog.parts import assemble
 from prlearn.catalog.satellites import SATELLITES
-from prlearn.errors import PrlearnError, require
+from prlearn.errors import PrlearnError, first_line, require
 from prlearn.files import check_name
 
 KINDS = ("satellite", "asteroid")
@@ -169,7 +169,7 @@ def _read_yaml(path: Path) -> dict:
     try:
         doc = yaml.safe_load(path.read_bytes().decode("utf-8"))
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise PrlearnError(f"catalog.path: invalid YAML (UTF-8) in {path}: {str(exc).splitlines()[0]}") from None
+        raise PrlearnError(f"catalog.path: invalid YAML (UTF-8) in {path}: {first_line(exc)}") from None
     require(isinstance(doc, dict) and isinstance(doc.get("objects"), list) and doc["objects"],
             f"catalog.path: {path} needs a non-empty top-level 'objects:' list")
     unknown = sorted(set(doc) - set(CATALOG_KEYS))

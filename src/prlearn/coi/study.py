@@ -58,6 +58,17 @@ class StudyConfig:
     attitude_window_deg: float = 6.0  # ... within +-6 deg of phase
     extent_bands_px: tuple[float, ...] = (8.0, 16.0, 32.0, 48.0)
 
+    def __post_init__(self) -> None:
+        require(len(self.sensors) >= 1, "study.sensors: name at least one sensor setting of the dataset")
+        require(self.threshold_sigma > 0, f"study.threshold_sigma: must be > 0, got {self.threshold_sigma}")
+        require(self.grow_px >= 0, f"study.grow_px: must be >= 0, got {self.grow_px}")
+        require(self.curve_bin_deg > 0, f"study.curve_bin_deg: must be > 0, got {self.curve_bin_deg}")
+        require(self.attitude_neighbours >= 1, f"study.attitude_neighbours: must be >= 1, got {self.attitude_neighbours}")
+        require(self.attitude_window_deg > 0, f"study.attitude_window_deg: must be > 0, got {self.attitude_window_deg}")
+        bands = self.extent_bands_px
+        require(len(bands) >= 2 and all(a < b for a, b in zip(bands[:-1], bands[1:])),
+                f"study.extent_bands_px: need at least two increasing band edges, got {list(bands)}")
+
 
 @dataclass
 class Measurements:

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import torch
 
-from prlearn.errors import PrlearnError, require
+from prlearn.errors import PrlearnError, first_line, require
 from prlearn.files import read_json
 from prlearn.geometry.phase import bins_from_config
 from prlearn.learn.model import FiveConvNet, ModelConfig
@@ -34,7 +34,7 @@ def load_bin_network(path: Path, expected: ModelConfig, bin_index: int | None = 
         stored = ModelConfig.from_dict(hparams["model"])
         trained_bin = hparams.get("bin_index")
     except Exception as exc:  # noqa: BLE001 (a foreign file fails in many ways)
-        raise PrlearnError(f"{path}: not a checkpoint of a prlearn bin network ({str(exc).splitlines()[0]})") from None
+        raise PrlearnError(f"{path}: not a checkpoint of a prlearn bin network ({first_line(exc)})") from None
     require(stored == expected, f"{path}: trained with model config {stored.as_dict()}, but the run config "
             f"says {expected.as_dict()}; evaluate it with the run it came from")
     require(bin_index is None or trained_bin == bin_index,

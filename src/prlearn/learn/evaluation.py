@@ -26,7 +26,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from prlearn.errors import require
+from prlearn.errors import PrlearnError, first_line, require
 from prlearn.files import write_csv, write_json
 from prlearn.geometry.phase import bin_for_phase
 from prlearn.learn import metrics
@@ -57,7 +57,14 @@ def onnx_predictor(path: Path, threads: int | None = None) -> Predictor:
     options = ort.SessionOptions()
     if threads:
         options.intra_op_num_threads = threads
-    session = ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
+    try:
+        session = ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
+    except Exception as exc:  # noqa: BLE001 (onnxruntime raises its own exception types for a bad file)
+        raise PrlearnError(f"{path}: not a loadable ONNX model ({first_line(exc)}); "
+                           "export it again with scripts/export_onnx.py") from None
+    names = {i.name for i in session.get_inputs()}
+    require(names == {"image", "phase_deg"}, f"{path}: inputs {sorted(names)}, expected image and phase_deg "
+            "(the combined recognizer.onnx, not a single bin's)")
 
     def predict(images: np.ndarray, phase_deg: np.ndarray) -> np.ndarray:
         return session.run(["logits"], {"image": images, "phase_deg": phase_deg.astype(np.float32)})[0]
@@ -68,7 +75,14 @@ def onnx_routing(path: Path) -> str:
     """The routing an exported ``recognizer.onnx`` was built with (``"operational"`` when its metadata names none)."""
     import onnx
 
-    props = {p.key: p.value for p in onnx.load(str(path), load_external_data=False).metadata_props}
+    require(Path(path).is_file(), f"{path}: no exported model; run scripts/export_onnx.py run_dir=RUN first")
+    try:
+        model = onnx.load(str(path), load_external_data=False)
+        onnx.checker.check_model(model)  # an empty or cut file can parse as an empty model
+    except Exception as exc:  # noqa: BLE001 (protobuf decoding fails in many ways)
+        raise PrlearnError(f"{path}: not a readable ONNX file ({first_line(exc)}); "
+                           "export it again with scripts/export_onnx.py") from None
+    props = {p.key: p.value for p in model.metadata_props}
     return props.get("routing", "operational")
 
 

@@ -21,7 +21,7 @@ import torch
 import torchmetrics
 from torch import nn
 
-from prlearn.errors import PrlearnError, require
+from prlearn.errors import PrlearnError, first_line, require
 from prlearn.learn.augment import Augmentation
 from prlearn.learn.data import CropSource
 from prlearn.learn.model import FiveConvNet, ModelConfig
@@ -86,7 +86,7 @@ def _call(node: dict, where: str, *args, **kwargs):
     try:
         return _factory(node, where)(*args, **kwargs)
     except (TypeError, ValueError) as exc:
-        raise PrlearnError(f"{where}: {str(exc).splitlines()[0]}") from None
+        raise PrlearnError(f"{where}: {first_line(exc)}") from None
 
 
 def _factory(node: dict, where: str):
@@ -94,7 +94,7 @@ def _factory(node: dict, where: str):
     try:
         return hydra.utils.instantiate(node)
     except hydra.errors.InstantiationException as exc:
-        raise PrlearnError(f"{where}: {str(exc).splitlines()[0]}") from None
+        raise PrlearnError(f"{where}: {first_line(exc)}") from None
 
 
 def _loop_arguments(factory, total_steps: int, lr: float) -> dict:

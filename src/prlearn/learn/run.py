@@ -16,7 +16,7 @@ from pathlib import Path
 
 import yaml
 
-from prlearn.errors import PrlearnError, require
+from prlearn.errors import PrlearnError, first_line, require
 from prlearn.files import atomic_write_text
 
 #: Config entries a resumed run may change: where things are, how they are computed or reported, never what
@@ -85,7 +85,7 @@ def start_run(run_dir: Path, config: dict, overwrite: bool = False) -> None:
         try:
             old = yaml.safe_load(path.read_text())
         except (OSError, ValueError, yaml.YAMLError) as exc:
-            raise PrlearnError(f"{path}: unreadable run config ({str(exc).splitlines()[0]}); "
+            raise PrlearnError(f"{path}: unreadable run config ({first_line(exc)}); "
                                "use overwrite=true to start the run over") from None
         differing = config_differences(old if isinstance(old, dict) else {}, config)
         require(not differing, f"run_dir: {run_dir} was trained with another config (differs in: "

@@ -35,6 +35,7 @@ from prlearn.learn.run import bin_dir, calibration_path, checkpoint_path, done_p
 from prlearn.learn.stream import StreamDataModule, StreamSettings
 from prlearn.render.spec import DatasetSpec
 from prlearn.render.store import StoredDataset
+from prlearn.schema import check_types
 
 log = logging.getLogger(__name__)
 
@@ -64,6 +65,8 @@ class DataSettings:
     def __post_init__(self) -> None:
         require(self.source in SOURCES, f"data.source: must be one of {SOURCES}, got {self.source!r}")
         require(self.sensors, "data.sensors: name at least one sensor folder")
+        require(self.in_memory in ("auto", True, False),
+                f"data.in_memory: must be auto, true or false, got {self.in_memory!r}")
         require(self.batch_size >= 1, f"data.batch_size: must be >= 1, got {self.batch_size}")
         require(self.num_workers >= 0, f"data.num_workers: must be >= 0, got {self.num_workers}")
 
@@ -99,6 +102,8 @@ class TrainSettings:
                 f"callbacks: need a '{CHECKPOINT_CALLBACK}' entry (a ModelCheckpoint: the run's best.ckpt)")
         for name, node in {**self.callbacks, **self.loggers}.items():
             require(isinstance(node, Mapping) and "_target_" in node, f"callbacks/logger '{name}': needs a _target_")
+        check_types(self.trainer, {"max_epochs": int | None, "min_epochs": int | None, "log_every_n_steps": int,
+                                   "check_val_every_n_epoch": int | None, "num_nodes": int}, "trainer.")
         require((self.stream is not None) == (self.data.source == "stream"),
                 "data.source: stream needs the stream settings (and stored needs none)")
 
@@ -172,6 +177,8 @@ def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: P
     folder = bin_dir(run_dir, bin_index)
     trainer = build_trainer(settings, folder, bin_index)
     last = checkpoint_path(run_dir, bin_index, "last")
+    if last.is_file():
+        check_resume_point(last)
     if settings.warm_start and bin_index > 0 and not last.is_file():
         warm_start(module, run_dir, bin_index)
     start = time.perf_counter()
@@ -189,6 +196,17 @@ def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: P
     if trainer.is_global_zero:
         write_json(done, metrics, durable=True)
     return metrics
+
+
+def check_resume_point(path: Path) -> None:
+    """A one-line error if ``last.ckpt`` is not a checkpoint a fit can resume from (truncated, foreign, empty)."""
+    try:
+        checkpoint = torch.load(path, map_location="cpu", weights_only=False)
+        ok = isinstance(checkpoint, dict) and {"state_dict", "optimizer_states", "loops"} <= set(checkpoint)
+    except Exception:  # noqa: BLE001 (a damaged file fails in many ways)
+        ok = False
+    require(ok, f"{path}: not a checkpoint this bin can resume from; delete it to train the bin from its start, "
+            "or start the run over with overwrite=true")
 
 
 def calibrate_bin(run_dir: Path, bin_index: int, val: BinImages, best: RecognizerModule) -> dict:

@@ -39,7 +39,7 @@ import yaml
 from tqdm import tqdm
 
 from prlearn.catalog import CatalogObject, load_catalog, select_objects
-from prlearn.errors import PrlearnError, require
+from prlearn.errors import PrlearnError, first_line, require
 from prlearn.files import atomic_write_text, atomic_writer, read_csv, remove_stale_temporaries, write_csv, write_png
 from prlearn.geometry.camera import PinholeCamera
 from prlearn.geometry.phase import projected_sun_direction
@@ -266,7 +266,7 @@ def _read_lock(path: Path) -> dict:
     try:
         old = yaml.safe_load(path.read_bytes().decode("utf-8"))
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise PrlearnError(f"{path}: unreadable dataset lock ({str(exc).splitlines()[0]}); "
+        raise PrlearnError(f"{path}: unreadable dataset lock ({first_line(exc)}); "
                            "use overwrite=true to render the dataset again") from None
     require(isinstance(old, dict), f"{path}: not a dataset lock; use overwrite=true to render the dataset again")
     return old

@@ -38,6 +38,7 @@ from prlearn.mesh.clean import clean_mesh
 from prlearn.mesh.operators import mean_edge_length
 from prlearn.shape.carving import sphere_carving, voxel_hull
 from prlearn.shape.silhouettes import silhouette_views
+from prlearn.shape.study import METHODS as SFS_METHODS
 
 RESULT_COLUMNS = ["object", "kind", "case", "level", "trial", "predicted", "recognised", "wrong", "score",
                   "precision"]
@@ -58,6 +59,19 @@ class RecognitionConfig:
     seed: int = 0
     variant: str = "auto"
     cnn_run: str | None = None  # a trained run folder, for the CNN column (its eval/accuracy_vs_extent.csv)
+
+    def __post_init__(self) -> None:
+        require(self.trials >= 1, f"recognition.trials: must be >= 1, got {self.trials}")
+        require(self.sfs_views >= 1, f"recognition.sfs_views: must be >= 1, got {self.sfs_views}")
+        require(self.edge_fraction > 0 and self.remesh_edge_fraction > 0,
+                "recognition.edge_fraction, remesh_edge_fraction: must be > 0")
+        require(set(self.sfs_methods) <= set(SFS_METHODS),
+                f"recognition.sfs_methods: must be among {SFS_METHODS}, got {list(self.sfs_methods)}")
+        require(all(e > 0 for e in self.sfs_extents_px), "recognition.sfs_extents_px: must be > 0")
+        if self.cnn_run is not None:
+            path = Path(self.cnn_run) / "eval" / "accuracy_vs_extent.csv"
+            require(path.is_file(), f"recognition.cnn_run: {path} is missing; "
+                    f"run scripts/evaluate.py run_dir={self.cnn_run} first")
 
 
 def _row(obj, kind, case, level, trial, result, truth, precision=float("nan")) -> dict:

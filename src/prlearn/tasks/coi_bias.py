@@ -17,10 +17,11 @@ from prlearn.coi.study import METHODS, SUMMARY_COLUMNS, StudyConfig, run_study
 from prlearn.coi.table import OffsetTable
 from prlearn.coi.validation import render_sphere_offsets
 from prlearn.config import dataset_spec
+from prlearn.errors import require
 from prlearn.files import write_csv, write_json
 from prlearn.render.dataset import ensure_dataset
 from prlearn.render.store import StoredDataset
-from prlearn.schema import build, defaults_of
+from prlearn.schema import build, check_types, defaults_of
 from prlearn.tasks import register_defaults
 from prlearn.viz.coi import plot_perspective_error, plot_primitive_offsets, plot_sphere_offsets, plot_study
 
@@ -115,10 +116,15 @@ def catalog_outputs(dataset: Path, config: StudyConfig, out: Path, progress: boo
 def run_coi_bias(cfg: dict, out: Path) -> dict:
     """``scripts/coi_bias.py``: the analytic curves, the primitive tables and (``catalog_study``) the catalog
     study into ``out``; returns the report also written to ``out/report.json``."""
+    check_types(cfg, {"catalog_study": bool, "progress": bool})
     study = build(StudyConfig, cfg["study"], "study")
     check = build(RenderCheckConfig, cfg["analytic"]["render_check"], "analytic.render_check")
     tables = build(PrimitiveTableConfig, cfg["analytic"]["primitives"], "analytic.primitives")
     spec = dataset_spec(cfg) if cfg["catalog_study"] else None  # a config typo fails before any work
+    if spec is not None:
+        unknown = sorted(set(study.sensors) - {s.name for s in spec.sensors})
+        require(not unknown, f"study.sensors: {unknown} are not sensor settings of the dataset "
+                f"({[s.name for s in spec.sensors]})")
     report = {"analytic": analytic_outputs(out, check), "primitives": primitive_outputs(out, tables, cfg["progress"])}
     if spec is not None:
         report["catalog"] = catalog_outputs(ensure_dataset(spec, cfg["progress"]), study, out, cfg["progress"])

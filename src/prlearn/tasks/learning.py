@@ -15,8 +15,8 @@ from prlearn.config import dataset_spec, eval_settings, train_settings, with_ren
 from prlearn.learn.checkpoints import load_recognizer
 from prlearn.learn.evaluation import evaluate_run
 from prlearn.learn.export import export_recognizer, parity_images
-from prlearn.learn.run import load_run_config, start_run
-from prlearn.learn.training import train_bin
+from prlearn.learn.run import bin_dir, load_run_config, start_run
+from prlearn.learn.training import build_trainer, train_bin
 from prlearn.render.dataset import ensure_dataset
 
 log = logging.getLogger(__name__)
@@ -25,8 +25,11 @@ log = logging.getLogger(__name__)
 def run_train(cfg: dict, run_dir: str | Path) -> Path:
     """Train the bins ``cfg['bin']`` selects into ``run_dir`` (rendering the datasets when missing)."""
     run_dir = Path(run_dir)
-    settings = train_settings(cfg)  # a config typo fails here, before rendering anything
-    start_run(run_dir, {**cfg, "bin": "all"}, overwrite=bool(cfg.get("overwrite", False)))
+    settings = train_settings(cfg)  # a config typo fails here, before rendering anything ...
+    eval_settings(cfg)  # ... in the evaluation a pipeline runs after training too ...
+    for k in settings.bins:  # ... and in the trainer, callbacks and loggers (built again, for real, per bin)
+        build_trainer(settings, bin_dir(run_dir, k), k)
+    start_run(run_dir, {**cfg, "bin": "all"}, overwrite=cfg.get("overwrite", False))
     dataset = ensure_dataset(settings.dataset, progress=settings.progress)
     outliers = None if settings.outliers is None else ensure_dataset(settings.outliers, progress=settings.progress)
     for k in settings.bins:

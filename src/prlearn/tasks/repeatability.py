@@ -7,9 +7,12 @@ from pathlib import Path
 
 import numpy as np
 
+from prlearn.catalog import load_catalog
+from prlearn.errors import require
 from prlearn.files import write_csv, write_json
 from prlearn.keypoints.dog import detect
 from prlearn.keypoints.study import RESULT_COLUMNS, RepeatabilityConfig, median_table, run_repeatability, study_meshes
+from prlearn.mesh.operators import KINDS
 from prlearn.schema import build, defaults_of
 from prlearn.tasks import register_defaults
 from prlearn.viz.keypoints import render_keypoints
@@ -27,6 +30,12 @@ class KeypointPictureConfig:
     max_keypoints: int = 300  # the strongest |response| (all are saved to keypoints.ply)
     view: tuple[float, float, float] = (0.4, 0.3, 1.0)  # camera direction from the mesh centre (mesh frame)
     variant: str = "auto"
+
+    def __post_init__(self) -> None:
+        require(self.operator in KINDS, f"picture.operator: must be one of {list(KINDS)}, got {self.operator!r}")
+        require(self.size_px >= 16, f"picture.size_px: must be >= 16, got {self.size_px}")
+        require(self.spp >= 1, f"picture.spp: must be >= 1, got {self.spp}")
+        require(self.max_keypoints >= 1, f"picture.max_keypoints: must be >= 1, got {self.max_keypoints}")
 
 
 def _headline(table: list[dict]) -> list[str]:
@@ -75,6 +84,8 @@ def run_repeatability_study(cfg: dict, out: Path) -> dict:
     """``scripts/repeatability.py``: the study and the picture of ``cfg`` into ``out``; returns the report."""
     study = build(RepeatabilityConfig, cfg["study"], "study")
     picture = build(KeypointPictureConfig, cfg["picture"], "picture")
+    known = {o.name for o in load_catalog()} | {"bunny"}
+    require(picture.mesh in known, f"picture.mesh: unknown mesh {picture.mesh!r}; known: {sorted(known)}")
     return repeatability_outputs(study, picture, out, cfg["progress"])
 
 
