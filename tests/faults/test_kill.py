@@ -69,15 +69,27 @@ def test_render_killed_after_n_chunks_resumes_to_the_uninterrupted_bytes(tmp_pat
     assert _tree(renders / "killed") == uninterrupted_render
 
 
-TRAIN = ["experiment=smoke", "bin=0", "trainer.max_epochs=4"]
+def test_two_concurrent_shards_merge_to_the_unsharded_bytes(tmp_path, uninterrupted_render):
+    renders = tmp_path / "renders"
+    shards = [_start("render", tmp_path, *RENDER, f"paths.renders={renders}", f"shard={k}", "num_shards=2")
+              for k in range(2)]
+    for process in shards:
+        _, err = process.communicate(timeout=900)
+        assert process.returncode == 0, err[-2000:]
+    assert _tree(renders / "killed") == uninterrupted_render
 
 
-def _weights(run: Path) -> dict:
-    return torch.load(run / "bin0" / "checkpoints" / "best.ckpt", map_location="cpu", weights_only=False)["state_dict"]
+TRAIN = ["experiment=smoke"]  # the whole smoke experiment: five bins, warm-started, 8 epochs each
+BINS = range(5)
 
 
-def _metrics(run: Path) -> list[dict]:
-    with open(run / "bin0" / "logs" / "metrics.csv", newline="") as f:
+def _weights(run: Path, k: int) -> dict:
+    path = run / f"bin{k}" / "checkpoints" / "best.ckpt"
+    return torch.load(path, map_location="cpu", weights_only=False)["state_dict"]
+
+
+def _metrics(run: Path, k: int) -> list[dict]:
+    with open(run / f"bin{k}" / "logs" / "metrics.csv", newline="") as f:
         return list(csv.DictReader(f))
 
 
@@ -88,25 +100,25 @@ def uninterrupted_training(tmp_path_factory):
     return tmp
 
 
-@pytest.mark.parametrize("epochs_done", [1, 2])
+@pytest.mark.parametrize("bin_index, epochs_done", [(0, 2), (2, 5)])
 def test_training_killed_mid_run_resumes_to_the_uninterrupted_weights_and_metrics(tmp_path, uninterrupted_training,
-                                                                                  epochs_done):
+                                                                                  bin_index, epochs_done):
     import shutil
 
     shutil.copytree(uninterrupted_training / "renders", tmp_path / "renders")  # the datasets are not what is tested
     run = tmp_path / "run"
     args = [*TRAIN, f"paths.renders={tmp_path}/renders", f"hydra.run.dir={run}"]
-    metrics = run / "bin0" / "logs" / "metrics.csv"
 
     def trained_epochs() -> int:
         try:
-            return sum(1 for r in _metrics(run) if r.get("train_acc"))
+            return sum(1 for r in _metrics(run, bin_index) if r.get("train_acc"))
         except (OSError, KeyError):
             return 0
     process = _start("train", tmp_path, *args)
-    _kill_when(process, lambda: metrics.is_file() and trained_epochs() >= epochs_done)
-    assert not (run / "bin0" / "done.json").exists()
+    _kill_when(process, lambda: trained_epochs() >= epochs_done)
+    assert not (run / f"bin{bin_index}" / "done.json").exists()
     _run("train", tmp_path, *args)
-    whole, resumed = _weights(uninterrupted_training / "run"), _weights(run)
-    assert all(torch.equal(whole[k], resumed[k]) for k in whole)
-    assert _metrics(run) == _metrics(uninterrupted_training / "run")
+    for k in BINS:
+        whole, resumed = _weights(uninterrupted_training / "run", k), _weights(run, k)
+        assert all(torch.equal(whole[key], resumed[key]) for key in whole), k
+        assert _metrics(run, k) == _metrics(uninterrupted_training / "run", k), k
