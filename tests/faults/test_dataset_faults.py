@@ -190,3 +190,23 @@ def test_nothing_is_written_outside_the_renders_root(tiny_spec, tmp_path):
     render_dataset(spec, progress=False)
     outside = {p for p in tmp_path.rglob("*") if not p.is_relative_to(spec.root)}
     assert outside == set()
+
+
+@pytest.mark.parametrize("damage", ["delete", "corrupt"])
+def test_what_the_reader_tells_the_user_to_do_restores_the_dataset(tiny_spec, reference, damage):
+    from prlearn.learn.data import load_bin
+
+    spec = tiny_spec()
+    render_dataset(spec, progress=False)
+    victim = spec.path / "crisp" / read_csv(spec.path / "manifest.csv")[0]["file"]
+    if damage == "delete":
+        victim.unlink()
+    else:
+        victim.write_bytes(b"\x89PNG not really")
+    with pytest.raises(PrlearnError, match="re-run scripts/render.py on this dataset"):
+        load_bin(spec.path, 0, "train", ("crisp",), in_memory=True)
+    if damage == "corrupt":
+        victim.unlink()  # as the message says: delete the unreadable file, then render
+    assert render_dataset(spec, progress=False).rendered > 0
+    assert len(load_bin(spec.path, 0, "train", ("crisp",), in_memory=True)) > 0
+    assert _images_and_manifest(spec.path) == reference

@@ -309,8 +309,12 @@ class RenderReport:
 
 
 def render_dataset(spec: DatasetSpec, shard: int = 0, num_shards: int = 1, overwrite: bool = False,
-                   progress: bool = True) -> RenderReport:
-    """Render (or resume) shard ``shard`` of ``num_shards`` of a dataset; merge when every chunk is done."""
+                   progress: bool = True, verify: bool = True) -> RenderReport:
+    """Render (or resume) shard ``shard`` of ``num_shards`` of a dataset; merge when every chunk is done.
+
+    ``verify``: check every file of each finished chunk and render again what is missing
+    (about 0.25 ms an image on 2 cores); without it, a chunk with a manifest part counts as done.
+    """
     require(num_shards >= 1 and 0 <= shard < num_shards,
             f"shard: need 0 <= shard < num_shards, got {shard}/{num_shards}")
     catalog = select_objects(load_catalog(spec.catalog_path), list(spec.objects))
@@ -325,7 +329,8 @@ def render_dataset(spec: DatasetSpec, shard: int = 0, num_shards: int = 1, overw
     remove_stale_temporaries(spec.path, owner)
     chunks = plan(spec, catalog, chunk_size)
     mine = [(cid, c) for cid, c in enumerate(chunks) if cid % num_shards == shard]
-    todo = [(cid, c) for cid, c in mine if not _chunk_on_disk(spec, cid)]
+    todo = [(cid, c) for cid, c in mine
+            if not (_chunk_on_disk(spec, cid) if verify else _chunk_part(spec, cid).exists())]
     total, rendered = sum(len(c) for _, c in mine), sum(len(c) for _, c in todo)
     with tqdm(total=total, initial=total - rendered, desc=f"render {spec.name}", unit="img",
               disable=not progress) as bar:
@@ -388,9 +393,10 @@ def ensure_dataset(spec: DatasetSpec, progress: bool = True) -> Path:
     """The dataset of ``spec``, rendered first if it is missing or unfinished; returns its folder.
 
     An existing dataset is only used when its ``config.yaml`` matches the spec (otherwise
-    the render step's one-line error says what differs); finished chunks are skipped.
+    the render step's one-line error says what differs); finished chunks are skipped without
+    checking their files (the reader names a missing file and ``render.py`` restores it).
     """
-    report = render_dataset(spec, progress=progress)
+    report = render_dataset(spec, progress=progress, verify=False)
     if report.rendered:
         log.info("rendered %d images into %s", report.rendered, spec.path)
     return spec.path
