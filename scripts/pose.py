@@ -27,7 +27,7 @@ def main(cfg: DictConfig) -> None:
     for s in report["summary"]:
         if s["test"] == "total":
             print(f"{s['model']}: features {s['features_ms']:.0f} ms, matching {s['matching_ms']:.1f} ms, "
-                  f"PnP {s['pnp_ms']:.1f} ms per frame")
+                  f"PnP {s['pnp_ms']:.1f} ms, re-acquisition {s['reacquire_ms']:.1f} ms per frame")
     print(f"results in {out}")
 
 

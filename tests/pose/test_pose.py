@@ -91,19 +91,100 @@ def test_too_few_points_is_no_pose_not_an_exception():
     assert solve_pose(np.zeros((4, 3)) + np.eye(4, 3), np.full((4, 2), 100.0), camera, TrackerConfig()) is None
 
 
-def test_a_frame_without_the_target_is_lost_and_the_next_is_reinitialised():
-    from prlearn.pose.tracker import Tracker, Visibility
+@pytest.fixture(scope="module")
+def small_scene():
+    """The mock-up (coarse mesh), its manual model, a 512 px camera, its visibility, 11 s of approach from 5 m, the
+    variant."""
+    from prlearn.pose.tracker import Visibility
     from prlearn.render.scene import object_scene
     from prlearn.render.variant import use_variant
 
-    use_variant(os.environ.get("PRLEARN_TEST_VARIANT", "auto"))
+    variant = use_variant(os.environ.get("PRLEARN_TEST_VARIANT", "auto"))
     target, geometry = deos_like_target(max_edge_m=0.1)
-    camera = CameraConfig(render_width=128).camera()
-    tracker = Tracker(manual_model(geometry), camera, Visibility(object_scene(target), 0.02))
-    truth = (np.eye(3), np.array([0.0, 0.0, 6.0]))
-    first = tracker.step(np.full((128, 128), 100, dtype=np.uint16), truth)
-    assert first.lost and first.r_cam_obj is None and first.t_cam is None and first.reinitialised
-    assert tracker.step(np.full((128, 128), 100, dtype=np.uint16), truth).reinitialised
+    camera = CameraConfig(render_width=512).camera()
+    truth = ground_truth(ScenarioConfig("approach", frame_rate_hz=1.0, duration_s=11.0, start_range_m=5.0))
+    return target, manual_model(geometry), camera, Visibility(object_scene(target), 0.02), truth, variant
+
+
+@pytest.fixture(scope="module")
+def approach_frames(small_scene, tmp_path_factory):
+    from prlearn.files import read_png
+    from prlearn.pose.scenario import render_sequence
+
+    target, _, camera, _, truth, variant = small_scene
+    folder = tmp_path_factory.mktemp("approach")
+    rows = render_sequence(target, camera, truth, folder, 2, variant, progress=False)
+    return [read_png(folder / r["file"]) for r in rows]
+
+
+def _angle(r_a, r_b) -> float:
+    return float(np.degrees(np.arccos(np.clip((np.trace(r_a @ r_b.T) - 1) / 2, -1, 1))))
+
+
+def test_a_frame_without_the_target_is_lost_and_nothing_is_fabricated(small_scene):
+    from prlearn.pose.tracker import Tracker
+
+    _, model, camera, visibility, truth, _ = small_scene
+    tracker = Tracker(model, camera, visibility)
+    tracker.start(truth.r_cam_obj[0], truth.t_cam[0])
+    blank = np.full((camera.height, camera.width), 100, dtype=np.uint16)
+    for _ in range(2):
+        result = tracker.step(blank)
+        assert result.lost and result.r_cam_obj is None and result.t_cam is None and not result.reacquired
+    assert tracker.history == []  # a lost frame adds nothing to the motion model
+
+
+def test_the_prior_never_counts_as_motion(small_scene, approach_frames):
+    """After start(prior) and one solved frame, the next prediction is that frame's pose: the prior's error is
+    not extrapolated (the old history held the prior as if it were the previous frame's estimate)."""
+    from prlearn.pose.tracker import Tracker, perturbed
+
+    _, model, camera, visibility, truth, _ = small_scene
+    tracker = Tracker(model, camera, visibility)
+    prior = perturbed(truth.r_cam_obj[0], truth.t_cam[0], TrackerConfig(init_rotation_deg=4.0), np.random.default_rng(3))
+    tracker.start(*prior)
+    first = tracker.step(approach_frames[0])
+    assert not first.lost
+    r_pred, t_pred = tracker.predict()
+    np.testing.assert_array_equal(r_pred, first.r_cam_obj)
+    np.testing.assert_array_equal(t_pred, first.t_cam)
+
+
+def test_truth_free_tracking_of_a_short_approach_stays_accurate(small_scene, approach_frames):
+    from prlearn.pose.tracker import Tracker, perturbed
+
+    _, model, camera, visibility, truth, _ = small_scene
+    tracker = Tracker(model, camera, visibility)
+    tracker.start(*perturbed(truth.r_cam_obj[0], truth.t_cam[0], TrackerConfig(), np.random.default_rng(0)))
+    results = [tracker.step(image) for image in approach_frames]
+    tracked = [k for k, r in enumerate(results) if not r.lost]
+    assert len(tracked) >= len(results) - 1
+    angles = [_angle(results[k].r_cam_obj, truth.r_cam_obj[k]) for k in tracked]
+    ranges = [abs(np.linalg.norm(results[k].t_cam) - np.linalg.norm(truth.t_cam[k])) / np.linalg.norm(truth.t_cam[k])
+              for k in tracked]
+    # measured 0.85 deg and 1.4 % (512 px: 4 x coarser than the seed's camera; 1 % of range is 2 px of disparity here)
+    assert np.median(angles) < 2.0 and np.median(ranges) < 0.03
+
+
+def test_reacquisition_recovers_from_a_corrupted_pose_within_a_few_frames(small_scene, approach_frames):
+    """Started 12 deg off about the line of sight (about 20 px at the rim, beyond the 12 px gate, so the
+    prediction alone finds nothing), re-acquisition, not the truth, brings the track back within 2 frames."""
+    from prlearn.geometry.rotations import rotation_about_axis
+    from prlearn.pose.tracker import Tracker
+
+    _, model, camera, visibility, truth, _ = small_scene
+    sight = truth.t_cam[0] / np.linalg.norm(truth.t_cam[0])
+    corrupted = (rotation_about_axis(sight, np.radians(12.0)) @ truth.r_cam_obj[0], truth.t_cam[0] * 1.02)
+    alone = Tracker(model, camera, visibility, TrackerConfig(reacquire_rolls=1, reacquire_tilt_deg=0.0,
+                                                             reacquire_gate_factor=1.0))
+    alone.start(*corrupted)
+    first_alone = alone.step(approach_frames[0])  # the prediction alone: lost, or wrong
+    assert first_alone.lost or _angle(first_alone.r_cam_obj, truth.r_cam_obj[0]) > 3.0
+    tracker = Tracker(model, camera, visibility)
+    tracker.start(*corrupted)
+    results = [tracker.step(image) for image in approach_frames[:6]]
+    assert results[0].reacquired
+    assert all(not r.lost and _angle(r.r_cam_obj, truth.r_cam_obj[k]) < 3.0 for k, r in enumerate(results) if k >= 1)
 
 
 def _pose_script(tmp_path, *overrides):
@@ -125,7 +206,8 @@ def test_pose_script_runs_both_tests_end_to_end(tmp_path):
                                                        for t in ("approach", "flyaround", "total")}
     for r in rows:
         assert int(r["frames"]) == (8 if r["test"] == "total" else 4)
-        assert 0.0 <= float(r["within_1pct"]) <= 100.0 and int(r["lost"]) <= int(r["frames"])
+        assert int(r["truth_resets"]) == 0  # the truth is used for frame 0's prior only
+    # accuracy is tested on a sequence at a resolution where it means something (test_truth_free_tracking_...)
     frames = list(csv.DictReader((run / "frames.csv").open()))
     assert all(r["angle_deg"] == "nan" for r in frames if r["lost"] == "True")  # no fabricated pose
     assert (run / "approach" / "poses.csv").is_file() and len(list((run / "flyaround" / "frames").glob("*.png"))) == 4

@@ -15,17 +15,17 @@ from prlearn.pose.evaluation import frame_errors, summarise
 from prlearn.pose.features import FeatureConfig
 from prlearn.pose.keyfeatures import KeyFeatureModel
 from prlearn.pose.scenario import ScenarioConfig, ground_truth, render_sequence
-from prlearn.pose.tracker import Tracker, TrackerConfig, Visibility
+from prlearn.pose.tracker import Tracker, TrackerConfig, Visibility, perturbed
 from prlearn.render.scene import object_scene
 from prlearn.render.variant import use_variant
 from prlearn.viz.pose import plot_errors
 
 FRAME_COLUMNS = ["model", "test", "frame", "time_s", "range_m", "azimuth_deg", "err_x", "err_y", "err_z", "angle_deg",
-                 "range_err", "within_1pct", "matches", "inliers", "lost", "reinitialised", "features_s",
-                 "matching_s", "pnp_s"]
-SUMMARY_COLUMNS = ["model", "test", "frames", "lost", "reinitialised", "within_1pct", "median_angle_deg",
-                   "median_position_m", "features_ms", "matching_ms", "pnp_ms", "angle_position_correlation",
-                   "angle_position_correlation_max_lag"]
+                 "range_err", "within_1pct", "matches", "inliers", "lost", "reacquired", "truth_reset", "features_s",
+                 "matching_s", "pnp_s", "reacquire_s"]
+SUMMARY_COLUMNS = ["model", "test", "frames", "lost", "reacquired", "truth_resets", "within_1pct", "median_angle_deg",
+                   "median_position_m", "features_ms", "matching_ms", "pnp_ms", "reacquire_ms",
+                   "angle_position_correlation", "angle_position_correlation_max_lag"]
 
 
 def ensure_frames(target, camera: PinholeCamera, scenario: ScenarioConfig, folder: Path, spp: int, variant: str,
@@ -42,19 +42,29 @@ def ensure_frames(target, camera: PinholeCamera, scenario: ScenarioConfig, folde
 
 def track(model: KeyFeatureModel, frames: list[dict], folder: Path, camera: PinholeCamera, visibility: Visibility,
           scenario: ScenarioConfig, tracker: TrackerConfig, features: FeatureConfig, progress: bool) -> list[dict]:
-    """Per-frame result rows of one model on one rendered sequence."""
+    """Per-frame result rows of one model on one rendered sequence.
+
+    The truth reaches the tracker once, as frame 0's prior (perturbed by ``init_rotation_deg``
+    and ``init_position_fraction``); the diagnostic ``truth_resets`` also restarts it from the
+    perturbed truth after every lost frame, and each such use is a row's ``truth_reset``.
+    """
     azimuth = scenario.range_and_azimuth(np.array([float(f["time_s"]) for f in frames]))[1]
     tr = Tracker(model, camera, visibility, tracker, features)
-    rows = []
+    rng = np.random.default_rng(tracker.seed)
+    rows, lost = [], False
     for f, az in tqdm(list(zip(frames, azimuth)), desc=f"track {model.name} {scenario.test}", disable=not progress):
         r_true = quat_to_matrix(np.array([float(f[k]) for k in ("q_w", "q_x", "q_y", "q_z")]))
         t_true = np.array([float(f[k]) for k in ("t_x", "t_y", "t_z")])
-        result = tr.step(read_png(folder / f["file"]), (r_true, t_true))
+        reset = bool(rows) and lost and tracker.truth_resets
+        if not rows or reset:
+            tr.start(*perturbed(r_true, t_true, tracker, rng))
+        result = tr.step(read_png(folder / f["file"]))
+        lost = result.lost
         rows.append({"model": model.name, "test": scenario.test, "frame": int(f["frame"]),
                      "time_s": float(f["time_s"]), "range_m": float(f["range_m"]), "azimuth_deg": float(az),
                      **frame_errors(result.r_cam_obj, result.t_cam, r_true, t_true), "matches": result.matches,
-                     "inliers": result.inliers, "lost": result.lost, "reinitialised": result.reinitialised,
-                     **result.times})
+                     "inliers": result.inliers, "lost": result.lost, "reacquired": result.reacquired,
+                     "truth_reset": reset, **result.times})
     return rows
 
 
@@ -66,7 +76,9 @@ def markdown_table(summary: list[dict]) -> str:
         cells = []
         for t in tests:
             s = next(x for x in summary if x["model"] == model and x["test"] == t)
-            cells.append(f"{s['within_1pct']:.1f} % ({s['lost']} lost / {s['frames']})")
+            resets = f", {s['truth_resets']} truth resets" if s["truth_resets"] else ""
+            cells.append(f"{s['within_1pct']:.1f} % ({s['lost']} lost, {s['reacquired']} re-acquired / {s['frames']}"
+                         f"{resets})")
         lines.append(f"| {model} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 

@@ -7,13 +7,20 @@ one-to-one with image points within ``gate_px`` by the assignment of least total
 (``scipy.optimize.linear_sum_assignment``: the seed's nearest-point rule, made one-to-one so
 that two model points never share an image point). EPnP (OpenCV ``SOLVEPNP_EPNP``) inside
 RANSAC rejects outliers, and a Levenberg-Marquardt refinement (``solvePnPRefineLM``) on the
-inliers always follows. A constant-velocity model predicts the next pose. The track is
-*lost* on a frame with fewer than ``min_matches`` pairs, fewer than ``min_inliers`` inliers,
-a failed solve, or a solution that jumps from the prediction by more than ``max_jump_deg``
-or ``max_jump_fraction`` of the range (a wrong local minimum, not motion). A lost frame has
-no pose (nothing is fabricated), and the next frame is re-initialised from the perturbed
-truth, which is counted and reported. Each frame matches and solves ``passes`` times, the
-later passes from the previous solution with the gate halved each time.
+inliers always follows. Each frame matches and solves ``passes`` times, the later passes
+from the previous solution with the gate halved each time. A constant-velocity model of
+the tracker's own estimates predicts the next pose.
+
+A solution that jumps from the prediction by more than ``max_jump_deg`` or
+``max_jump_fraction`` of the range is a wrong local minimum, not motion. When the
+prediction gives no acceptable solution (fewer than ``min_matches`` pairs, fewer than
+``min_inliers`` inliers, a failed solve, a jump), the tracker re-acquires from what it
+knows: roll hypotheses about the line of sight and small tilts around the prediction, with
+a widened gate, scored by inlier count. A frame that fails that too is *lost*: it has no
+pose (nothing is fabricated), and the next is predicted by coasting on the last two
+estimates. The truth is never seen by the tracker; the experiment gives it frame 0's
+perturbed truth as its prior (as the seed initialised its tracker) and, only with the
+diagnostic ``truth_resets``, the perturbed truth after every lost frame (counted).
 """
 
 from __future__ import annotations
@@ -25,7 +32,9 @@ import cv2
 import mitsuba as mi
 import numpy as np
 from scipy.optimize import linear_sum_assignment
+from scipy.spatial.transform import Rotation
 
+from prlearn.errors import require
 from prlearn.geometry.camera import PinholeCamera
 from prlearn.geometry.rotations import rotation_about_axis
 from prlearn.pose.features import FeatureConfig, image_points
@@ -34,32 +43,46 @@ from prlearn.pose.keyfeatures import KeyFeatureModel
 
 @dataclass(frozen=True)
 class TrackerConfig:
-    """Matching gate and PnP settings (pixels of the rendered image)."""
+    """Matching gate, PnP and re-acquisition settings (pixels of the rendered image)."""
 
     gate_px: float = 12.0
     min_matches: int = 6
     min_inliers: int = 5
     ransac_reprojection_px: float = 3.0
     ransac_iterations: int = 200
-    init_rotation_deg: float = 2.0  # initialisation (and re-initialisation) from the truth perturbed by this ...
-    init_position_fraction: float = 0.01  # ... and this fraction of the range
+    init_rotation_deg: float = 2.0  # the first frame's prior: the truth perturbed by this ...
+    init_position_fraction: float = 0.01  # ... and this fraction of the range (seed 001's initialisation)
     occlusion_tolerance_m: float = 0.02
     max_jump_deg: float = 10.0
     max_jump_fraction: float = 0.1
     passes: int = 2
     seed: int = 0
+    reacquire_gate_factor: float = 2.5  # re-acquisition after a lost frame: the gate widened by this ...
+    reacquire_rolls: int = 12  # ... over this many roll hypotheses about the line of sight (360 deg / n apart) ...
+    reacquire_tilt_deg: float = 6.0  # ... each also tilted by +-this about the camera's x and y axes
+    truth_resets: bool = False  # diagnostic only (seed 001's protocol): a lost frame's successor starts from the
+    # perturbed truth instead of re-acquiring; counted in summary.csv, never the default
+
+    def __post_init__(self) -> None:
+        require(self.reacquire_gate_factor >= 1, f"tracker.reacquire_gate_factor: must be >= 1, got {self.reacquire_gate_factor}")
+        require(self.reacquire_rolls >= 1, f"tracker.reacquire_rolls: must be >= 1, got {self.reacquire_rolls}")
+        require(self.reacquire_tilt_deg >= 0, f"tracker.reacquire_tilt_deg: must be >= 0, got {self.reacquire_tilt_deg}")
 
 
 @dataclass
 class FrameResult:
-    """One frame's estimate (None when lost), match counts and step timings (seconds)."""
+    """One frame's estimate (None when lost), match counts, how it was found and step timings (seconds).
+
+    ``reacquired``: the pose was found by re-acquisition (:meth:`Tracker.reacquire`), the
+    motion model's prediction having failed.
+    """
 
     r_cam_obj: np.ndarray | None
     t_cam: np.ndarray | None
     matches: int
     inliers: int
     lost: bool
-    reinitialised: bool
+    reacquired: bool
     times: dict
 
 
@@ -115,24 +138,71 @@ def solve_pose(object_points: np.ndarray, image_points_uv: np.ndarray, camera: P
     return cv2.Rodrigues(rvec)[0], tvec.ravel(), len(inl)
 
 
+@dataclass(frozen=True)
+class Estimate:
+    """A pose the tracker solved, and the frame it belongs to."""
+
+    frame: int
+    r_cam_obj: np.ndarray
+    t_cam: np.ndarray
+
+
+def extrapolate(last: Estimate, before: Estimate | None, frame: int) -> tuple[np.ndarray, np.ndarray]:
+    """Constant-velocity prediction at ``frame`` from the two latest estimates (the last alone: no motion).
+
+    The relative motion D = T_last T_before^-1 (rotation dr = R_l R_b^T, translation
+    t_l - dr t_b) spread over the frames between them, applied again for each frame since
+    ``last``: rotation by k times dr's rotation vector, translation k (t_l - dr t_b) on top of
+    dr_k t_l, with k = (frame - last) / (last - before).
+    """
+    if before is None or frame <= last.frame:
+        return last.r_cam_obj, last.t_cam
+    k = (frame - last.frame) / (last.frame - before.frame)
+    dr = last.r_cam_obj @ before.r_cam_obj.T
+    dr_k = Rotation.from_rotvec(k * Rotation.from_matrix(dr).as_rotvec()).as_matrix()
+    return dr_k @ last.r_cam_obj, dr_k @ last.t_cam + k * (last.t_cam - dr @ before.t_cam)
+
+
+def roll_tilt_hypotheses(r_cam_obj: np.ndarray, t_cam: np.ndarray, rolls: int, tilt_deg: float) -> list[np.ndarray]:
+    """Attitudes around a predicted one: ``rolls`` turns about the line of sight to the target (the axis a
+    lost tracker knows least), each also tilted by 0 and +-``tilt_deg`` about the camera's x and y axes."""
+    sight = t_cam / np.linalg.norm(t_cam)
+    tilts = [np.eye(3)]
+    if tilt_deg > 0:
+        tilts += [rotation_about_axis(axis, sign * np.radians(tilt_deg)) for axis in np.eye(3)[:2] for sign in (-1, 1)]
+    return [tilt @ rotation_about_axis(sight, 2 * np.pi * i / rolls) @ r_cam_obj for i in range(rolls) for tilt in tilts]
+
+
 class Tracker:
-    """Frame-to-frame tracking of one key-feature model with a constant-velocity prediction."""
+    """Frame-to-frame tracking of one key-feature model with a constant-velocity prediction.
+
+    The tracker never sees the truth: :meth:`start` gives it a prior pose (frame 0's perturbed
+    truth, as the seed initialised its tracker), and :meth:`step` works from the image and
+    what it has estimated itself. The motion model's history holds solved poses only, never a
+    prior, so an initialisation error is not extrapolated as motion. When the prediction
+    fails, the tracker re-acquires around it (:meth:`reacquire`); a frame that fails both is
+    lost, and the next one is predicted by coasting on the last two estimates.
+    """
 
     def __init__(self, model: KeyFeatureModel, camera: PinholeCamera, visibility: Visibility,
                  config: TrackerConfig = TrackerConfig(), features: FeatureConfig = FeatureConfig()):
         self.model, self.camera, self.visibility = model, camera, visibility
         self.config, self.features = config, features
-        self.rng = np.random.default_rng(config.seed)
-        self.history: list[tuple[np.ndarray, np.ndarray]] = []
-        self.needs_init = True
+        self.history: list[Estimate] = []  # the last two solved poses
+        self.prior: tuple[np.ndarray, np.ndarray] | None = None
+        self.frame = 0  # the index of the next frame
+
+    def start(self, r_cam_obj: np.ndarray, t_cam: np.ndarray) -> None:
+        """Begin (or begin again) from a prior pose of the next frame, with no motion history."""
+        self.prior, self.history = (r_cam_obj, t_cam), []
 
     def predict(self) -> tuple[np.ndarray, np.ndarray]:
-        (r1, t1) = self.history[-1]
-        if len(self.history) < 2:
-            return r1, t1
-        r0, t0 = self.history[-2]
-        dr = r1 @ r0.T
-        return dr @ r1, dr @ t1 + (t1 - dr @ t0)
+        """The pose expected at the next frame: the motion model's, or the prior before any estimate."""
+        if not self.history:
+            require(self.prior is not None, "tracker: call start(prior) before the first frame")
+            return self.prior
+        before = self.history[-2] if len(self.history) == 2 else None
+        return extrapolate(self.history[-1], before, self.frame)
 
     def match(self, points_uv: np.ndarray, r_pred: np.ndarray, t_pred: np.ndarray, gate_px: float):
         uv, depth = project(self.camera, self.model.points, r_pred, t_pred)
@@ -148,22 +218,15 @@ class Tracker:
         keep = cost[rows, cols] <= gate_px
         return candidates[rows[keep]], cols[keep]
 
-    def step(self, image: np.ndarray, truth: tuple[np.ndarray, np.ndarray]) -> FrameResult:
-        times = {}
-        reinit = self.needs_init
-        if self.needs_init:
-            self.history = [perturbed(*truth, self.config, self.rng)]
-            self.needs_init = False
-        start = time.perf_counter()
-        points = image_points(image, self.features)
-        times["features_s"] = time.perf_counter() - start
-        r_pred, t_pred = self.predict()
-        times["matching_s"] = times["pnp_s"] = 0.0
-        solved, pose, gate = None, (r_pred, t_pred), self.config.gate_px
+    def refine(self, points: np.ndarray, pose: tuple[np.ndarray, np.ndarray], gate: float, times: dict):
+        """``passes`` rounds of match + EPnP-RANSAC + LM from ``pose``, the gate halved after each solve;
+        returns ((R, t, inliers) or None, the first round's match count)."""
+        solved, first_matches = None, None
         for _ in range(self.config.passes):
             start = time.perf_counter()
             model_idx, image_idx = self.match(points, *pose, gate)
             times["matching_s"] += time.perf_counter() - start
+            first_matches = len(model_idx) if first_matches is None else first_matches
             start = time.perf_counter()
             attempt = None
             if len(model_idx) >= self.config.min_matches:
@@ -172,14 +235,46 @@ class Tracker:
             if attempt is None:
                 break
             solved, pose, gate = attempt, attempt[:2], gate / 2
+        return solved, first_matches or 0
+
+    def plausible(self, r: np.ndarray, t: np.ndarray, r_ref: np.ndarray, t_ref: np.ndarray, scale: float = 1.0) -> bool:
+        """Whether a solution is motion from ``(r_ref, t_ref)`` rather than a wrong local minimum."""
+        jump = np.degrees(np.arccos(np.clip((np.trace(r @ r_ref.T) - 1) / 2, -1, 1)))
+        return (jump <= scale * self.config.max_jump_deg
+                and np.linalg.norm(t - t_ref) <= scale * self.config.max_jump_fraction * np.linalg.norm(t_ref))
+
+    def reacquire(self, points: np.ndarray, r_pred: np.ndarray, t_pred: np.ndarray, times: dict):
+        """After a lost frame: the best solution over roll and tilt hypotheses about the coasted prediction, with
+        the gate widened (:class:`TrackerConfig`); the most inliers win, and the winner must lie within the jump
+        limits of its own hypothesis. Returns (R, t, inliers) or None."""
+        c = self.config
+        best = None
+        for r_hyp in roll_tilt_hypotheses(r_pred, t_pred, c.reacquire_rolls, c.reacquire_tilt_deg):
+            solved, _ = self.refine(points, (r_hyp, t_pred), c.gate_px * c.reacquire_gate_factor, times)
+            if solved is not None and self.plausible(*solved[:2], r_hyp, t_pred, c.reacquire_gate_factor) \
+                    and (best is None or solved[2] > best[2]):
+                best = solved
+        return best
+
+    def step(self, image: np.ndarray) -> FrameResult:
+        """Track the next frame from the image alone (and the tracker's own history)."""
+        times = {"matching_s": 0.0, "pnp_s": 0.0, "reacquire_s": 0.0}
+        start = time.perf_counter()
+        points = image_points(image, self.features)
+        times["features_s"] = time.perf_counter() - start
+        r_pred, t_pred = self.predict()
+        solved, matches = self.refine(points, (r_pred, t_pred), self.config.gate_px, times)
+        if solved is not None and not self.plausible(*solved[:2], r_pred, t_pred):
+            solved = None
+        reacquired = False
         if solved is None:
-            self.needs_init = True
-            return FrameResult(None, None, len(model_idx), 0, True, reinit, times)
+            start = time.perf_counter()
+            solved = self.reacquire(points, r_pred, t_pred, times)
+            times["reacquire_s"] = time.perf_counter() - start
+            reacquired = solved is not None
+        frame, self.frame = self.frame, self.frame + 1
+        if solved is None:
+            return FrameResult(None, None, matches, 0, True, False, times)
         r, t, inliers = solved
-        jump = np.degrees(np.arccos(np.clip((np.trace(r @ r_pred.T) - 1) / 2, -1, 1)))
-        if jump > self.config.max_jump_deg or np.linalg.norm(t - t_pred) > self.config.max_jump_fraction * np.linalg.norm(
-                t_pred):
-            self.needs_init = True
-            return FrameResult(None, None, len(model_idx), inliers, True, reinit, times)
-        self.history = (self.history + [(r, t)])[-2:]
-        return FrameResult(r, t, len(model_idx), inliers, False, reinit, times)
+        self.history = (self.history + [Estimate(frame, r, t)])[-2:]
+        return FrameResult(r, t, matches, inliers, False, reacquired, times)
