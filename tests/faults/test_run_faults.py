@@ -56,6 +56,14 @@ def test_resuming_with_another_where_or_how_setting_is_allowed(smoke_renders, ru
     assert saved[key.split(".")[-1]] == yaml.safe_load(value)
 
 
+def test_a_run_that_failed_before_training_takes_the_corrected_config(smoke_renders, tmp_path):
+    run = tmp_path / "run"
+    start_run(run, {**smoke_config(smoke_renders), "bin": "all"})
+    corrected = {**smoke_config(smoke_renders, "seed=5"), "bin": "all"}
+    start_run(run, corrected)
+    assert yaml.safe_load((run / "config.yaml").read_text())["seed"] == 5
+
+
 def test_overwrite_starts_over_and_removes_only_the_runs_own_files(smoke_renders, run_copy):
     (run_copy / "notes.txt").write_text("mine")
     (run_copy / "eval").mkdir()

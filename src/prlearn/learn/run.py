@@ -67,13 +67,19 @@ def config_differences(old: dict, new: dict) -> list[str]:
     return sorted(k for k in set(a) | set(b) if a.get(k, "<absent>") != b.get(k, "<absent>") and not _resumable(k))
 
 
+def _has_trained(run_dir: Path) -> bool:
+    """Whether any bin of the run has a checkpoint or has finished (a run that failed before training binds nothing)."""
+    return any(p.is_file() for p in run_dir.glob("bin*/checkpoints/*.ckpt")) or any(run_dir.glob("bin*/done.json"))
+
+
 def start_run(run_dir: Path, config: dict, overwrite: bool = False) -> None:
     """Write the run's ``config.yaml``, or check it against an unfinished run's before resuming that run.
 
-    A run folder trains all its bins with one config: a resumed run that differs in what is
-    learned is refused (the one-line error names the keys), unless ``overwrite`` deletes the
-    run's own files (:data:`RUN_ENTRIES`) to start over. Differences in :data:`RESUMABLE` keys
-    are taken, and the saved config updated to them.
+    A run folder trains all its bins with one config: once a bin has a checkpoint, a resumed
+    run that differs in what is learned is refused (the one-line error names the keys),
+    unless ``overwrite`` deletes the run's own files (:data:`RUN_ENTRIES`) to start over.
+    Differences in :data:`RESUMABLE` keys are taken, and the saved config updated to them; a
+    run that failed before any training (a typo found while rendering) takes the new config.
     """
     run_dir = Path(run_dir)
     path = run_dir / "config.yaml"
@@ -81,7 +87,7 @@ def start_run(run_dir: Path, config: dict, overwrite: bool = False) -> None:
         for pattern in RUN_ENTRIES:
             for entry in run_dir.glob(pattern):
                 shutil.rmtree(entry) if entry.is_dir() else entry.unlink()
-    if path.is_file():
+    if path.is_file() and _has_trained(run_dir):
         try:
             old = yaml.safe_load(path.read_text())
         except (OSError, ValueError, yaml.YAMLError) as exc:
