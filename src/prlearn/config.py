@@ -33,7 +33,7 @@ from prlearn.learn.stream import StreamSettings
 from prlearn.learn.training import DataSettings, TrainSettings
 from prlearn.render.sensor import DEFAULT_SENSORS, SensorModel, SensorRanges
 from prlearn.render.spec import SPLITS, DatasetSpec
-from prlearn.schema import build, check_types, conforms, defaults_of, describe
+from prlearn.schema import build, check_types, conforms, defaults_of, describe, field_types
 
 #: ``dataset`` group keys and the DatasetSpec fields they set (``splits`` sets ``split_fractions``).
 DATASET_KEYS = ("name", "objects", "images_per_object_per_bin", "extent_px", "max_offset_px", "seed")
@@ -108,16 +108,16 @@ def dataset_spec(cfg: dict, where: str = "dataset", **overrides) -> DatasetSpec:
         "camera": build(PinholeCamera, dict(cfg["camera"]), "camera"),
         "sensors": tuple(build(SensorModel, {"name": k, **v}, f"sensor.{k}") for k, v in sensors.items()),
     }
-    for key, hint in DATASET_FIELD_TYPES.items():
-        require(conforms(values[key], hint), f"{_field_name(key, checked)}: must be {describe(hint)}, "
+    hints = field_types(DatasetSpec)
+    for key in CHECKED_FIELDS:  # checked here, to name the config key a bad value came from
+        require(conforms(values[key], hints[key]), f"{_field_name(key, checked)}: must be {describe(hints[key])}, "
                 f"got {values[key]!r}")
     return build(DatasetSpec, values, "dataset")
 
 
-#: The DatasetSpec fields set from config values, with the types they must have.
-DATASET_FIELD_TYPES = {"images_per_object_per_bin": int, "max_offset_px": float, "seed": int, "spp": int,
-                       "variant": str, "batch_size": int, "objects": tuple[str, ...],
-                       "split_fractions": tuple[float, float, float]}
+#: The DatasetSpec fields set straight from config values (their annotations say what they must be).
+CHECKED_FIELDS = ("images_per_object_per_bin", "max_offset_px", "seed", "spp", "variant", "batch_size", "objects",
+                  "split_fractions")
 
 
 def _field_name(key: str, checked: dict) -> str:

@@ -32,7 +32,7 @@ def build(cls, values: dict, where: str):
     known = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(values) - known)
     require(not unknown, f"{where}: unknown key(s) {unknown}; known: {sorted(known)}")
-    hints = _hints(cls)
+    hints = field_types(cls)
     for key, value in values.items():
         hint = hints.get(key, Any)
         require(conforms(value, hint), f"{where}.{key}: must be {describe(hint)}, got {value!r}")
@@ -50,7 +50,7 @@ def check_types(values: dict, hints: dict, where: str = "") -> None:
 
 
 @functools.cache
-def _hints(cls) -> dict:
+def field_types(cls) -> dict:
     """The resolved field annotations of a dataclass (none where they cannot be resolved: then nothing is checked)."""
     try:
         return typing.get_type_hints(cls)

@@ -138,7 +138,7 @@ def solve_pose(object_points: np.ndarray, image_points_uv: np.ndarray, camera: P
     return cv2.Rodrigues(rvec)[0], tvec.ravel(), len(inl)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Estimate:
     """A pose the tracker solved, and the frame it belongs to."""
 
