@@ -14,7 +14,7 @@ from prlearn.errors import PrlearnError
 from prlearn.learn.checkpoints import load_bin_network, temperature
 from prlearn.learn.evaluation import onnx_predictor, onnx_routing
 from prlearn.learn.model import ModelConfig
-from prlearn.learn.run import RUN_ENTRIES, bin_dir, calibration_path, checkpoint_path, done_path, start_run
+from prlearn.learn.run import bin_dir, calibration_path, checkpoint_path, done_path, start_run
 from prlearn.learn.training import train_bin
 from prlearn.tasks.learning import run_train
 from tests.faults.conftest import smoke_config
@@ -71,7 +71,6 @@ def test_overwrite_starts_over_and_removes_only_the_runs_own_files(smoke_renders
     start_run(run_copy, {**config, "bin": "all"}, overwrite=True)
     assert (run_copy / "notes.txt").read_text() == "mine"
     assert sorted(p.name for p in run_copy.iterdir()) == ["config.yaml", "notes.txt"]
-    assert RUN_ENTRIES[0] == "config.yaml"
 
 
 @pytest.mark.parametrize("damage", [*DAMAGE, "truncated"])
