@@ -15,6 +15,7 @@ shard: 0
 num_shards: 1
 overwrite: false       # true: delete an existing dataset of this name first
 progress: true
+threads: null          # Dr.Jit threads (null: the cores this process may use); shards sharing a machine: cores / shards
 
 hydra:
   sweep:

@@ -18,6 +18,8 @@ from prlearn.tasks.learning import run_pipeline
 @user_errors_exit
 def main(cfg: DictConfig) -> None:
     run_dir, report, exported = run_pipeline(plain(cfg), HydraConfig.get().runtime.output_dir)
+    if report is None:  # a data-parallel rank other than zero: rank 0 reports
+        return
     print("\n".join(summary_lines(report)))
     print(f"ONNX: {run_dir / 'onnx'} (max |onnxruntime - torch| {exported['max_abs_logit_difference']:.1e}, "
           f"{exported['latency_ms_per_image_1_thread']:.2f} ms per image on one thread)")

@@ -11,13 +11,16 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from prlearn.cli import plain, user_errors_exit
+from prlearn.learn.ranks import is_rank_zero
 from prlearn.tasks.learning import run_train
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="train")
 @user_errors_exit
 def main(cfg: DictConfig) -> None:
-    print(f"run folder: {run_train(plain(cfg), HydraConfig.get().runtime.output_dir)}")
+    run_dir = run_train(plain(cfg), HydraConfig.get().runtime.output_dir)
+    if is_rank_zero():
+        print(f"run folder: {run_dir}")
 
 
 if __name__ == "__main__":

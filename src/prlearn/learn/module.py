@@ -175,7 +175,8 @@ class RecognizerModule(L.LightningModule):
             if labels.numel():
                 loss = loss + self.loss(logits, labels)
         metric(logits, labels)
-        self.log(f"{stage}_loss", loss, prog_bar=stage != "train", on_epoch=True, on_step=False)
+        # the epoch's mean over every rank (synced once, at the epoch's end); the metric object syncs itself
+        self.log(f"{stage}_loss", loss, prog_bar=stage != "train", on_epoch=True, on_step=False, sync_dist=True)
         self.log(f"{stage}_acc", metric, prog_bar=True, on_epoch=True, on_step=False)
         return loss
 

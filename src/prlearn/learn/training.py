@@ -23,7 +23,6 @@ import hydra.errors
 import lightning as L
 import torch
 from lightning.pytorch.callbacks import ModelCheckpoint
-from lightning.pytorch.utilities import rank_zero_only
 
 from prlearn.errors import PrlearnError, require
 from prlearn.files import read_json, write_json
@@ -31,6 +30,7 @@ from prlearn.learn.calibration import fit_temperature, nll
 from prlearn.learn.data import BinImages, CropSource, RecognitionDataModule
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe, RecognizerModule
+from prlearn.learn.ranks import is_rank_zero
 from prlearn.learn.run import bin_dir, calibration_path, checkpoint_path, done_path
 from prlearn.learn.stream import StreamDataModule, StreamSettings
 from prlearn.render.spec import DatasetSpec
@@ -166,7 +166,7 @@ def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: P
     """
     done = done_path(run_dir, bin_index)
     if done.is_file():
-        if rank_zero_only.rank == 0:
+        if is_rank_zero():
             log.info("bin %d: already trained (%s)", bin_index, done)
         return read_json(done)
     names = StoredDataset.open(dataset).manifest.class_names()
@@ -192,9 +192,11 @@ def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: P
                "train_seconds": round(seconds, 1), "source": settings.data.source,
                "train_images": datamodule.train_images_per_epoch, "outlier_images": datamodule.outlier_images,
                "threads": torch.get_num_threads()}
-    metrics["temperature"] = calibrate_bin(run_dir, bin_index, datamodule.val_images, best_module)["temperature"]
+    metrics["temperature"] = calibrate_bin(run_dir, bin_index, datamodule.val_images, best_module,
+                                           write=trainer.is_global_zero)["temperature"]
     if trainer.is_global_zero:
         write_json(done, metrics, durable=True)
+    trainer.strategy.barrier("bin done")  # the next bin's warm start reads this bin's files on every rank
     return metrics
 
 
@@ -209,9 +211,9 @@ def check_resume_point(path: Path) -> None:
             "or start the run over with overwrite=true")
 
 
-def calibrate_bin(run_dir: Path, bin_index: int, val: BinImages, best: RecognizerModule) -> dict:
+def calibrate_bin(run_dir: Path, bin_index: int, val: BinImages, best: RecognizerModule, write: bool = True) -> dict:
     """Fit bin k's softmax temperature on its validation images (``prlearn.learn.calibration``) with its
-    best network, and save it."""
+    best network, and save it (``write``: false on data-parallel ranks other than zero)."""
     module = best.cpu().eval()
     images, labels = val.tensors()
     with torch.no_grad():
@@ -220,7 +222,8 @@ def calibrate_bin(run_dir: Path, bin_index: int, val: BinImages, best: Recognize
     temperature = fit_temperature(logits, labels)
     result = {"temperature": temperature, "val_images": len(labels), "val_nll": nll(logits, labels),
               "val_nll_calibrated": nll(logits, labels, temperature)}
-    write_json(calibration_path(run_dir, bin_index), result)
+    if write:
+        write_json(calibration_path(run_dir, bin_index), result)
     return result
 
 

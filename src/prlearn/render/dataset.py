@@ -28,6 +28,7 @@ from __future__ import annotations
 import logging
 import os
 import shutil
+import time
 import zlib
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -249,10 +250,7 @@ def _check_lock(spec: DatasetSpec, lock: dict, overwrite: bool, owner: str) -> i
                           durable=True)
         return spec.batch_size
     old = _read_lock(path)
-    differing = sorted(k for k in (set(old) | set(lock)) - {CHUNK_SIZE} if old.get(k) != lock.get(k))
-    require(not differing, f"dataset {spec.path} was rendered with a different config "
-            f"(differs in: {', '.join(_describe_difference(k, old, lock) for k in differing)}); "
-            "use overwrite=true or another dataset.name")
+    _require_same_lock(spec, old, lock)
     chunk_size = old.get(CHUNK_SIZE) or _chunk_size_of_parts(spec) or spec.batch_size
     if CHUNK_SIZE not in old:  # a dataset started before the chunk size was locked: lock the one its parts show
         atomic_write_text(path, yaml.safe_dump({**old, CHUNK_SIZE: chunk_size}, sort_keys=True), owner, durable=True)
@@ -260,6 +258,18 @@ def _check_lock(spec: DatasetSpec, lock: dict, overwrite: bool, owner: str) -> i
         log.info("%s: cut into the dataset's own chunks of %d images (render.batch_size=%d is used for new "
                  "datasets only)", spec.name, chunk_size, spec.batch_size)
     return int(chunk_size)
+
+
+def _lock_of(spec: DatasetSpec, catalog: list[CatalogObject], variant: str) -> dict:
+    """What a dataset's ``config.yaml`` locks: the spec, the variant, each mesh's fingerprint, the view rule."""
+    return {**spec.lock(), "variant": variant, "catalog": {o.name: o.fingerprint() for o in catalog}, "views": LIT_VIEWS}
+
+
+def _require_same_lock(spec: DatasetSpec, old: dict, lock: dict) -> None:
+    differing = sorted(k for k in (set(old) | set(lock)) - {CHUNK_SIZE} if old.get(k) != lock.get(k))
+    require(not differing, f"dataset {spec.path} was rendered with a different config "
+            f"(differs in: {', '.join(_describe_difference(k, old, lock) for k in differing)}); "
+            "use overwrite=true or another dataset.name")
 
 
 def _read_lock(path: Path) -> dict:
@@ -322,9 +332,8 @@ def render_dataset(spec: DatasetSpec, shard: int = 0, num_shards: int = 1, overw
         for material in obj.material_names:
             bsdf_dict(material)
     variant = use_variant(spec.variant)
-    meshes = {obj.name: obj.fingerprint() for obj in catalog}
     owner = f"shard{shard}of{num_shards}"
-    lock = {**spec.lock(), "variant": variant, "catalog": meshes, "views": LIT_VIEWS}
+    lock = _lock_of(spec, catalog, variant)
     chunk_size = _check_lock(spec, lock, overwrite and shard == 0, owner)
     remove_stale_temporaries(spec.path, owner)
     chunks = plan(spec, catalog, chunk_size)
@@ -399,4 +408,20 @@ def ensure_dataset(spec: DatasetSpec, progress: bool = True) -> Path:
     report = render_dataset(spec, progress=progress, verify=False)
     if report.rendered:
         log.info("rendered %d images into %s", report.rendered, spec.path)
+    return spec.path
+
+
+def wait_for_dataset(spec: DatasetSpec, poll_s: float = 2.0, timeout_s: float = 24 * 3600.0) -> Path:
+    """The dataset of ``spec`` once another process (rank 0 of a data-parallel job) has finished it.
+
+    Waits for its ``manifest.csv`` (written last, when every chunk is done), then checks it
+    against the spec as :func:`ensure_dataset` does, without rendering or removing anything.
+    """
+    start = time.monotonic()
+    while not (spec.path / "manifest.csv").is_file():
+        require(time.monotonic() - start < timeout_s,
+                f"dataset.name: {spec.path} was not finished by rank 0 within {timeout_s:.0f} s")
+        time.sleep(poll_s)
+    catalog = select_objects(load_catalog(spec.catalog_path), list(spec.objects))
+    _require_same_lock(spec, _read_lock(spec.path / "config.yaml"), _lock_of(spec, catalog, use_variant(spec.variant)))
     return spec.path

@@ -9,32 +9,43 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-from lightning.pytorch.utilities import rank_zero_only
-
 from prlearn.config import dataset_spec, eval_settings, train_settings, with_renders
+from prlearn.errors import require
 from prlearn.learn.checkpoints import load_recognizer
 from prlearn.learn.evaluation import evaluate_run
 from prlearn.learn.export import export_recognizer, parity_images
+from prlearn.learn.ranks import is_rank_zero, quiet_lightning, quiet_other_ranks, ranks_start_together
 from prlearn.learn.run import bin_dir, load_run_config, start_run
 from prlearn.learn.training import build_trainer, train_bin
-from prlearn.render.dataset import ensure_dataset
+from prlearn.render.dataset import ensure_dataset, wait_for_dataset
 
 log = logging.getLogger(__name__)
 
 
 def run_train(cfg: dict, run_dir: str | Path) -> Path:
-    """Train the bins ``cfg['bin']`` selects into ``run_dir`` (rendering the datasets when missing)."""
+    """Train the bins ``cfg['bin']`` selects into ``run_dir`` (rendering the datasets when missing).
+
+    In a data-parallel job (``trainer.strategy=ddp``) every rank runs this; rank 0 alone
+    renders, writes the run's config and reports (``prlearn.learn.ranks``).
+    """
     run_dir = Path(run_dir)
+    quiet_other_ranks()
+    require(not (cfg.get("overwrite") and ranks_start_together()),
+            "overwrite: not in a job whose ranks start together (SLURM tasks): the other ranks would read the files "
+            "rank 0 deletes; start over in a new run folder (hydra.sweep.dir=...) instead")
     settings = train_settings(cfg)  # a config typo fails here, before rendering anything ...
     eval_settings(cfg)  # ... in the evaluation a pipeline runs after training too ...
-    for k in settings.bins:  # ... and in the trainer, callbacks and loggers (built again, for real, per bin)
-        build_trainer(settings, bin_dir(run_dir, k), k)
-    start_run(run_dir, {**cfg, "bin": "all"}, overwrite=cfg.get("overwrite", False))
-    dataset = ensure_dataset(settings.dataset, progress=settings.progress)
-    outliers = None if settings.outliers is None else ensure_dataset(settings.outliers, progress=settings.progress)
+    with quiet_lightning():  # ... and in the trainer, callbacks and loggers (built again, for real, per bin)
+        for k in settings.bins:
+            build_trainer(settings, bin_dir(run_dir, k), k)
+    if is_rank_zero():
+        start_run(run_dir, {**cfg, "bin": "all"}, overwrite=cfg.get("overwrite", False))
+    prepare = ensure_dataset if is_rank_zero() else lambda spec, progress: wait_for_dataset(spec)
+    dataset = prepare(settings.dataset, progress=settings.progress)
+    outliers = None if settings.outliers is None else prepare(settings.outliers, progress=settings.progress)
     for k in settings.bins:
         metrics = train_bin(settings, run_dir, k, dataset, outliers)
-        if rank_zero_only.rank == 0:
+        if is_rank_zero():
             log.info("bin %d: val accuracy %.4f after %d epochs (%.0f s)", k, metrics["val_acc"], metrics["epochs"],
                      metrics["train_seconds"])
     return run_dir
@@ -55,8 +66,11 @@ def run_export(run_dir: str | Path, routing: str | None = None, renders: str | P
     return export_recognizer(load_recognizer(run_dir, routing), run_dir / "onnx", images, phase_deg)
 
 
-def run_pipeline(cfg: dict, run_dir: str | Path) -> tuple[Path, dict, dict]:
-    """The main job: train every bin, evaluate, export; returns (run folder, evaluation report, export report)."""
+def run_pipeline(cfg: dict, run_dir: str | Path) -> tuple[Path, dict | None, dict | None]:
+    """The main job: train every bin, evaluate, export; returns (run folder, evaluation report, export report);
+    on a data-parallel rank other than zero, only trains (returns None for both reports)."""
     run_dir = run_train(cfg, run_dir)
+    if not is_rank_zero():
+        return run_dir, None, None
     report = run_evaluate(run_dir, progress=cfg.get("progress", True))
     return run_dir, report, run_export(run_dir)
