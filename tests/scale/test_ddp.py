@@ -14,6 +14,7 @@ import pytest
 import torch
 
 ROOT = Path(__file__).resolve().parents[2]
+pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 DDP = ["experiment=smoke", "trainer.strategy=ddp", "trainer.devices=2", "progress=false"]
 #: What Lightning prints once for each Trainer it builds (one per bin trained), not once per rank.
 PER_TRAINER = ("GPU available", "TPU available", "💡 Tip", "Loading `train_dataloader`", "`Trainer.fit` stopped",
@@ -87,4 +88,15 @@ def test_overwrite_is_refused_when_every_rank_starts_at_once(tmp_path, monkeypat
     assert not (tmp_path / "renders").exists()
 
 
-pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
+
+def test_a_waiting_rank_takes_a_finished_dataset_and_refuses_another_config(tiny_spec, dataset):
+    from dataclasses import replace
+
+    from prlearn.errors import PrlearnError
+    from prlearn.render.dataset import wait_for_dataset
+
+    assert wait_for_dataset(tiny_spec(), poll_s=0.01, timeout_s=1) == dataset
+    with pytest.raises(PrlearnError, match="rendered with a different config"):
+        wait_for_dataset(replace(tiny_spec(), seed=99), poll_s=0.01, timeout_s=1)
+    with pytest.raises(PrlearnError, match=r"^dataset.name: .* was not finished by rank 0 within"):
+        wait_for_dataset(tiny_spec(name="never"), poll_s=0.01, timeout_s=0.05)
