@@ -131,7 +131,7 @@ def test_a_frame_without_the_target_is_lost_and_nothing_is_fabricated(small_scen
     for _ in range(2):
         result = tracker.step(blank)
         assert result.lost and result.r_cam_obj is None and result.t_cam is None and not result.reacquired
-    assert tracker.history == []  # a lost frame adds nothing to the motion model
+    assert tracker.motion.last is None  # a lost frame adds nothing to the motion model
 
 
 def test_the_prior_never_counts_as_motion(small_scene, approach_frames):

@@ -9,7 +9,8 @@ that two model points never share an image point). EPnP (OpenCV ``SOLVEPNP_EPNP`
 RANSAC rejects outliers, and a Levenberg-Marquardt refinement (``solvePnPRefineLM``) on the
 inliers always follows. Each frame matches and solves ``passes`` times, the later passes
 from the previous solution with the gate halved each time. A constant-velocity model of
-the tracker's own estimates predicts the next pose.
+the tracker's own estimates, its velocity smoothed over them (:class:`MotionModel`), predicts
+the next pose.
 
 A solution that jumps from the prediction by more than ``max_jump_deg`` or
 ``max_jump_fraction`` of the range is a wrong local minimum, not motion. When the
@@ -17,8 +18,7 @@ prediction gives no acceptable solution (fewer than ``min_matches`` pairs, fewer
 ``min_inliers`` inliers, a failed solve, a jump), the tracker re-acquires from what it
 knows: roll hypotheses about the line of sight and small tilts around the prediction, with
 a widened gate, scored by inlier count. A frame that fails that too is *lost*: it has no
-pose (nothing is fabricated), and the next is predicted by coasting on the last two
-estimates. The truth is never seen by the tracker; the experiment gives it frame 0's
+pose (nothing is fabricated), and the next is predicted by coasting on the motion model. The truth is never seen by the tracker; the experiment gives it frame 0's
 perturbed truth as its prior (as the seed initialised its tracker) and, only with the
 diagnostic ``truth_resets``, the perturbed truth after every lost frame (counted).
 """
@@ -57,6 +57,7 @@ class TrackerConfig:
     max_jump_fraction: float = 0.1
     passes: int = 2
     seed: int = 0
+    velocity_smoothing: float = 0.2  # the motion model's velocity average (MotionModel; 1 = last two estimates only)
     reacquire_gate_factor: float = 2.5  # re-acquisition after a lost frame: the gate widened by this ...
     reacquire_rolls: int = 12  # ... over this many roll hypotheses about the line of sight (360 deg / n apart) ...
     reacquire_tilt_deg: float = 6.0  # ... each also tilted by +-this about the camera's x and y axes
@@ -66,6 +67,8 @@ class TrackerConfig:
     def __post_init__(self) -> None:
         require(self.reacquire_gate_factor >= 1, f"tracker.reacquire_gate_factor: must be >= 1, got {self.reacquire_gate_factor}")
         require(self.reacquire_rolls >= 1, f"tracker.reacquire_rolls: must be >= 1, got {self.reacquire_rolls}")
+        require(0 <= self.velocity_smoothing <= 1,
+                f"tracker.velocity_smoothing: must be in [0, 1], got {self.velocity_smoothing}")
         require(self.reacquire_tilt_deg >= 0, f"tracker.reacquire_tilt_deg: must be >= 0, got {self.reacquire_tilt_deg}")
 
 
@@ -147,20 +150,43 @@ class Estimate:
     t_cam: np.ndarray
 
 
-def extrapolate(last: Estimate, before: Estimate | None, frame: int) -> tuple[np.ndarray, np.ndarray]:
-    """Constant-velocity prediction at ``frame`` from the two latest estimates (the last alone: no motion).
+class MotionModel:
+    """A constant-velocity prediction whose velocity is smoothed over the tracker's estimates.
 
-    The relative motion D = T_last T_before^-1 (rotation dr = R_l R_b^T, translation
-    t_l - dr t_b) spread over the frames between them, applied again for each frame since
-    ``last``: rotation by k times dr's rotation vector, translation k (t_l - dr t_b) on top of
-    dr_k t_l, with k = (frame - last) / (last - before).
+    Each new estimate at frame f after one at frame p gives a measured per-frame motion: the
+    rotation vector of dr = R_f R_p^T divided by n = f - p, and the translation (t_f - dr t_p) / n
+    (both in the camera frame). The velocity is the exponential average of these measurements,
+    ``v <- s * v_measured + (1 - s) * v`` with ``s`` = :attr:`TrackerConfig.velocity_smoothing`
+    (an alpha-beta filter's beta): ``s = 1`` is the plain constant-velocity model of the last two
+    estimates, which doubles their noise in every prediction; ``s = 0`` predicts no motion. The
+    average starts from rest. The
+    prediction k frames after the last estimate turns it by k times the rotation velocity and
+    moves it by k times the translation velocity; lost frames are coasted over by frame index.
     """
-    if before is None or frame <= last.frame:
-        return last.r_cam_obj, last.t_cam
-    k = (frame - last.frame) / (last.frame - before.frame)
-    dr = last.r_cam_obj @ before.r_cam_obj.T
-    dr_k = Rotation.from_rotvec(k * Rotation.from_matrix(dr).as_rotvec()).as_matrix()
-    return dr_k @ last.r_cam_obj, dr_k @ last.t_cam + k * (last.t_cam - dr @ before.t_cam)
+
+    def __init__(self, smoothing: float):
+        self.smoothing = smoothing
+        self.last: Estimate | None = None
+        self.rotation_per_frame = np.zeros(3)  # rotation vector (rad), camera frame
+        self.translation_per_frame = np.zeros(3)  # metres, camera frame
+
+    def update(self, estimate: Estimate) -> None:
+        """Take a solved pose (later than the previous one)."""
+        if self.last is not None:
+            n = estimate.frame - self.last.frame
+            dr = estimate.r_cam_obj @ self.last.r_cam_obj.T
+            rotation = Rotation.from_matrix(dr).as_rotvec() / n
+            translation = (estimate.t_cam - dr @ self.last.t_cam) / n
+            s = self.smoothing  # the average starts from rest: the first noisy measurement is not taken whole
+            self.rotation_per_frame = s * rotation + (1 - s) * self.rotation_per_frame
+            self.translation_per_frame = s * translation + (1 - s) * self.translation_per_frame
+        self.last = estimate
+
+    def predict(self, frame: int) -> tuple[np.ndarray, np.ndarray]:
+        """The pose expected at ``frame`` (the last estimate's own pose before any motion was measured)."""
+        k = frame - self.last.frame
+        turn = Rotation.from_rotvec(k * self.rotation_per_frame).as_matrix()
+        return turn @ self.last.r_cam_obj, turn @ self.last.t_cam + k * self.translation_per_frame
 
 
 def roll_tilt_hypotheses(r_cam_obj: np.ndarray, t_cam: np.ndarray, rolls: int, tilt_deg: float) -> list[np.ndarray]:
@@ -181,28 +207,27 @@ class Tracker:
     what it has estimated itself. The motion model's history holds solved poses only, never a
     prior, so an initialisation error is not extrapolated as motion. When the prediction
     fails, the tracker re-acquires around it (:meth:`reacquire`); a frame that fails both is
-    lost, and the next one is predicted by coasting on the last two estimates.
+    lost, and the next one is predicted by coasting on the motion model.
     """
 
     def __init__(self, model: KeyFeatureModel, camera: PinholeCamera, visibility: Visibility,
                  config: TrackerConfig = TrackerConfig(), features: FeatureConfig = FeatureConfig()):
         self.model, self.camera, self.visibility = model, camera, visibility
         self.config, self.features = config, features
-        self.history: list[Estimate] = []  # the last two solved poses
+        self.motion = MotionModel(config.velocity_smoothing)  # holds solved poses only
         self.prior: tuple[np.ndarray, np.ndarray] | None = None
         self.frame = 0  # the index of the next frame
 
     def start(self, r_cam_obj: np.ndarray, t_cam: np.ndarray) -> None:
         """Begin (or begin again) from a prior pose of the next frame, with no motion history."""
-        self.prior, self.history = (r_cam_obj, t_cam), []
+        self.prior, self.motion = (r_cam_obj, t_cam), MotionModel(self.config.velocity_smoothing)
 
     def predict(self) -> tuple[np.ndarray, np.ndarray]:
         """The pose expected at the next frame: the motion model's, or the prior before any estimate."""
-        if not self.history:
+        if self.motion.last is None:
             require(self.prior is not None, "tracker: call start(prior) before the first frame")
             return self.prior
-        before = self.history[-2] if len(self.history) == 2 else None
-        return extrapolate(self.history[-1], before, self.frame)
+        return self.motion.predict(self.frame)
 
     def match(self, points_uv: np.ndarray, r_pred: np.ndarray, t_pred: np.ndarray, gate_px: float):
         uv, depth = project(self.camera, self.model.points, r_pred, t_pred)
@@ -276,5 +301,5 @@ class Tracker:
         if solved is None:
             return FrameResult(None, None, matches, 0, True, False, times)
         r, t, inliers = solved
-        self.history = (self.history + [Estimate(frame, r, t)])[-2:]
+        self.motion.update(Estimate(frame, r, t))
         return FrameResult(r, t, matches, inliers, False, reacquired, times)
