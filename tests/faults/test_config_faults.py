@@ -74,6 +74,8 @@ CASES = [  # (script, override, the key the error must start with)
     ("pose", "target.path=/nonexistent.stl", "target.path"), ("pose", "tests=[nosuch]", "tests"),
     ("pose", "models=[nosuch]", "models"), ("pose", "harris.radius_m=abc", "harris.radius_m"),
     ("pose", "harris.radius_m=0", "harris.radius_m"), ("pose", "tracker.gate_px=abc", "tracker.gate_px"),
+    ("pose", "tracker.velocity_smoothing=1.5", "tracker.velocity_smoothing"),
+    ("pose", "tracker.roi_margin=-1", "tracker.roi_margin"),
     ("pose", "scenario.frame_rate_hz=0", "scenario.frame_rate_hz"), ("pose", "render.spp=abc", "render.spp"),
     ("pose", "render.variant=bogus", "render.variant"),
     ("sfs", "sfs.objects=[nosuch]", "sfs.objects"), ("sfs", "sfs.methods=[bogus]", "sfs.methods"),

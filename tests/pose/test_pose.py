@@ -70,6 +70,52 @@ def test_features_are_u_v_not_row_col():
     assert np.all(distance < 2.5)
 
 
+def test_features_of_a_region_of_interest_are_the_whole_frames_there_in_frame_pixels():
+    image = np.full((200, 300), 100.0)
+    image[20:40, 60:100] = 1000.0  # a bright box inside the region of interest ...
+    image[150:180, 220:260] = 3000.0  # ... and a brighter one outside it, which sets the frame's scale
+    roi = (40, 5, 130, 60)
+    inside = image_points(image, roi=roi)
+    whole = image_points(image)
+    corners = np.array([[60, 20], [99, 20], [60, 39], [99, 39]], dtype=float)
+    assert np.all(np.linalg.norm(inside[:, None] - corners[None], axis=2).min(axis=0) < 2.5)  # frame pixels
+    assert np.all((inside >= [40, 5]) & (inside < [130, 60]))
+    whole_in_roi = whole[(whole[:, 0] >= 45) & (whole[:, 0] < 125) & (whole[:, 1] >= 10) & (whole[:, 1] < 55)]
+    # the same corners; Hough's end points move along their edges a little (its random sampling sees other pixels)
+    assert np.linalg.norm(whole_in_roi[:, None] - inside[None], axis=2).min(axis=1).max() < 3.0
+
+
+def test_the_motion_model_smooths_the_velocity_and_at_one_is_the_last_two_estimates():
+    from scipy.spatial.transform import Rotation
+
+    from prlearn.pose.tracker import Estimate, MotionModel
+
+    turn = Rotation.from_rotvec([0.0, 0.01, 0.0]).as_matrix()  # 0.57 deg a frame about the camera's y axis
+    poses = [(np.linalg.matrix_power(turn, k), np.array([0.0, 0.0, 10.0 - 0.02 * k])) for k in range(4)]
+    plain = MotionModel(1.0)
+    for k in (0, 2):  # a lost frame between them: the motion is spread over two frames
+        plain.update(Estimate(k, *poses[k]))
+    r, t = plain.predict(3)
+    np.testing.assert_allclose(r, poses[3][0], atol=1e-12)
+    np.testing.assert_allclose(t, turn @ poses[2][1] + (poses[2][1] - turn @ turn @ poses[0][1]) / 2, atol=1e-12)
+    still = MotionModel(0.0)
+    for k in (0, 1):
+        still.update(Estimate(k, *poses[k]))
+    np.testing.assert_array_equal(still.predict(2)[1], poses[1][1])  # no motion is taken
+
+    rng = np.random.default_rng(0)  # a target at rest seen through 2 cm of noise: the plain model doubles it
+    errors = {}
+    for smoothing in (1.0, TrackerConfig().velocity_smoothing):
+        model, miss = MotionModel(smoothing), []
+        for k in range(200):
+            t_meas = np.array([0.0, 0.0, 10.0]) + rng.normal(0, 0.02, 3)
+            if model.last is not None:
+                miss.append(np.linalg.norm(model.predict(k)[1] - [0.0, 0.0, 10.0]))
+            model.update(Estimate(k, np.eye(3), t_meas))
+        errors[smoothing] = np.median(miss)
+    assert errors[TrackerConfig().velocity_smoothing] < 0.6 * errors[1.0]
+
+
 def test_epnp_with_lm_refinement_recovers_a_pose_despite_outliers():
     rng = np.random.default_rng(1)
     camera = CameraConfig(render_width=1024).camera()
@@ -132,6 +178,25 @@ def test_a_frame_without_the_target_is_lost_and_nothing_is_fabricated(small_scen
         result = tracker.step(blank)
         assert result.lost and result.r_cam_obj is None and result.t_cam is None and not result.reacquired
     assert tracker.motion.last is None  # a lost frame adds nothing to the motion model
+    assert tracker.region(truth.r_cam_obj[0], truth.t_cam[0]) is None  # and the next searches the whole frame
+
+
+def test_a_tracked_frame_looks_for_features_around_the_predicted_target_only(small_scene, approach_frames):
+    from prlearn.pose.tracker import Tracker, project
+
+    _, model, camera, visibility, truth, _ = small_scene
+    tracker = Tracker(model, camera, visibility)
+    tracker.start(truth.r_cam_obj[0], truth.t_cam[0])
+    assert tracker.region(*tracker.predict()) is None  # the first frame: the whole frame
+    assert not tracker.step(approach_frames[0]).lost
+    u0, v0, u1, v1 = tracker.region(*tracker.predict())
+    uv, _ = project(camera, model.points, truth.r_cam_obj[1], truth.t_cam[1])
+    assert (uv.min(axis=0) >= [u0, v0]).all() and (uv.max(axis=0) < [u1, v1]).all()
+    assert (u1 - u0) * (v1 - v0) < 0.6 * camera.width * camera.height  # the target fills a third of this frame
+    whole = Tracker(model, camera, visibility, TrackerConfig(roi_margin=None))
+    whole.start(truth.r_cam_obj[0], truth.t_cam[0])
+    whole.step(approach_frames[0])
+    assert whole.region(*whole.predict()) is None
 
 
 def test_the_prior_never_counts_as_motion(small_scene, approach_frames):

@@ -5,6 +5,11 @@ the project's image convention. Lines: Canny edges (``canny_sigma``), then
 ``probabilistic_hough_line`` with a seeded generator; their end points join the corners
 of ``corner_shi_tomasi`` + ``corner_peaks``, refined to sub-pixel positions by
 ``corner_subpix`` where it converges. Points closer than ``merge_px`` are merged.
+
+A region of interest (``roi``: the pixels around the predicted target, from the tracker) runs
+the detector on that crop only; the normalisation's levels still come from the whole frame (a
+crop filled by the target has no background to take a median of), so the crop's pixels are
+the whole frame's, and points are returned in the whole frame's pixels.
 """
 
 from __future__ import annotations
@@ -33,17 +38,35 @@ class FeatureConfig:
     seed: int = 0
 
 
-def normalise(image: np.ndarray) -> np.ndarray:
-    """Float image in [0, 1]: background (median) removed, scaled by the 99.9th percentile."""
-    img = np.asarray(image, dtype=float)
-    img = img - np.median(img)
-    top = np.percentile(img, 99.9)
+def levels(image: np.ndarray) -> tuple[float, float]:
+    """The frame's background (median) and its 99.9th percentile above it (the scale of :func:`normalise`)."""
+    background, high = np.percentile(np.asarray(image), [50.0, 99.9])  # on the raw pixels: no float copy
+    return float(background), float(high - background)
+
+
+def normalise(image: np.ndarray, frame_levels: tuple[float, float] | None = None) -> np.ndarray:
+    """Float image in [0, 1]: the background removed, scaled by the 99.9th percentile above it; both from
+    ``frame_levels`` (of the whole frame, when ``image`` is a crop of it) or else from ``image`` itself."""
+    background, top = levels(image) if frame_levels is None else frame_levels
+    img = np.asarray(image, dtype=float) - background
     return np.clip(img / top, 0.0, 1.0) if top > 0 else np.zeros_like(img)
 
 
-def image_points(image: np.ndarray, config: FeatureConfig = FeatureConfig()) -> np.ndarray:
-    """(u, v) points [P, 2] of an image: Hough segment end points and Shi-Tomasi corners, merged."""
-    img = normalise(image)
+#: A region of interest: (u0, v0, u1, v1), pixel columns u0..u1-1 and rows v0..v1-1 of the frame.
+Roi = tuple[int, int, int, int]
+
+
+def image_points(image: np.ndarray, config: FeatureConfig = FeatureConfig(), roi: Roi | None = None) -> np.ndarray:
+    """(u, v) points [P, 2] of an image (of its ``roi`` only, when given): Hough segment end points and
+    Shi-Tomasi corners, merged; in the whole frame's pixels."""
+    if roi is None:
+        return _points(normalise(image), config)
+    u0, v0, u1, v1 = roi
+    crop = normalise(image[v0:v1, u0:u1], levels(image))  # the same pixel values as the whole frame's
+    return _points(crop, config) + np.array([u0, v0], dtype=float)
+
+
+def _points(img: np.ndarray, config: FeatureConfig) -> np.ndarray:
     if not img.any():
         return np.zeros((0, 2))
     edges = canny(img, sigma=config.canny_sigma)

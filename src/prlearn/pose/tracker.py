@@ -18,8 +18,11 @@ prediction gives no acceptable solution (fewer than ``min_matches`` pairs, fewer
 ``min_inliers`` inliers, a failed solve, a jump), the tracker re-acquires from what it
 knows: roll hypotheses about the line of sight and small tilts around the prediction, with
 a widened gate, scored by inlier count. A frame that fails that too is *lost*: it has no
-pose (nothing is fabricated), and the next is predicted by coasting on the motion model. The truth is never seen by the tracker; the experiment gives it frame 0's
-perturbed truth as its prior (as the seed initialised its tracker) and, only with the
+pose (nothing is fabricated), and the next is predicted by coasting on the motion model.
+While the track holds, features are detected only in a box around the predicted target
+(``roi_margin``); the first frame and a lost frame's successor search the whole frame.
+The truth is never seen by the tracker; the experiment gives it frame 0's perturbed truth
+as its prior (as the seed initialised its tracker) and, only with the
 diagnostic ``truth_resets``, the perturbed truth after every lost frame (counted).
 """
 
@@ -37,7 +40,7 @@ from scipy.spatial.transform import Rotation
 from prlearn.errors import require
 from prlearn.geometry.camera import PinholeCamera
 from prlearn.geometry.rotations import rotation_about_axis
-from prlearn.pose.features import FeatureConfig, image_points
+from prlearn.pose.features import FeatureConfig, Roi, image_points
 from prlearn.pose.keyfeatures import KeyFeatureModel
 
 
@@ -57,7 +60,9 @@ class TrackerConfig:
     max_jump_fraction: float = 0.1
     passes: int = 2
     seed: int = 0
-    velocity_smoothing: float = 0.2  # the motion model's velocity average (MotionModel; 1 = last two estimates only)
+    roi_margin: float | None = 0.5  # features only in the predicted target's box grown by this fraction of its size
+    # on every side (plus the re-acquisition gate); null: the whole frame. A lost frame's successor searches it all.
+    velocity_smoothing: float = 0.1  # the motion model's velocity average (MotionModel; 1 = last two estimates only)
     reacquire_gate_factor: float = 2.5  # re-acquisition after a lost frame: the gate widened by this ...
     reacquire_rolls: int = 12  # ... over this many roll hypotheses about the line of sight (360 deg / n apart) ...
     reacquire_tilt_deg: float = 6.0  # ... each also tilted by +-this about the camera's x and y axes
@@ -67,6 +72,8 @@ class TrackerConfig:
     def __post_init__(self) -> None:
         require(self.reacquire_gate_factor >= 1, f"tracker.reacquire_gate_factor: must be >= 1, got {self.reacquire_gate_factor}")
         require(self.reacquire_rolls >= 1, f"tracker.reacquire_rolls: must be >= 1, got {self.reacquire_rolls}")
+        require(self.roi_margin is None or self.roi_margin >= 0,
+                f"tracker.roi_margin: must be >= 0 or null, got {self.roi_margin}")
         require(0 <= self.velocity_smoothing <= 1,
                 f"tracker.velocity_smoothing: must be in [0, 1], got {self.velocity_smoothing}")
         require(self.reacquire_tilt_deg >= 0, f"tracker.reacquire_tilt_deg: must be >= 0, got {self.reacquire_tilt_deg}")
@@ -217,10 +224,12 @@ class Tracker:
         self.motion = MotionModel(config.velocity_smoothing)  # holds solved poses only
         self.prior: tuple[np.ndarray, np.ndarray] | None = None
         self.frame = 0  # the index of the next frame
+        self.searching = True  # the next frame's features come from the whole frame (start, or after a lost frame)
 
     def start(self, r_cam_obj: np.ndarray, t_cam: np.ndarray) -> None:
         """Begin (or begin again) from a prior pose of the next frame, with no motion history."""
         self.prior, self.motion = (r_cam_obj, t_cam), MotionModel(self.config.velocity_smoothing)
+        self.searching = True
 
     def predict(self) -> tuple[np.ndarray, np.ndarray]:
         """The pose expected at the next frame: the motion model's, or the prior before any estimate."""
@@ -228,6 +237,23 @@ class Tracker:
             require(self.prior is not None, "tracker: call start(prior) before the first frame")
             return self.prior
         return self.motion.predict(self.frame)
+
+    def region(self, r_pred: np.ndarray, t_pred: np.ndarray) -> Roi | None:
+        """The predicted target's pixel box (the model's projections), grown by ``roi_margin`` of its size and the
+        re-acquisition gate on every side, clipped to the frame; None for the whole frame."""
+        c = self.config
+        if c.roi_margin is None or self.searching:
+            return None
+        uv, depth = project(self.camera, self.model.points, r_pred, t_pred)
+        uv = uv[depth > 0]
+        if not len(uv):
+            return None
+        low, high = uv.min(axis=0), uv.max(axis=0)
+        grow = c.roi_margin * (high - low).max() + c.gate_px * c.reacquire_gate_factor
+        size = np.array([self.camera.width, self.camera.height])
+        u0, v0 = np.clip(np.floor(low - grow), 0, size).astype(int)
+        u1, v1 = np.clip(np.ceil(high + grow), 0, size).astype(int)
+        return None if u1 - u0 < 8 or v1 - v0 < 8 else (int(u0), int(v0), int(u1), int(v1))
 
     def match(self, points_uv: np.ndarray, r_pred: np.ndarray, t_pred: np.ndarray, gate_px: float):
         uv, depth = project(self.camera, self.model.points, r_pred, t_pred)
@@ -284,10 +310,10 @@ class Tracker:
     def step(self, image: np.ndarray) -> FrameResult:
         """Track the next frame from the image alone (and the tracker's own history)."""
         times = {"matching_s": 0.0, "pnp_s": 0.0, "reacquire_s": 0.0}
-        start = time.perf_counter()
-        points = image_points(image, self.features)
-        times["features_s"] = time.perf_counter() - start
         r_pred, t_pred = self.predict()
+        start = time.perf_counter()
+        points = image_points(image, self.features, self.region(r_pred, t_pred))
+        times["features_s"] = time.perf_counter() - start
         solved, matches = self.refine(points, (r_pred, t_pred), self.config.gate_px, times)
         if solved is not None and not self.plausible(*solved[:2], r_pred, t_pred):
             solved = None
@@ -298,6 +324,7 @@ class Tracker:
             times["reacquire_s"] = time.perf_counter() - start
             reacquired = solved is not None
         frame, self.frame = self.frame, self.frame + 1
+        self.searching = solved is None
         if solved is None:
             return FrameResult(None, None, matches, 0, True, False, times)
         r, t, inliers = solved
