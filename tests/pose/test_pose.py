@@ -287,3 +287,43 @@ def test_pose_bad_config_is_one_line(tmp_path):
     with pytest.raises(PrlearnError, match="sift") as info:
         run_pose(composed("pose", "models=[sift]", "tests=[approach]", "camera.render_width=256"), tmp_path)
     assert "\n" not in str(info.value)
+
+
+def _stub_tracker(small_scene, solutions):
+    """A tracker whose match + PnP rounds return ``solutions(hypothesis rotation)``: the rules around them alone."""
+    from prlearn.pose.tracker import Tracker
+
+    _, model, camera, visibility, truth, _ = small_scene
+    tracker = Tracker(model, camera, visibility)
+    tracker.refine = lambda points, pose, gate, times: (solutions(*pose), 20)
+    return tracker, truth
+
+
+def test_reacquisition_takes_a_solution_near_the_prediction_before_a_turned_one_with_more_inliers(small_scene):
+    from prlearn.geometry.rotations import rotation_about_axis
+
+    r0 = np.eye(3)
+    t0 = np.array([0.0, 0.0, 5.0])
+    tracker, _ = _stub_tracker(small_scene, lambda r, t: (r, t, 30 if _angle(r, r0) > 90 else 10))
+    r, t, inliers = tracker.reacquire(np.zeros((0, 2)), r0, t0, {"matching_s": 0.0, "pnp_s": 0.0})
+    assert _angle(r, r0) < 10 and inliers == 10  # not the half-turned solution with 30 inliers
+    tracker, _ = _stub_tracker(small_scene, lambda r, t: (r, t, int(_angle(r, r0))) if _angle(r, r0) > 90 else None)
+    r, _, _ = tracker.reacquire(np.zeros((0, 2)), r0, t0, {"matching_s": 0.0, "pnp_s": 0.0})
+    assert _angle(r, rotation_about_axis(t0, np.pi) @ r0) < 10  # the other rolls when nothing is near
+
+
+def test_a_reacquired_jump_restarts_the_motion_model_at_rest(small_scene):
+    from prlearn.geometry.rotations import rotation_about_axis
+    from prlearn.pose.tracker import Estimate
+
+    flipped = rotation_about_axis(np.array([0.0, 0.0, 1.0]), np.pi)
+    tracker, truth = _stub_tracker(small_scene, lambda r, t: None)  # the prediction finds nothing ...
+    tracker.reacquire = lambda points, r, t, times: (flipped @ r, t, 12)  # ... re-acquisition a turned pose
+    r0, t0 = truth.r_cam_obj[0], truth.t_cam[0]
+    tracker.motion.update(Estimate(0, r0, t0))
+    tracker.motion.update(Estimate(1, r0, t0 + [0.0, 0.0, 0.1]))
+    tracker.frame = 2
+    blank = np.full((small_scene[2].height, small_scene[2].width), 100, dtype=np.uint16)
+    result = tracker.step(blank)
+    assert result.reacquired and not result.lost
+    assert not tracker.motion.translation_per_frame.any() and not tracker.motion.rotation_per_frame.any()

@@ -295,17 +295,25 @@ class Tracker:
                 and np.linalg.norm(t - t_ref) <= scale * self.config.max_jump_fraction * np.linalg.norm(t_ref))
 
     def reacquire(self, points: np.ndarray, r_pred: np.ndarray, t_pred: np.ndarray, times: dict):
-        """After a lost frame: the best solution over roll and tilt hypotheses about the coasted prediction, with
-        the gate widened (:class:`TrackerConfig`); the most inliers win, and the winner must lie within the jump
-        limits of its own hypothesis. Returns (R, t, inliers) or None."""
+        """After a failed prediction: the best solution over hypotheses about the prediction, with the gate widened
+        (:class:`TrackerConfig`), nearest first. The tilts about the prediction itself are tried first, and the
+        other roll angles about the line of sight only if none of them gives a solution: a near-symmetric
+        target gives turned solutions with as many inliers, and a track that was right a frame ago is more likely
+        near its prediction than half a turn away. Within a ring, the most inliers win; the winner must lie within
+        the jump limits of its own hypothesis. Returns (R, t, inliers) or None."""
         c = self.config
-        best = None
-        for r_hyp in roll_tilt_hypotheses(r_pred, t_pred, c.reacquire_rolls, c.reacquire_tilt_deg):
-            solved, _ = self.refine(points, (r_hyp, t_pred), c.gate_px * c.reacquire_gate_factor, times)
-            if solved is not None and self.plausible(*solved[:2], r_hyp, t_pred, c.reacquire_gate_factor) \
-                    and (best is None or solved[2] > best[2]):
-                best = solved
-        return best
+        hypotheses = roll_tilt_hypotheses(r_pred, t_pred, c.reacquire_rolls, c.reacquire_tilt_deg)
+        per_roll = len(hypotheses) // c.reacquire_rolls  # roll 0 (the prediction's own) comes first
+        for ring in (hypotheses[:per_roll], hypotheses[per_roll:]):
+            best = None
+            for r_hyp in ring:
+                solved, _ = self.refine(points, (r_hyp, t_pred), c.gate_px * c.reacquire_gate_factor, times)
+                if solved is not None and self.plausible(*solved[:2], r_hyp, t_pred, c.reacquire_gate_factor) \
+                        and (best is None or solved[2] > best[2]):
+                    best = solved
+            if best is not None:
+                return best
+        return None
 
     def step(self, image: np.ndarray) -> FrameResult:
         """Track the next frame from the image alone (and the tracker's own history)."""
@@ -328,5 +336,7 @@ class Tracker:
         if solved is None:
             return FrameResult(None, None, matches, 0, True, False, times)
         r, t, inliers = solved
+        if reacquired and not self.plausible(r, t, r_pred, t_pred):
+            self.motion = MotionModel(self.config.velocity_smoothing)  # a jump is a new start, not motion
         self.motion.update(Estimate(frame, r, t))
         return FrameResult(r, t, matches, inliers, False, reacquired, times)
