@@ -166,9 +166,9 @@ class MotionModel:
     ``v <- s * v_measured + (1 - s) * v`` with ``s`` = :attr:`TrackerConfig.velocity_smoothing`
     (an alpha-beta filter's beta): ``s = 1`` is the plain constant-velocity model of the last two
     estimates, which doubles their noise in every prediction; ``s = 0`` predicts no motion. The
-    average starts from rest. The
-    prediction k frames after the last estimate turns it by k times the rotation velocity and
-    moves it by k times the translation velocity; lost frames are coasted over by frame index.
+    average starts from rest. The prediction k frames after the last estimate turns it by k
+    times the rotation velocity and moves it by k times the translation velocity; lost frames
+    are coasted over by frame index.
     """
 
     def __init__(self, smoothing: float):
