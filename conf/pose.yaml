@@ -1,4 +1,5 @@
-# python scripts/pose.py [camera.render_width=2048] [scenario.frame_rate_hz=1] [models=[manual,harris3d,harris3d_manual]]
+# python scripts/pose.py [camera.render_width=2048 tracker.gate_px=24] [scenario.frame_rate_hz=1] [models=[manual,harris3d,harris3d_manual]]
+# tracker and features settings are in rendered pixels, set for the default 1024 px: scale the gate with the width.
 # Seed 001 rebuilt synthetically: render Test I (approach) and Test II (fly-around), track every key-feature model.
 defaults:
   - paths: default
