@@ -2,7 +2,7 @@
 
 Renders ``--frames`` frames of Test I (the approach from 10 m, ``--width`` px, the pose
 experiment's sensor), then tracks them with each model (manual, and Harris3D when
-``--harris`` is given: building it takes a minute) twice: with the default region of
+``--harris`` is given: Harris3D on the 42k-vertex mesh adds to the set-up time) twice: with the default region of
 interest around the predicted target, and with ``tracker.roi_margin`` null (the whole frame).
 Rendering is excluded. Prints one JSON line: per model and setting, the median milliseconds
 of each step (features, matching, PnP, re-acquisition), their sum and the frames per second

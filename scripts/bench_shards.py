@@ -34,12 +34,10 @@ def _spec(root: Path, images: int, variant: str):
 def _render_shard(root: str, images: int, variant: str, shard: int, shards: int, threads: int, start, done) -> None:
     """One shard's process: warm up (imports, scenes, kernels) on a throw-away dataset, wait, render."""
     from prlearn.render import render_dataset, use_variant
+    from prlearn.tasks.render import set_render_threads
 
     variant = use_variant(variant)
-    if threads:
-        import drjit as dr
-
-        dr.set_thread_count(threads)
+    set_render_threads(threads or None)
     warm = Path(root) / f"warm{shard}"
     render_dataset(_spec(warm, 1, variant), progress=False)
     start.wait()
@@ -88,7 +86,7 @@ def main() -> None:
     parser.add_argument("--images-per-object-per-bin", type=int, default=40)
     parser.add_argument("--variant", default="auto")
     parser.add_argument("--shard-threads", type=int, default=0,
-                        help="Dr.Jit threads per shard process (0: Dr.Jit's default, one per core)")
+                        help="Dr.Jit threads per shard process (0: render.py's default, the usable cores)")
     args = parser.parse_args()
 
     from prlearn.render import resolve_variant
