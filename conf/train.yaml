@@ -12,6 +12,7 @@ defaults:
   - model: five_conv
   - optim: default
   - stream: default
+  - tracks: default
   - trainer: cpu
   - callbacks: default
   - logger: csv

@@ -30,3 +30,8 @@ eval:
 stream:                            # with data.source=stream: 12 batches of 6 objects x 2 views x 2 sensor draws
   batches_per_epoch: 12
   batches_per_block: 12
+tracks:                            # 1 validation + 1 test track of 4 frames per object and bin; 1 novel track
+  tracks_per_object_per_bin: 2
+  novel_tracks_per_object_per_bin: 1
+  frames: 4
+  frames_reported: 4

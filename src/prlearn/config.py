@@ -4,7 +4,7 @@ composed Hydra config (a plain dict) turned into the library's typed objects.
 Registration: importing this module stores in Hydra's ConfigStore one node per config group
 whose schema is a dataclass (``camera/default``, ``sensor/default``, ``bins/seed``,
 ``dataset/default``, ``render/default``, ``model/five_conv``, ``optim/default``,
-``stream/default``), made from the
+``stream/default``, ``tracks/default``), made from the
 dataclass defaults (:func:`prlearn.schema.defaults_of`): a default is written once, in the
 dataclass, and ``conf/`` holds only what differs (experiments, other options). Hydra's
 struct mode refuses an unknown override; :func:`prlearn.schema.build` gives a one-line error
@@ -30,9 +30,11 @@ from prlearn.learn.module import Recipe
 from prlearn.learn.recognizer import ROUTINGS
 from prlearn.learn.robustness import SWEPT, SensorSweep
 from prlearn.learn.stream import StreamSettings
+from prlearn.learn.track_evaluation import TrackEval, TrackEvalConfig
 from prlearn.learn.training import DataSettings, TrainSettings
 from prlearn.render.sensor import DEFAULT_SENSORS, SensorModel, SensorRanges
 from prlearn.render.spec import SPLITS, DatasetSpec
+from prlearn.render.tracks import TrackSampling
 from prlearn.schema import build, check_types, conforms, defaults_of, describe, field_types
 
 #: ``dataset`` group keys and the DatasetSpec fields they set (``splits`` sets ``split_fractions``).
@@ -55,6 +57,7 @@ def group_defaults() -> dict[tuple[str, str], object]:
         ("model", "five_conv"): defaults_of(ModelConfig()),
         ("optim", "default"): defaults_of(Recipe()),
         ("stream", "default"): defaults_of(StreamSettings()),
+        ("tracks", "default"): defaults_of(TrackEvalConfig()),
     }
 
 
@@ -205,9 +208,31 @@ def eval_settings(run_cfg: dict, renders: str | Path | None = None) -> EvalSetti
         spec = dataset_spec(cfg, "eval.sensor_sweep", name=f"{name}_sensors", splits=test_only, **sweep)
         settings["sensor_sweep"] = (replace(spec, sensors=plan.sensors()), plan)
     return build(EvalSettings, {
-        "test": test,
+        "test": test, "tracks": track_eval(cfg),
         "extent": dataset_spec(cfg, "eval.extent_sweep", name=f"{name}_extent", splits=test_only,
                                **settings.pop("extent_sweep")),
         "novel": dataset_spec(cfg, "eval.novelty", name=f"{name}_novel", splits=test_only, objects=[],
                               catalog_path="novel", **settings.pop("novelty")),
         "sensors": tuple(cfg["data"]["sensors"]), **settings}, "eval")
+
+
+def track_eval(run_cfg: dict) -> TrackEval | None:
+    """The track evaluation of a run (the ``tracks`` group; a run config without one gets its defaults), or None
+    when ``tracks.enabled`` is false: ``<name>_tracks`` of the run's objects (validation and test tracks) and
+    ``<name>_novel_tracks`` of the held-out objects, test-only, each rendered like the run's dataset."""
+    config = build(TrackEvalConfig, dict(run_cfg.get("tracks") or defaults_of(TrackEvalConfig())), "tracks")
+    if not config.enabled:
+        return None
+    sampling = build(TrackSampling, {k: getattr(config, k) for k in defaults_of(TrackSampling())}, "tracks")
+    name, val = run_cfg["dataset"]["name"], config.val_fraction
+    known = dataset_spec(run_cfg, "tracks", name=f"{name}_tracks", splits={"train": 0.0, "val": val, "test": 1 - val},
+                         images_per_object_per_bin=config.tracks_per_object_per_bin, seed=config.seed)
+    novel = dataset_spec(run_cfg, "tracks", name=f"{name}_novel_tracks", splits={"train": 0.0, "val": 0.0, "test": 1.0},
+                         objects=[], catalog_path="novel", images_per_object_per_bin=config.novel_tracks_per_object_per_bin,
+                         seed=config.novel_seed)
+    return TrackEval(build(DatasetSpec, {**_fields(known), "tracks": sampling}, "tracks"),
+                     build(DatasetSpec, {**_fields(novel), "tracks": sampling}, "tracks"), config)
+
+
+def _fields(spec: DatasetSpec) -> dict:
+    return {f: getattr(spec, f) for f in field_types(DatasetSpec)}

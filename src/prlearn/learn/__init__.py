@@ -6,13 +6,26 @@ Importable with torch alone (no Lightning, Mitsuba, Dr.Jit or matplotlib)::
     recognizer = load_recognizer("outputs/train/quick/RUN")   # bin networks behind the phase router
     logits = recognizer(images, phase_deg)                     # images [N,1,H,W] = uint16 / 65535, phase [N] deg
 
+Track fusion (``prlearn.learn.fusion``) needs NumPy and SciPy alone, not even torch, so flight
+code can fuse the logits of ``recognizer.onnx``: the names below load on first use (PEP 562).
 Training (``training``, ``module``, ``data``), evaluation and export are submodules that
 load Lightning, Mitsuba and matplotlib when imported.
 """
 
-from prlearn.learn.checkpoints import load_bin_network, load_recognizer
-from prlearn.learn.model import FiveConvNet, InputNormalization, ModelConfig
-from prlearn.learn.recognizer import ROUTINGS, PhaseBinnedRecognizer
+import importlib
 
-__all__ = ["FiveConvNet", "InputNormalization", "ModelConfig", "PhaseBinnedRecognizer", "ROUTINGS",
-           "load_bin_network", "load_recognizer"]
+_PUBLIC = {"load_bin_network": "checkpoints", "load_recognizer": "checkpoints", "FiveConvNet": "model",
+           "InputNormalization": "model", "ModelConfig": "model", "PhaseBinnedRecognizer": "recognizer",
+           "ROUTINGS": "recognizer", "FusedTrack": "fusion", "TrackFusion": "fusion"}
+
+__all__ = sorted(_PUBLIC)
+
+
+def __getattr__(name: str):
+    if name not in _PUBLIC:
+        raise AttributeError(f"module 'prlearn.learn' has no attribute {name!r}")
+    return getattr(importlib.import_module(f"prlearn.learn.{_PUBLIC[name]}"), name)
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_PUBLIC))

@@ -10,7 +10,9 @@ Three test sets, all rendered with other seeds than training (image seeds hash t
   network's features (``prlearn.learn.novelty``, fit on the bin's training images), and by
   max-softmax and energy referred to the image's bin (``*_per_bin``: the quantile among the
   bin's known validation images, :class:`prlearn.learn.novelty.BinReference`), whose per-bin
-  thresholds at 95 % recall the report lists for use in flight.
+  thresholds at 95 % recall the report lists for use in flight;
+- ``<name>_tracks`` and ``<name>_novel_tracks``: rendered tracks of known and held-out objects,
+  each track's frames fused into one identity (``prlearn.learn.track_evaluation``).
 Predictions come from the checkpoints (``source=checkpoint``) or the exported
 ``recognizer.onnx`` (``source=onnx``), each image routed by its phase angle; the
 Mahalanobis score always uses the checkpoints' features (the ONNX graph outputs logits only).
@@ -35,6 +37,7 @@ from prlearn.learn.data import BinImages, load_bin
 from prlearn.learn.novelty import BinReference, ClassGaussians, embed_all
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
 from prlearn.learn.robustness import SensorSweep, sweep_table
+from prlearn.learn.track_evaluation import TrackEval, evaluate_tracks
 from prlearn.render.dataset import ensure_dataset
 from prlearn.render.spec import DatasetSpec
 from prlearn.render.store import StoredDataset
@@ -112,6 +115,7 @@ class EvalSettings:
     extent_bin_px: float = 2.0
     mahalanobis_fit_images: int | None = 4000
     sensor_sweep: tuple[DatasetSpec, SensorSweep] | None = None  # its test-only dataset and sensors
+    tracks: TrackEval | None = None  # the track sets and fusion settings (prlearn.learn.track_evaluation)
 
     def render(self, progress: bool) -> dict[str, Path]:
         """The three test sets' folders, rendered on first use."""
@@ -309,5 +313,8 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
         write_csv(out / "sensor_sweep.csv", rows, list(rows[0]))
         report["sensor_sweep"] = rows
         report["figures"].append(str(plot_sensor_sweep(rows, out / "sensor_sweep.png")))
+    if settings.tracks is not None:
+        report["tracks"] = evaluate_tracks(predict, settings.tracks, names, sensors, out, batch, progress)
+        report["figures"] += report["tracks"].pop("figures")
     write_json(out / "report.json", report)
     return report

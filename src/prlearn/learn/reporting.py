@@ -17,5 +17,25 @@ def summary_lines(report: dict) -> list[str]:
         lines.append(f"novelty ({score}): AUROC {novelty[score]['auroc']:.3f} "
                      f"({novelty[score]['auroc_correct_known']:.3f} against correctly recognised known images), "
                      f"{100 * novelty[score]['rejected_at_95_recall']:.1f} % of novel images rejected at 95 % recall")
+    if "tracks" in report:
+        lines += track_lines(report["tracks"])
     lines.append(f"report: {report['run_dir']}/eval/report.json")
+    return lines
+
+
+def track_lines(tracks: dict) -> list[str]:
+    """Accuracy per bin after 1 frame and after ``frames_reported``, calibration, decision and novelty of tracks."""
+    n, by = tracks["frames_reported"], tracks["accuracy_by_frames"]
+    fusion, decision = tracks["fusion"], tracks["decision"]
+    bins = " ".join(f"{k}: {100 * v[0]:.1f} -> {100 * v[n - 1]:.1f}" for k, v in by.items() if k != "all")
+    lines = [f"tracks: {100 * by['all'][0]:.1f} % correct after 1 frame, {100 * by['all'][n - 1]:.1f} % after {n} "
+             f"({tracks['known_tracks']} test tracks; by bin {bins} %)",
+             f"tracks: ECE {tracks['ece']:.3f} after {n} frames ({tracks['ece_plain_sum']:.3f} summed plainly; "
+             f"{fusion['model']} correlation {fusion['correlation']:.2f})"]
+    if decision["median_frames"] is not None:
+        lines.append(f"tracks: {100 * decision['decided_share']:.1f} % decided at posterior "
+                     f">= {decision['threshold']:.2f} (median {decision['median_frames']:.0f} frames, 90 % within "
+                     f"{decision['p90_frames']:.0f}; {100 * decision['error_rate_of_decisions']:.1f} % of them wrong)")
+    lines.append(f"tracks: novelty ({tracks['novelty_score']}) AUROC {tracks['novelty_auroc']:.3f} over {n} frames, "
+                 f"{100 * tracks['novel_rejected_at_95_recall']:.1f} % of novel tracks rejected at 95 % recall")
     return lines

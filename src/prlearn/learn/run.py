@@ -20,8 +20,8 @@ from prlearn.errors import PrlearnError, first_line, require
 from prlearn.files import atomic_write_text
 
 #: Config entries a resumed run may change: where things are, how they are computed or reported, never what
-#: is learned (``trainer.devices`` and the like change the hardware; ``eval`` and ``logger`` what is reported).
-RESUMABLE = ("bin", "overwrite", "progress", "paths", "eval", "routing", "logger", "render.batch_size",
+#: is learned (``trainer.devices`` and the like change the hardware; ``eval``, ``tracks`` and ``logger`` what is reported).
+RESUMABLE = ("bin", "overwrite", "progress", "paths", "eval", "tracks", "routing", "logger", "render.batch_size",
              "data.num_workers", "data.in_memory", "trainer.accelerator", "trainer.devices", "trainer.strategy",
              "trainer.num_nodes", "callbacks.model_checkpoint.save_last")
 #: What a training run writes into its folder (``overwrite=true`` deletes these and nothing else).

@@ -4,7 +4,7 @@ Layout (see ``renders/README.md``)::
 
     config.yaml            the lock: everything that determines the bytes (resolved variant and
                            each object's mesh fingerprint included)
-    manifest.csv           one row per image (columns: MANIFEST_COLUMNS)
+    manifest.csv           one row per image (columns: MANIFEST_COLUMNS; a track dataset adds TRACK_COLUMNS)
     clean/<file>           16-bit noise-free render, scaled so its brightest pixel is 65535
     mask/<file>            8-bit coverage (fraction of pixel samples that hit the object) x 255
     <sensor>/<file>        16-bit sensor image for each sensor setting (crisp, blurry, ...)
@@ -50,6 +50,7 @@ from prlearn.render.raycast import RenderedViews, render_views_batched
 from prlearn.render.reference import ReferenceRenderer
 from prlearn.render.scene import object_scene
 from prlearn.render.spec import SPLITS, DatasetSpec
+from prlearn.render.tracks import TRACK_COLUMNS, Track, draw_track
 from prlearn.render.variant import is_vectorized, use_variant
 from prlearn.render.views import ViewBatch, ViewSampling, sample_views
 
@@ -75,28 +76,30 @@ def image_seed(dataset_seed: int, object_name: str, bin_index: int, split: str, 
 
 
 def render_lit(n: int, seed_of: Callable[[int, int], int], render: Callable[[list[int], list[int]], RenderedViews],
-               describe: Callable[[int], str]) -> tuple[list[int], RenderedViews, int]:
-    """Render views 0..n-1, each seeing a lit surface; returns their final seeds, the renders and the redraw count.
+               describe: Callable[[int], str], frames: int = 1) -> tuple[list[int], RenderedViews, int]:
+    """Render units 0..n-1 of ``frames`` views each (a view, or a track), every view seeing a lit surface;
+    returns the units' final seeds, the renders (unit-major) and the redraw count.
 
-    View i is drawn from ``seed_of(i, 0)``; a view with no lit surface (radiance peak 0: a
-    boxy spacecraft at high phase, its sunlit faces turned away) is drawn again from
-    ``seed_of(i, 1)``, ``seed_of(i, 2)``, ... ``render(indices, seeds)`` renders the views at
-    ``indices`` from those seeds; an image does not depend on the views that share its pass,
-    so a redrawn view's render is the one its final seed gives alone. ``describe(i)`` names
-    view i in the error raised after ``MAX_ATTEMPTS`` dark draws.
+    Unit i is drawn from ``seed_of(i, 0)``; a unit with a view that sees no lit surface
+    (radiance peak 0: a boxy spacecraft at high phase, its sunlit faces turned away) is drawn
+    again, whole, from ``seed_of(i, 1)``, ``seed_of(i, 2)``, ... ``render(indices, seeds)``
+    renders the units at ``indices`` from those seeds; an image does not depend on the views
+    that share its pass, so a redrawn unit's render is the one its final seed gives alone.
+    ``describe(i)`` names unit i in the error raised after ``MAX_ATTEMPTS`` dark draws.
     """
     seeds = [seed_of(i, 0) for i in range(n)]
     rendered = render(list(range(n)), seeds)
     redrawn = 0
     for attempt in range(1, MAX_ATTEMPTS + 1):
-        dark = np.flatnonzero(rendered.radiance.reshape(n, -1).max(axis=1) <= 0)
+        dark = np.flatnonzero(rendered.radiance.reshape(n, frames, -1).max(axis=2).min(axis=1) <= 0)
         if not dark.size:
             return seeds, rendered, redrawn
         redrawn += dark.size
         for i in dark:
             seeds[i] = seed_of(int(i), attempt)
         again = render(dark.tolist(), [seeds[i] for i in dark])
-        rendered.radiance[dark], rendered.coverage[dark] = again.radiance, again.coverage
+        rows = (dark[:, None] * frames + np.arange(frames)).ravel()
+        rendered.radiance[rows], rendered.coverage[rows] = again.radiance, again.coverage
     raise PrlearnError(f"{describe(int(dark[0]))} sees no lit surface in {MAX_ATTEMPTS} draws; "
                        "is its whole phase range behind the object?")
 
@@ -109,21 +112,52 @@ def sensor_rng(seed: int, sensor_name: str) -> np.random.Generator:
 def plan(spec: DatasetSpec, catalog: list[CatalogObject],
          chunk_size: int | None = None) -> list[list[tuple[CatalogObject, int, str, int]]]:
     """All images as chunks of (object, bin, split, index), at most ``chunk_size`` (default ``batch_size``)
-    per chunk, one object each."""
+    per chunk, one object each; a track dataset's chunks hold whole tracks (index = track x frames + frame)."""
     size = chunk_size or spec.batch_size
+    frames = spec.tracks.frames if spec.tracks else 1
+    size = max(frames, size - size % frames)
     counts = spec.split_counts()
     chunks = []
     for obj in catalog:
-        items = [(obj, b.index, split, i) for b in spec.bins for split in SPLITS for i in range(counts[split])]
+        items = [(obj, b.index, split, i) for b in spec.bins for split in SPLITS for i in range(counts[split] * frames)]
         chunks += [items[k:k + size] for k in range(0, len(items), size)]
     return chunks
 
 
+def manifest_columns(spec: DatasetSpec) -> list[str]:
+    """The manifest's columns: the view columns, and a track dataset's track columns after them."""
+    return MANIFEST_COLUMNS + (TRACK_COLUMNS if spec.tracks else [])
+
+
 def _views(spec: DatasetSpec, chunk, seeds: list[int]) -> ViewBatch:
+    """The views of a chunk's images from their seeds (a track dataset: the tracks' seeds, one per track)."""
+    if spec.tracks:
+        return ViewBatch.concatenate([t.views for t in _tracks(spec, chunk, seeds)])
     bins = {b.index: b for b in spec.bins}
     samplings = [ViewSampling(bins[b].range_for_split(split), spec.extent_px, spec.max_offset_px)
                  for _, b, split, _ in chunk]
     return sample_views(seeds, samplings, spec.camera, chunk[0][0].bounding_radius_m)  # a chunk is one object
+
+
+def _tracks(spec: DatasetSpec, chunk, track_seeds: list[int]) -> list[Track]:
+    """The tracks whose frames make up ``chunk`` (whole tracks, in order), one seed each; every split's tracks
+    stay in their bin's operational range, so each frame routes to one network as in use."""
+    bins = {b.index: b for b in spec.bins}
+    heads = chunk[::spec.tracks.frames]
+    return [draw_track(seed, spec.tracks, bins[b].operational_deg, spec.extent_px, spec.max_offset_px,
+                       spec.camera, obj.bounding_radius_m) for (obj, b, _, _), seed in zip(heads, track_seeds)]
+
+
+def _track_columns(spec: DatasetSpec, chunk, track_seeds: list[int]) -> list[dict]:
+    """Per frame of ``chunk``: its track, frame, time and the track's seed and spin (``TRACK_COLUMNS``)."""
+    rows = []
+    for (_, _, _, index), track, seed in zip(chunk[::spec.tracks.frames], _tracks(spec, chunk, track_seeds),
+                                             track_seeds):
+        for f, t in enumerate(track.time_s):
+            rows.append({"track": index // spec.tracks.frames, "frame": f, "time_s": repr(float(t)), "track_seed": seed,
+                         "spin_rate_deg_s": repr(track.spin_rate_deg_s),
+                         **{f"spin_axis_{a}": repr(float(track.spin_axis[k])) for k, a in enumerate("xyz")}})
+    return rows
 
 
 def centre_of_intensity(images: np.ndarray) -> np.ndarray:
@@ -179,7 +213,7 @@ def _write_images(spec: DatasetSpec, rows: list[dict], rendered: RenderedViews, 
 def _write_chunk(spec: DatasetSpec, chunk_id: int, rows: list[dict], rendered: RenderedViews, owner: str) -> None:
     """Images first, then the chunk's manifest part: the chunk counts as done only once that exists."""
     _write_images(spec, rows, rendered, owner)
-    write_csv(_chunk_part(spec, chunk_id), rows, MANIFEST_COLUMNS, owner, durable=True)
+    write_csv(_chunk_part(spec, chunk_id), rows, manifest_columns(spec), owner, durable=True)
 
 
 def image_files(spec: DatasetSpec, file: str) -> list[Path]:
@@ -216,20 +250,23 @@ def make_renderer(obj: CatalogObject, camera: PinholeCamera, spp: int, variant: 
 
 
 def _render_chunk_lit(spec: DatasetSpec, chunk, renderer: Renderer) -> tuple[list[int], RenderedViews, int]:
-    """A chunk's renders, every view lit (:func:`render_lit`); the manifest's ``seed`` is each view's final seed,
-    so every image still re-renders alone."""
-    def seed_of(i: int, attempt: int) -> int:
-        obj, b, split, index = chunk[i]
-        return image_seed(spec.seed, obj.name, b, split, index, attempt)
+    """A chunk's renders, every view lit (:func:`render_lit`), and the final seed of each view (a track dataset:
+    of each track, redrawn whole), so every image still re-renders alone from its manifest row."""
+    frames = spec.tracks.frames if spec.tracks else 1
+    heads = chunk[::frames]  # the first image of each unit (view or track)
 
-    def render(rows: list[int], seeds: list[int]) -> RenderedViews:
-        return renderer(_views(spec, [chunk[i] for i in rows], seeds))
+    def seed_of(i: int, attempt: int) -> int:
+        obj, b, split, index = heads[i]
+        return image_seed(spec.seed, obj.name, b, split, index // frames, attempt)
+
+    def render(units: list[int], seeds: list[int]) -> RenderedViews:
+        return renderer(_views(spec, [chunk[i * frames + f] for i in units for f in range(frames)], seeds))
 
     def describe(i: int) -> str:
-        obj, b, split, index = chunk[i]
-        return f"{obj.name}: bin {b} {split} image {index}"
+        obj, b, split, index = heads[i]
+        return f"{obj.name}: bin {b} {split} {'track' if spec.tracks else 'image'} {index // frames}"
 
-    return render_lit(len(chunk), seed_of, render, describe)
+    return render_lit(len(heads), seed_of, render, describe, frames)
 
 
 #: The lock entry that fixes how the work is cut (``plan``): not part of the bytes, but of the files' layout.
@@ -367,7 +404,9 @@ def _render_chunks(spec: DatasetSpec, todo: list, variant: str, done: Callable[[
             seeds, rendered, redrawn = _render_chunk_lit(spec, chunk, renderers[obj.name])
             views = _views(spec, chunk, seeds)
             redrawn_total += redrawn
-            rows = manifest_rows(spec, chunk, seeds, views, rendered)
+            rows = manifest_rows(spec, chunk, views.seeds.tolist(), views, rendered)
+            if spec.tracks:
+                rows = [{**row, **extra} for row, extra in zip(rows, _track_columns(spec, chunk, seeds))]
             pending.append((writer.submit(_write_chunk, spec, cid, rows, rendered, owner), len(chunk)))
             while len(pending) > 2 or (pending and pending[0][0].done()):
                 future, n = pending.pop(0)
@@ -390,7 +429,7 @@ def merge_manifest(spec: DatasetSpec, num_chunks: int, owner: str = "merge") -> 
         return False
     os.sync()
     with atomic_writer(spec.path / "manifest.csv", "w", owner, durable=True) as out:  # streamed: memory flat
-        out.write(",".join(MANIFEST_COLUMNS) + "\n")
+        out.write(",".join(manifest_columns(spec)) + "\n")
         for p in parts:
             with open(p, newline="") as f:
                 next(f)  # each part's own header

@@ -16,13 +16,20 @@ from prlearn.files import check_name
 from prlearn.geometry.camera import PinholeCamera
 from prlearn.geometry.phase import SEED_BINS, PhaseBin
 from prlearn.render.sensor import DEFAULT_SENSORS, SensorModel
+from prlearn.render.tracks import TrackSampling
 
 SPLITS = ("train", "val", "test")
 
 
 @dataclass(frozen=True)
 class DatasetSpec:
-    """A dataset: which objects, how many images per object and bin, how views and images are made."""
+    """A dataset: which objects, how many images per object and bin, how views and images are made.
+
+    ``tracks``: None for independent views; a :class:`prlearn.render.tracks.TrackSampling` makes a
+    track dataset, whose unit is a track of ``tracks.frames`` correlated frames:
+    ``images_per_object_per_bin`` and the split fractions then count tracks, and every split's tracks
+    stay in their bin's operational phase range (a track is for testing a recogniser).
+    """
 
     name: str = "default"
     root: Path = Path("renders")
@@ -39,6 +46,7 @@ class DatasetSpec:
     seed: int = 0
     variant: str = "auto"
     batch_size: int = 128
+    tracks: TrackSampling | None = None
 
     def __post_init__(self) -> None:
         check_name(self.name, "dataset.name", "folder name")
@@ -58,13 +66,17 @@ class DatasetSpec:
         names = [s.name for s in self.sensors]
         require(len(set(names)) == len(names), f"sensors: duplicate sensor names {names}")
         require(not set(names) & {"clean", "mask", "parts"}, "sensors: 'clean', 'mask', 'parts' are reserved names")
+        if self.tracks is not None:
+            for b in self.bins:
+                self.tracks.check_fits(b.operational_deg, self.extent_px, f"bin {b.index}")
 
     @property
     def path(self) -> Path:
         return Path(self.root) / self.name
 
     def split_counts(self) -> dict[str, int]:
-        """Images per object, bin and split: train and val rounded from the fractions, test the rest."""
+        """Images (a track dataset: tracks) per object, bin and split: train and val rounded from the fractions,
+        test the rest."""
         n = self.images_per_object_per_bin
         train = round(n * self.split_fractions[0])
         val = min(round(n * self.split_fractions[1]), n - train)
@@ -75,6 +87,8 @@ class DatasetSpec:
         d = dataclasses.asdict(self)
         for key in ("name", "root", "batch_size"):  # where and how fast, not what
             d.pop(key)
+        if d["tracks"] is None:  # a dataset of independent views locks what it always locked
+            d.pop("tracks")
         d["objects"] = list(self.objects)
         d["bins"] = [{"index": b.index, "train_deg": list(b.train_deg), "operational_deg": list(b.operational_deg)}
                      for b in self.bins]

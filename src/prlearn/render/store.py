@@ -27,7 +27,8 @@ UNIT_SCALE = 65535.0
 REQUIRED_COLUMNS = ("file", "object", "label", "kind", "bin", "split", "phase_deg", "extent_px")
 #: Column types; any other column is read as float.
 TEXT_COLUMNS = ("file", "object", "kind", "split")
-INTEGER_COLUMNS = {"label": np.int64, "bin": np.int64, "index": np.int64, "seed": np.uint64}
+INTEGER_COLUMNS = {"label": np.int64, "bin": np.int64, "index": np.int64, "seed": np.uint64,
+                   "track": np.int64, "frame": np.int64, "track_seed": np.uint64}
 #: Folders of a dataset that hold no sensor images.
 NON_SENSOR_FOLDERS = ("clean", "mask", "parts")
 

@@ -1,4 +1,4 @@
-"""Figures of a recogniser evaluation: confusion matrix, accuracy versus extent, novelty scores."""
+"""Figures of a recogniser evaluation: confusion matrix, accuracy versus extent, novelty scores, tracks."""
 
 from __future__ import annotations
 
@@ -81,4 +81,44 @@ def plot_sensor_sweep(rows: list[dict], path: Path) -> Path:
     axes[0][-1].legend(fontsize=7, loc="lower left")
     fig.suptitle("Accuracy versus the sensor (each parameter varied alone around the nominal sensor)", fontsize=9)
     fig.tight_layout()
+    return save_figure(fig, path)
+
+
+def plot_track_accuracy(by_frames: dict[str, list[float]], path: Path) -> Path:
+    """Accuracy of the fused track posterior against the number of frames fused, per bin and overall."""
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    for key, values in by_frames.items():
+        frames = np.arange(1, len(values) + 1)
+        overall = key == "all"
+        ax.plot(frames, 100 * np.asarray(values), "o-" if overall else ".-", ms=3, lw=2.5 if overall else 1,
+                color="black" if overall else None, label="all bins" if overall else f"bin {key}")
+    ax.axhline(99, color="grey", ls=":", lw=1, label="99 %")
+    ax.set_xlabel("frames fused")
+    ax.set_ylabel("test tracks correct (%)")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    ax.set_title("Recognition over a track")
+    return save_figure(fig, path)
+
+
+def plot_track_posteriors(known: np.ndarray, labels: np.ndarray, bins: np.ndarray, novel: np.ndarray, path: Path,
+                          per_bin: int = 2) -> Path:
+    """Fused posterior against frames: the true class of ``per_bin`` known test tracks per bin (solid) and the
+    most probable known class of as many held-out tracks (dashed); posteriors [K, T, C]."""
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    frames = np.arange(1, known.shape[1] + 1)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k in np.unique(bins):
+        for j, row in enumerate(np.flatnonzero(bins == k)[:per_bin]):
+            ax.plot(frames, known[row, :, labels[row]], color=colours[int(k) % len(colours)], lw=1,
+                    label=f"bin {k}: true class" if j == 0 else None)
+    for row in range(min(len(novel), per_bin * len(np.unique(bins)))):
+        ax.plot(frames, novel[row].max(axis=-1), color="grey", ls="--", lw=1,
+                label="held-out object: top class" if row == 0 else None)
+    ax.set_xlabel("frames fused")
+    ax.set_ylabel("fused posterior")
+    ax.set_ylim(0, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title("Posterior trajectories of a few tracks")
     return save_figure(fig, path)

@@ -1,0 +1,229 @@
+"""Recognition over image sequences: a run's networks on rendered tracks, fused per track.
+
+Two test-only track datasets (``prlearn.render.tracks``), rendered with seeds that no other
+dataset uses: ``<name>_tracks`` of the run's known objects (its ``val`` tracks fit the fusion's
+correlation, its ``test`` tracks are scored) and ``<name>_novel_tracks`` of the held-out objects.
+Every frame goes through the recogniser as a single image does (routed by its phase angle,
+temperature-scaled per bin); :mod:`prlearn.learn.fusion` fuses each track. Each sensor setting
+gives its own tracks (one camera per track).
+
+Reported (``RUN/eval/report.json`` key ``tracks``): accuracy after n = 1 .. frames per bin and
+overall; the calibration error (ECE) of the fused posterior after ``frames_reported`` frames,
+plain summing and corrected; the frames a sequential decision needs at the chosen error rate;
+track-level novelty AUROC and the share of novel tracks rejected at 95 % recall of known tracks.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from prlearn.errors import require
+from prlearn.files import write_csv, write_json
+from prlearn.learn import metrics
+from prlearn.learn.data import load_bin
+from prlearn.learn.fusion import MODELS, TRACK_SCORES, TrackFusion, fit_correlation, track_nll
+from prlearn.learn.novelty import BinReference
+from prlearn.render.dataset import ensure_dataset
+from prlearn.render.spec import DatasetSpec
+from prlearn.render.store import StoredDataset
+from prlearn.viz.recognition import plot_track_accuracy, plot_track_posteriors
+
+#: Track novelty scores: the fusion's, raw and referred to the track's bin.
+NOVELTY_SCORES = tuple(f"{s}{suffix}" for s in TRACK_SCORES for suffix in ("", "_per_bin"))
+
+
+@dataclass(frozen=True)
+class TrackEvalConfig:
+    """The ``tracks`` group: the rendered track sets and the fusion's evaluation.
+
+    ``tracks_per_object_per_bin`` known tracks per object and bin, ``val_fraction`` of them to
+    fit the correlation; ``novel_tracks_per_object_per_bin`` per held-out object and bin. The
+    motion keys are :class:`prlearn.render.tracks.TrackSampling`'s. ``error_rate``: the
+    sequential decision stops when the posterior reaches 1 - error_rate. ``frames_reported``:
+    the track length of the headline ECE and novelty figures.
+    """
+
+    enabled: bool = True
+    tracks_per_object_per_bin: int = 20
+    val_fraction: float = 0.3
+    novel_tracks_per_object_per_bin: int = 10
+    frames: int = 20
+    frame_interval_s: float = 1.0
+    spin_rate_deg_s: tuple[float, float] = (0.5, 5.0)
+    extent_growth: tuple[float, float] = (1.0, 1.5)
+    phase_rate_deg_s: float = 0.1
+    seed: int = 5005
+    novel_seed: int = 6006
+    error_rate: float = 0.01
+    frames_reported: int = 10
+    novelty_score: str = "energy_per_bin"  # the headline score: the best single-frame score (docs/recognition.md)
+
+    def __post_init__(self) -> None:
+        require(self.tracks_per_object_per_bin >= 2,
+                f"tracks.tracks_per_object_per_bin: must be >= 2 (validation and test), got "
+                f"{self.tracks_per_object_per_bin}")
+        require(0 < self.val_fraction < 1, f"tracks.val_fraction: must be in (0, 1), got {self.val_fraction}")
+        require(self.novel_tracks_per_object_per_bin >= 1,
+                f"tracks.novel_tracks_per_object_per_bin: must be >= 1, got {self.novel_tracks_per_object_per_bin}")
+        require(0 < self.error_rate < 1, f"tracks.error_rate: must be in (0, 1), got {self.error_rate}")
+        require(self.novelty_score in NOVELTY_SCORES,
+                f"tracks.novelty_score: must be one of {NOVELTY_SCORES}, got {self.novelty_score!r}")
+        require(1 <= self.frames_reported <= self.frames,
+                f"tracks.frames_reported: must be in 1..tracks.frames ({self.frames}), got {self.frames_reported}")
+
+
+@dataclass(frozen=True)
+class TrackEval:
+    """What evaluating a run on tracks needs: the two track datasets and the settings."""
+
+    known: DatasetSpec
+    novel: DatasetSpec
+    config: TrackEvalConfig
+
+
+@dataclass(frozen=True)
+class TrackLogits:
+    """Per-frame logits of K tracks [K, T, C], with each track's class (-1: novel), bin, object and sensor."""
+
+    logits: np.ndarray
+    labels: np.ndarray
+    bins: np.ndarray
+    objects: np.ndarray
+    sensors: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.labels)
+
+    def select(self, rows: np.ndarray) -> TrackLogits:
+        return TrackLogits(*(getattr(self, f)[rows] for f in ("logits", "labels", "bins", "objects", "sensors")))
+
+
+def track_logits(predict, path: Path, split: str, sensors: tuple[str, ...], classes: tuple[str, ...],
+                 batch_size: int, progress: bool) -> TrackLogits:
+    """Every frame of a track dataset's ``split`` through ``predict``, regrouped as tracks in frame order."""
+    from prlearn.learn.evaluation import predict_all  # the one batching loop of the evaluation
+
+    store = StoredDataset.open(path)
+    require("track" in store.manifest, f"{path}: not a track dataset (no 'track' column)")
+    rows = store.manifest.where(split)
+    data = load_bin(store, None, split, sensors, in_memory=False, classes=classes)
+    flat = predict_all(predict, data, batch_size, progress, f"tracks {path.name} {split}")
+    track, frame = (np.tile(rows[c], len(sensors)) for c in ("track", "frame"))
+    order = np.lexsort((frame, track, data.bins, data.objects, data.sensors))  # tracks contiguous, frames in order
+    frames = int(frame.max()) + 1
+    require(len(order) % frames == 0, f"{path}: tracks of unequal length")
+    heads = order[::frames]
+    return TrackLogits(flat[order].reshape(len(heads), frames, -1), data.labels[heads], data.bins[heads],
+                       data.objects[heads], data.sensors[heads])
+
+
+def accuracy_by_frames(fusion: TrackFusion, tracks: TrackLogits) -> dict[str, list[float]]:
+    """Accuracy of the fused posterior's most probable class after n = 1 .. T frames, per bin and overall
+    (the correction scales the summed evidence, so it changes the confidence, not the most probable class)."""
+    correct = fusion.posterior(tracks.logits).argmax(axis=-1) == tracks.labels[:, None]
+    out = {"all": correct.mean(axis=0).tolist()}
+    for k in np.unique(tracks.bins):
+        out[str(int(k))] = correct[tracks.bins == k].mean(axis=0).tolist()
+    return out
+
+
+def calibration(fusion: TrackFusion, tracks: TrackLogits, frames: int) -> float:
+    """ECE of the fused posterior after ``frames`` frames."""
+    return metrics.expected_calibration_error(fusion.posterior(tracks.logits)[:, frames - 1], tracks.labels)
+
+
+def frames_to_decision(fusion: TrackFusion, tracks: TrackLogits, error_rate: float) -> dict:
+    """The sequential decision at threshold 1 - ``error_rate`` on every track: frames needed (count per n,
+    median, 90th percentile), the share that never reaches it, and the error rate of the decisions made."""
+    post = fusion.posterior(tracks.logits)
+    peak = post.max(axis=-1)
+    reached = peak >= 1.0 - error_rate
+    decided = reached.any(axis=1)
+    first = np.where(decided, reached.argmax(axis=1), post.shape[1] - 1)
+    label = post[np.arange(len(post)), first].argmax(axis=-1)
+    n = first[decided] + 1
+    return {"threshold": 1.0 - error_rate, "decided_share": float(decided.mean()),
+            "error_rate_of_decisions": float((label[decided] != tracks.labels[decided]).mean()) if decided.any()
+            else None,
+            "median_frames": float(np.median(n)) if n.size else None,
+            "p90_frames": float(np.quantile(n, 0.9)) if n.size else None,
+            "count_by_frames": np.bincount(n, minlength=post.shape[1] + 1)[1:].tolist()}
+
+
+def novelty(fusion: TrackFusion, val: TrackLogits, known: TrackLogits, novel: TrackLogits, frames: int) -> dict:
+    """Track novelty after ``frames`` frames: AUROC and rejection at 95 % recall of known tracks per score,
+    raw and referred to the track's bin (``<score>_per_bin``: the quantile among the bin's validation tracks)."""
+    scores = {}
+    for name, tracks in (("val", val), ("known", known), ("novel", novel)):
+        scores[name] = {k: v[:, frames - 1] for k, v in fusion.novelty(tracks.logits).items()}
+    num_bins = int(max(val.bins.max(), known.bins.max(), novel.bins.max())) + 1
+    for score in list(scores["val"]):
+        reference = BinReference.fit(scores["val"][score], val.bins, num_bins)
+        for name, tracks in (("known", known), ("novel", novel)):
+            scores[name][f"{score}_per_bin"] = reference.quantile_of(scores[name][score], tracks.bins)
+    return {score: {"auroc": metrics.auroc(scores["known"][score], scores["novel"][score]),
+                    "rejected_at_95_recall": metrics.rejection_at_recall(scores["known"][score],
+                                                                         scores["novel"][score], 0.95),
+                    "auroc_by_object": metrics.auroc_by_group(scores["known"][score], scores["novel"][score],
+                                                              novel.objects)}
+            for score in scores["known"]}
+
+
+def fit_fusion(val: TrackLogits) -> tuple[TrackFusion, dict]:
+    """The correlation model and rho with the lowest validation NLL, and every model's fit for the report."""
+    fits = {model: fit_correlation(val.logits, val.labels, model) for model in MODELS}
+    nll = {model: track_nll(f, val.logits, val.labels) for model, f in fits.items()}
+    best = min(nll, key=nll.get)
+    return fits[best], {model: {"correlation": fits[model].correlation, "val_nll": nll[model]} for model in MODELS}
+
+
+def evaluate_tracks(predict, settings: TrackEval, classes: tuple[str, ...], sensors: tuple[str, ...],
+                    out: Path, batch_size: int, progress: bool) -> dict:
+    """Render (or reuse) the track sets, fuse, and write ``out/tracks_*.csv``, figures and
+    ``out/track_fusion.json`` (the fitted fusion and per-bin novelty thresholds, for use in flight);
+    returns the ``tracks`` entry of the report."""
+    config = settings.config
+    paths = {key: ensure_dataset(getattr(settings, key), progress) for key in ("known", "novel")}
+    val = track_logits(predict, paths["known"], "val", sensors, classes, batch_size, progress)
+    known = track_logits(predict, paths["known"], "test", sensors, classes, batch_size, progress)
+    novel = track_logits(predict, paths["novel"], "test", sensors, classes, batch_size, progress)
+    fusion, fits = fit_fusion(val)
+    plain = TrackFusion(0.0, "independent")
+    n = config.frames_reported
+    by_frames = accuracy_by_frames(fusion, known)
+    novelty_result = novelty(fusion, val, known, novel, n)
+    headline = config.novelty_score
+    report = {
+        "frames": config.frames, "frames_reported": n, "known_tracks": len(known), "novel_tracks": len(novel),
+        "val_tracks": len(val), "fusion": {"model": fusion.model, "correlation": fusion.correlation, "fits": fits},
+        "accuracy_by_frames": by_frames,
+        "accuracy_single_frame": float((known.logits[:, 0].argmax(-1) == known.labels).mean()),
+        "ece": calibration(fusion, known, n), "ece_plain_sum": calibration(plain, known, n),
+        "ece_by_frames": [calibration(fusion, known, k) for k in range(1, config.frames + 1)],
+        "decision": frames_to_decision(fusion, known, config.error_rate),
+        "novelty_score": headline, "novelty_auroc": novelty_result[headline]["auroc"],
+        "novel_rejected_at_95_recall": novelty_result[headline]["rejected_at_95_recall"],
+        "novelty": novelty_result,
+    }
+    _write_outputs(out, report, fusion, val, known, novel)
+    return report
+
+
+def _write_outputs(out: Path, report: dict, fusion: TrackFusion, val: TrackLogits, known: TrackLogits,
+                   novel: TrackLogits) -> None:
+    rows = [{"bin": k, "frames": i + 1, "accuracy": a}
+            for k, values in report["accuracy_by_frames"].items() for i, a in enumerate(values)]
+    write_csv(out / "tracks_accuracy_by_frames.csv", rows, list(rows[0]))
+    score = report["novelty_score"].removesuffix("_per_bin")
+    val_scores = fusion.novelty(val.logits)[score][:, report["frames_reported"] - 1]
+    num_bins = int(val.bins.max()) + 1
+    write_json(out / "track_fusion.json", {
+        "model": fusion.model, "correlation": fusion.correlation, "threshold": report["decision"]["threshold"],
+        "novelty_score": score, "frames": report["frames_reported"],
+        "novelty_threshold_at_95_recall_by_bin": BinReference.fit(val_scores, val.bins, num_bins).thresholds(0.95)})
+    report["figures"] = [str(plot_track_accuracy(report["accuracy_by_frames"], out / "tracks_accuracy.png")),
+                         str(plot_track_posteriors(fusion.posterior(known.logits), known.labels, known.bins,
+                                                   fusion.posterior(novel.logits), out / "tracks_posteriors.png"))]
