@@ -125,3 +125,25 @@ def test_a_task_setting_defaults_to_its_dataclass_and_takes_overrides(task, key,
     cls = getattr(importlib.import_module(module), name)
     assert composed(task)[key] == defaults_of(cls(), drop=("test",))
     assert getattr(build(cls, composed(task, override)[key], key), field) == value
+
+
+def test_track_evaluation_is_configured_by_the_tracks_group():
+    cfg = composed("train", "experiment=smoke", "tracks.frames=6", "tracks.spin_rate_deg_s=[1,2]")
+    tracks = eval_settings(cfg).tracks
+    assert tracks.known.tracks.frames == tracks.novel.tracks.frames == 6
+    assert tracks.known.tracks.spin_rate_deg_s == (1.0, 2.0)
+    assert tracks.known.name == "smoke_tracks" and tracks.novel.catalog_path == "novel"
+    assert tracks.known.camera == eval_settings(cfg).test.camera and tracks.known.sensors == eval_settings(cfg).test.sensors
+    assert tracks.known.seed not in {eval_settings(cfg).test.seed, tracks.novel.seed}
+    assert eval_settings(composed("train", "experiment=smoke", "tracks.enabled=false")).tracks is None
+    old_run = {k: v for k, v in cfg.items() if k != "tracks"}  # a run config without the group gets its defaults
+    assert eval_settings(old_run).tracks.config.frames == 20
+
+
+def test_a_bad_tracks_setting_is_a_one_line_error_naming_it():
+    with pytest.raises(PrlearnError, match="tracks.frames_reported"):
+        eval_settings(composed("train", "experiment=smoke", "tracks.frames_reported=9"))
+    with pytest.raises(PrlearnError, match="tracks.phase_rate_deg_s"):
+        eval_settings(composed("train", "experiment=smoke", "tracks.phase_rate_deg_s=20"))  # 60 deg in 3 s
+    with pytest.raises(PrlearnError, match="tracks.novelty_score"):
+        eval_settings(composed("train", "experiment=smoke", "tracks.novelty_score=magic"))

@@ -67,6 +67,22 @@ def test_pipeline_writes_checkpoints_report_and_onnx(smoke_run):
     assert "run folder:" in stdout and "novelty (energy): AUROC" in stdout
 
 
+def test_pipeline_fuses_rendered_tracks_of_known_and_novel_objects(smoke_run):
+    _, run, stdout = smoke_run
+    tracks = json.loads((run / "eval" / "report.json").read_text())["tracks"]
+    assert set(tracks["accuracy_by_frames"]) == {"all", "0", "1", "2", "3", "4"}
+    assert all(len(v) == tracks["frames"] == 4 for v in tracks["accuracy_by_frames"].values())
+    assert tracks["known_tracks"] == 6 * 5 * 1 * 2 and tracks["novel_tracks"] == 8 * 5 * 1 * 2  # x 2 sensors
+    assert 0.0 <= tracks["novelty_auroc"] <= 1.0 and 0.0 <= tracks["ece"] <= 1.0
+    assert 0.0 <= tracks["fusion"]["correlation"] <= 1.0
+    assert sum(tracks["decision"]["count_by_frames"]) == round(tracks["decision"]["decided_share"] * 60)
+    fusion = json.loads((run / "eval" / "track_fusion.json").read_text())  # what a flight user loads
+    assert fusion["model"] == tracks["fusion"]["model"] and len(fusion["novelty_threshold_at_95_recall_by_bin"]) == 5
+    for name in ("tracks_accuracy.png", "tracks_posteriors.png", "tracks_accuracy_by_frames.csv"):
+        assert (run / "eval" / name).stat().st_size > 100
+    assert "tracks: " in stdout and "after 4" in stdout
+
+
 def test_onnx_matches_torch_and_carries_its_metadata(smoke_run):
     tmp, run, _ = smoke_run
     exported = json.loads((run / "onnx" / "export.json").read_text())

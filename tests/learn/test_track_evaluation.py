@@ -1,0 +1,64 @@
+"""Track evaluation: frames regrouped into tracks in order, and the tables built from fused tracks."""
+
+import numpy as np
+import pytest
+
+from prlearn.learn.fusion import TrackFusion
+from prlearn.learn.track_evaluation import TrackLogits, accuracy_by_frames, frames_to_decision, novelty, track_logits
+from prlearn.render import render_dataset
+from prlearn.render.store import StoredDataset
+from prlearn.render.tracks import TrackSampling
+
+
+def test_frames_come_back_as_tracks_in_frame_order(tiny_spec):
+    spec = tiny_spec(name="tracks", images_per_object_per_bin=2, split_fractions=(0.0, 0.5, 0.5),
+                     tracks=TrackSampling(frames=4, phase_rate_deg_s=0.5), batch_size=6)
+    render_dataset(spec, progress=False)
+    m = StoredDataset.open(spec.path).manifest
+
+    def predict(images, phase_deg):  # logits that carry the frame's phase angle and the image's total
+        return np.stack([phase_deg, images.sum(axis=(1, 2, 3)), np.zeros(len(images))], axis=1)
+
+    classes = ("bennu", "voyager", "other")
+    tracks = track_logits(predict, spec.path, "test", ("crisp", "blurry"), classes, batch_size=5, progress=False)
+    assert tracks.logits.shape == (2 * 2 * 1 * 2, 4, 3)  # sensors x objects x bins x test tracks, frames, classes
+    assert sorted(set(tracks.sensors)) == ["blurry", "crisp"]
+    for k in range(len(tracks)):
+        rows = np.flatnonzero((m["split"] == "test") & (m["object"] == tracks.objects[k]) & (m["bin"] == tracks.bins[k]))
+        rows = rows[np.argsort(m["frame"][rows])]
+        assert np.allclose(tracks.logits[k, :, 0], m["phase_deg"][rows], atol=1e-4)  # float32 through predict
+        assert tracks.labels[k] == classes.index(tracks.objects[k])
+
+
+def _tracks(labels, logits, bins):
+    return TrackLogits(np.asarray(logits, float), np.asarray(labels), np.asarray(bins),
+                       np.array(["x"] * len(labels)), np.array(["crisp"] * len(labels)))
+
+
+def test_accuracy_and_decision_tables_count_the_fused_tracks():
+    strong, weak_wrong = [4.0, 0.0, 0.0], [0.0, 0.6, 0.0]
+    tracks = _tracks([0, 0], [[weak_wrong, strong, strong], [strong, strong, strong]], [0, 1])
+    fusion = TrackFusion(0.0)
+    by = accuracy_by_frames(fusion, tracks)
+    assert by["0"] == [0.0, 1.0, 1.0] and by["1"] == [1.0, 1.0, 1.0] and by["all"] == [0.5, 1.0, 1.0]
+    post = fusion.posterior(tracks.logits).max(axis=-1)
+    decision = frames_to_decision(fusion, tracks, 0.01)
+    first = [int(np.flatnonzero(p >= 0.99)[0]) + 1 for p in post]
+    assert decision["count_by_frames"] == np.bincount(first, minlength=4)[1:].tolist()
+    assert decision["decided_share"] == 1.0 and decision["error_rate_of_decisions"] == 0.0
+
+
+def test_novel_tracks_whose_frames_disagree_score_above_consistent_known_tracks():
+    rng = np.random.default_rng(3)
+    def consistent(n):  # noqa: E306 (each frame confident, all on the track's class)
+        labels = rng.integers(0, 5, n)
+        return labels, 3.0 * np.eye(5)[labels][:, None, :] + rng.normal(size=(n, 10, 5))
+    def scattered(n):  # noqa: E306 (each frame confident, on a different class each time)
+        return 3.0 * np.eye(5)[rng.integers(0, 5, (n, 10))] + rng.normal(size=(n, 10, 5))
+    val = _tracks(*consistent(200), bins=rng.integers(0, 2, 200))
+    known = _tracks(*consistent(200), bins=rng.integers(0, 2, 200))
+    novel = _tracks(np.full(100, -1), scattered(100), bins=rng.integers(0, 2, 100))
+    result = novelty(TrackFusion(0.0), val, known, novel, frames=10)
+    assert result["track_nll"]["auroc"] > 0.99 and result["track_nll_per_bin"]["auroc"] > 0.99
+    assert result["energy"]["auroc"] == pytest.approx(0.5, abs=0.1)  # each frame alone looks as sure as a known one
+    assert set(result["energy_per_bin"]) == {"auroc", "rejected_at_95_recall", "auroc_by_object"}
