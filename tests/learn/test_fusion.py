@@ -48,6 +48,8 @@ def test_a_track_fused_frame_by_frame_equals_the_whole_track():
         steps = np.array([running.update(row) for row in z])
         assert running.frames == 80
         assert np.allclose(steps, fusion.posterior(z), atol=1e-12)
+        whole = fusion.novelty(z)
+        assert running.novelty == pytest.approx({k: v[-1] for k, v in whole.items()}, abs=1e-12)
 
 
 def test_the_sequential_decision_stops_at_the_first_frame_past_the_threshold():

@@ -166,6 +166,7 @@ class FusedTrack:
         self.fusion = fusion
         self.frames = 0
         self._evidence: np.ndarray | None = None
+        self._energy = 0.0
         self._weights = fusion.weights(64)
 
     def update(self, logits: np.ndarray) -> np.ndarray:
@@ -174,8 +175,10 @@ class FusedTrack:
         if z.ndim != 1 or not np.isfinite(z).all():
             check_logits(z[None] if z.ndim == 1 else z)  # names what is wrong
             require(False, f"logits: update takes one frame's logits [classes], got shape {z.shape}")
-        log_p = log_softmax(z)
+        lse = logsumexp(z)
+        log_p = z - lse
         self._evidence = log_p if self._evidence is None else self._evidence + log_p
+        self._energy -= float(lse)
         self.frames += 1
         if self.frames > len(self._weights):
             self._weights = self.fusion.weights(2 * self.frames)
@@ -188,6 +191,13 @@ class FusedTrack:
         e = self._weights[self.frames - 1] * self._evidence
         p = np.exp(e - e.max())
         return p / p.sum()
+
+    @property
+    def novelty(self) -> dict[str, float]:
+        """The track novelty scores after the frames added so far (:meth:`TrackFusion.novelty`'s last entry)."""
+        posterior = self.posterior
+        return {"energy": self._energy / self.frames, "posterior": float(1.0 - posterior.max()),
+                "track_nll": float(-self._evidence.max() / self.frames)}
 
 
 def track_nll(fusion: TrackFusion, logits: np.ndarray, labels: np.ndarray) -> float:
