@@ -8,6 +8,7 @@ run_dir: ???
 source: checkpoint     # checkpoint: the best checkpoint per bin; onnx: RUN/onnx/recognizer.onnx
 routing: null          # null: the run's (config.yaml); blend | operational (prlearn.learn.recognizer)
 progress: true
+tracks: null           # changes to the run's track evaluation (the tracks group), e.g. 'tracks={novel_seed: 7007}'
 paths:
   renders: null        # null: where the run's datasets were rendered (its config.yaml); a folder: datasets there
 

@@ -1,8 +1,10 @@
-"""Evaluate a trained run: ``python scripts/evaluate.py run_dir=RUN [source=checkpoint|onnx] [paths.renders=DIR]``.
+"""Evaluate a trained run: ``python scripts/evaluate.py run_dir=RUN [source=checkpoint|onnx] [paths.renders=DIR]
+['tracks={frames: 30, novel_seed: 7007}']``.
 
-Writes ``RUN/eval/report.json`` (accuracy per bin and sensor, ECE, novelty AUROC),
-``accuracy_by_bin.csv``, ``accuracy_by_object.csv``, ``accuracy_vs_extent.csv``,
-``confusion.csv`` and PNG figures. Renders the extent-sweep and novelty test sets on first use.
+Writes ``RUN/eval/report.json`` (accuracy per bin and sensor, ECE, novelty AUROC, and under
+``tracks`` the fused tracks), ``accuracy_by_bin.csv``, ``accuracy_by_object.csv``,
+``accuracy_vs_extent.csv``, ``confusion.csv``, ``tracks_*.csv``, ``track_fusion.json`` and PNG
+figures. Renders the extent-sweep, novelty and track test sets on first use.
 """
 
 import hydra
@@ -17,7 +19,7 @@ from prlearn.tasks.learning import run_evaluate
 @user_errors_exit
 def main(cfg: DictConfig) -> None:
     c = plain(cfg)
-    report = run_evaluate(c["run_dir"], c["source"], c["progress"], c["routing"], c["paths"]["renders"])
+    report = run_evaluate(c["run_dir"], c["source"], c["progress"], c["routing"], c["paths"]["renders"], c["tracks"])
     print("\n".join(summary_lines(report)))
 
 

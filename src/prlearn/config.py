@@ -219,15 +219,16 @@ def eval_settings(run_cfg: dict, renders: str | Path | None = None) -> EvalSetti
 def track_eval(run_cfg: dict) -> TrackEval | None:
     """The track evaluation of a run (the ``tracks`` group; a run config without one gets its defaults), or None
     when ``tracks.enabled`` is false: ``<name>_tracks`` of the run's objects (validation and test tracks) and
-    ``<name>_novel_tracks`` of the held-out objects, test-only, each rendered like the run's dataset."""
-    config = build(TrackEvalConfig, dict(run_cfg.get("tracks") or defaults_of(TrackEvalConfig())), "tracks")
+    ``<name>_novel_tracks`` of the held-out objects (``tracks.name`` replaces ``tracks``), test-only, each
+    rendered like the run's dataset."""
+    config = build(TrackEvalConfig, dict(run_cfg.get("tracks") or {}), "tracks")  # missing keys: their defaults
     if not config.enabled:
         return None
     sampling = build(TrackSampling, {k: getattr(config, k) for k in defaults_of(TrackSampling())}, "tracks")
     name, val = run_cfg["dataset"]["name"], config.val_fraction
-    known = dataset_spec(run_cfg, "tracks", name=f"{name}_tracks", splits={"train": 0.0, "val": val, "test": 1 - val},
+    known = dataset_spec(run_cfg, "tracks", name=f"{name}_{config.name}", splits={"train": 0.0, "val": val, "test": 1 - val},
                          images_per_object_per_bin=config.tracks_per_object_per_bin, seed=config.seed)
-    novel = dataset_spec(run_cfg, "tracks", name=f"{name}_novel_tracks", splits={"train": 0.0, "val": 0.0, "test": 1.0},
+    novel = dataset_spec(run_cfg, "tracks", name=f"{name}_novel_{config.name}", splits={"train": 0.0, "val": 0.0, "test": 1.0},
                          objects=[], catalog_path="novel", images_per_object_per_bin=config.novel_tracks_per_object_per_bin,
                          seed=config.novel_seed)
     return TrackEval(build(DatasetSpec, {**_fields(known), "tracks": sampling}, "tracks"),

@@ -179,3 +179,12 @@ def test_warm_started_bin_begins_from_the_previous_bins_weights(smoke_run):
     key = "net.features.0.weight"
     fresh = torch.nn.Conv2d(1, w0[key].shape[0], w0[key].shape[-1]).weight.detach()
     assert (w1[key] - w0[key]).norm() < 0.5 * (fresh - w0[key]).norm()
+
+
+def test_evaluation_takes_other_track_settings_beside_the_runs(smoke_run):
+    tmp, run, _ = smoke_run
+    report = run_evaluate(run, progress=False, renders=tmp / "renders",
+                          tracks={"name": "long", "frames": 6, "frames_reported": 6, "novel_seed": 7007})
+    assert report["tracks"]["frames"] == 6 and len(report["tracks"]["accuracy_by_frames"]["all"]) == 6
+    assert (tmp / "renders" / "smoke_long").is_dir() and (tmp / "renders" / "smoke_novel_long").is_dir()
+    assert (tmp / "renders" / "smoke_tracks").is_dir()  # the run's own track sets are kept as they were

@@ -39,14 +39,16 @@ NOVELTY_SCORES = tuple(f"{s}{suffix}" for s in TRACK_SCORES for suffix in ("", "
 class TrackEvalConfig:
     """The ``tracks`` group: the rendered track sets and the fusion's evaluation.
 
-    ``tracks_per_object_per_bin`` known tracks per object and bin, ``val_fraction`` of them to
-    fit the correlation; ``novel_tracks_per_object_per_bin`` per held-out object and bin. The
-    motion keys are :class:`prlearn.render.tracks.TrackSampling`'s. ``error_rate``: the
-    sequential decision stops when the posterior reaches 1 - error_rate. ``frames_reported``:
-    the track length of the headline ECE and novelty figures.
+    ``name``: the track datasets' name after the run dataset's (another name keeps track sets of
+    other settings beside these). ``tracks_per_object_per_bin`` known tracks per object and bin,
+    ``val_fraction`` of them to fit the correlation; ``novel_tracks_per_object_per_bin`` per
+    held-out object and bin. The motion keys are :class:`prlearn.render.tracks.TrackSampling`'s.
+    ``error_rate``: the sequential decision stops when the posterior reaches 1 - error_rate.
+    ``frames_reported``: the track length of the headline ECE and novelty figures.
     """
 
     enabled: bool = True
+    name: str = "tracks"  # the track datasets are <dataset>_<name> and <dataset>_novel_<name>
     tracks_per_object_per_bin: int = 20
     val_fraction: float = 0.3
     novel_tracks_per_object_per_bin: int = 10

@@ -52,9 +52,13 @@ def run_train(cfg: dict, run_dir: str | Path) -> Path:
 
 
 def run_evaluate(run_dir: str | Path, source: str = "checkpoint", progress: bool = True, routing: str | None = None,
-                 renders: str | Path | None = None) -> dict:
-    """Evaluate a trained run into ``RUN/eval/`` (``renders``: where its datasets are; None: the run's)."""
-    settings = eval_settings(load_run_config(Path(run_dir)), renders)
+                 renders: str | Path | None = None, tracks: dict | None = None) -> dict:
+    """Evaluate a trained run into ``RUN/eval/`` (``renders``: where its datasets are; None: the run's;
+    ``tracks``: keys of the ``tracks`` group that replace the run's, e.g. another ``novel_seed``)."""
+    cfg = load_run_config(Path(run_dir))
+    if tracks:
+        cfg = {**cfg, "tracks": {**(cfg.get("tracks") or {}), **tracks}}
+    settings = eval_settings(cfg, renders)
     return evaluate_run(run_dir, settings, source=source, progress=progress, routing=routing)
 
 
