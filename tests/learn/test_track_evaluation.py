@@ -62,3 +62,17 @@ def test_novel_tracks_whose_frames_disagree_score_above_consistent_known_tracks(
     assert result["track_nll"]["auroc"] > 0.99 and result["track_nll_per_bin"]["auroc"] > 0.99
     assert result["energy"]["auroc"] == pytest.approx(0.5, abs=0.1)  # each frame alone looks as sure as a known one
     assert set(result["energy_per_bin"]) == {"auroc", "rejected_at_95_recall", "auroc_by_object"}
+
+
+def test_track_logits_saved_for_other_fusion_rules_load_back_unchanged(tmp_path):
+    from prlearn.learn.track_evaluation import load_track_logits, save_track_logits
+
+    rng = np.random.default_rng(4)
+    sets = {name: _tracks(rng.integers(0, 3, 4), rng.normal(size=(4, 5, 3)), rng.integers(0, 5, 4))
+            for name in ("val", "test", "novel")}
+    save_track_logits(tmp_path / "track_logits.npz", sets)
+    loaded = load_track_logits(tmp_path / "track_logits.npz")
+    assert set(loaded) == set(sets)
+    for name, tracks in sets.items():
+        for field in ("logits", "labels", "bins", "objects", "sensors"):
+            assert np.array_equal(getattr(loaded[name], field), getattr(tracks, field))

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from prlearn.errors import require
-from prlearn.files import write_csv, write_json
+from prlearn.files import atomic_writer, write_csv, write_json
 from prlearn.learn import metrics
 from prlearn.learn.data import load_bin
 from prlearn.learn.fusion import MODELS, TRACK_SCORES, TrackFusion, fit_correlation, track_nll
@@ -99,9 +99,6 @@ class TrackLogits:
     def __len__(self) -> int:
         return len(self.labels)
 
-    def select(self, rows: np.ndarray) -> TrackLogits:
-        return TrackLogits(*(getattr(self, f)[rows] for f in ("logits", "labels", "bins", "objects", "sensors")))
-
 
 def track_logits(predict, path: Path, split: str, sensors: tuple[str, ...], classes: tuple[str, ...],
                  batch_size: int, progress: bool) -> TrackLogits:
@@ -120,6 +117,23 @@ def track_logits(predict, path: Path, split: str, sensors: tuple[str, ...], clas
     heads = order[::frames]
     return TrackLogits(flat[order].reshape(len(heads), frames, -1), data.labels[heads], data.bins[heads],
                        data.objects[heads], data.sensors[heads])
+
+
+def save_track_logits(path: Path, sets: dict[str, TrackLogits]) -> None:
+    """Every set's per-frame logits [K, T, C] and per-track columns in one ``.npz`` (``<set>_logits``, ...),
+    so other fusion rules can be tried on a run without running its networks again."""
+    arrays = {f"{name}_{field}": getattr(tracks, field) for name, tracks in sets.items()
+              for field in ("logits", "labels", "bins", "objects", "sensors")}
+    with atomic_writer(path, "wb") as f:
+        np.savez_compressed(f, **arrays)
+
+
+def load_track_logits(path: Path) -> dict[str, TrackLogits]:
+    """The sets :func:`save_track_logits` wrote."""
+    with np.load(path) as data:
+        names = sorted({key.rsplit("_", 1)[0] for key in data.files})
+        return {name: TrackLogits(*(data[f"{name}_{f}"] for f in ("logits", "labels", "bins", "objects", "sensors")))
+                for name in names}
 
 
 def accuracy_by_frames(fusion: TrackFusion, tracks: TrackLogits) -> dict[str, list[float]]:
@@ -216,6 +230,7 @@ def evaluate_tracks(predict, settings: TrackEval, classes: tuple[str, ...], sens
 
 def _write_outputs(out: Path, report: dict, fusion: TrackFusion, val: TrackLogits, known: TrackLogits,
                    novel: TrackLogits) -> None:
+    save_track_logits(out / "track_logits.npz", {"val": val, "test": known, "novel": novel})
     rows = [{"bin": k, "frames": i + 1, "accuracy": a}
             for k, values in report["accuracy_by_frames"].items() for i, a in enumerate(values)]
     write_csv(out / "tracks_accuracy_by_frames.csv", rows, list(rows[0]))
