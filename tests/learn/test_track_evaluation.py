@@ -4,7 +4,14 @@ import numpy as np
 import pytest
 
 from prlearn.learn.fusion import TrackFusion
-from prlearn.learn.track_evaluation import TrackLogits, accuracy_by_frames, frames_to_decision, novelty, track_logits
+from prlearn.learn.track_evaluation import (
+    TrackLogits,
+    accuracy_by_frames,
+    accuracy_by_motion,
+    frames_to_decision,
+    novelty,
+    track_logits,
+)
 from prlearn.render import render_dataset
 from prlearn.render.store import StoredDataset
 from prlearn.render.tracks import TrackSampling
@@ -28,11 +35,14 @@ def test_frames_come_back_as_tracks_in_frame_order(tiny_spec):
         rows = rows[np.argsort(m["frame"][rows])]
         assert np.allclose(tracks.logits[k, :, 0], m["phase_deg"][rows], atol=1e-4)  # float32 through predict
         assert tracks.labels[k] == classes.index(tracks.objects[k])
+        assert tracks.extent_px[k] == pytest.approx(m["extent_px"][rows[0]])
+        assert tracks.spin_rate_deg_s[k] == pytest.approx(m["spin_rate_deg_s"][rows[0]])
 
 
 def _tracks(labels, logits, bins):
-    return TrackLogits(np.asarray(logits, float), np.asarray(labels), np.asarray(bins),
-                       np.array(["x"] * len(labels)), np.array(["crisp"] * len(labels)))
+    n = len(labels)
+    return TrackLogits(np.asarray(logits, float), np.asarray(labels), np.asarray(bins), np.array(["x"] * n),
+                       np.array(["crisp"] * n), np.linspace(8, 40, n), np.linspace(0.5, 5, n))
 
 
 def test_accuracy_and_decision_tables_count_the_fused_tracks():
@@ -46,6 +56,9 @@ def test_accuracy_and_decision_tables_count_the_fused_tracks():
     first = [int(np.flatnonzero(p >= 0.99)[0]) + 1 for p in post]
     assert decision["count_by_frames"] == np.bincount(first, minlength=4)[1:].tolist()
     assert decision["decided_share"] == 1.0 and decision["error_rate_of_decisions"] == 0.0
+    motion = accuracy_by_motion(fusion, tracks, 1)  # extents 8 and 40 px, spins 0.5 and 5 deg/s
+    assert [(r["tracks"], r["accuracy_1_frames"]) for r in motion["extent_px"]] == [(1, 0.0), (1, 1.0)]
+    assert motion["spin_rate_deg_s"][0]["accuracy_single_frame"] == pytest.approx(2 / 3)
 
 
 def test_novel_tracks_whose_frames_disagree_score_above_consistent_known_tracks():
@@ -74,5 +87,5 @@ def test_track_logits_saved_for_other_fusion_rules_load_back_unchanged(tmp_path)
     loaded = load_track_logits(tmp_path / "track_logits.npz")
     assert set(loaded) == set(sets)
     for name, tracks in sets.items():
-        for field in ("logits", "labels", "bins", "objects", "sensors"):
+        for field in ("logits", "labels", "bins", "objects", "sensors", "extent_px", "spin_rate_deg_s"):
             assert np.array_equal(getattr(loaded[name], field), getattr(tracks, field))

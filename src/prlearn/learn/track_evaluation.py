@@ -15,7 +15,7 @@ track-level novelty AUROC and the share of novel tracks rejected at 95 % recall 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -88,16 +88,22 @@ class TrackEval:
 
 @dataclass(frozen=True)
 class TrackLogits:
-    """Per-frame logits of K tracks [K, T, C], with each track's class (-1: novel), bin, object and sensor."""
+    """Per-frame logits of K tracks [K, T, C], with each track's class (-1: novel), bin, object, sensor, first
+    frame's apparent extent (px) and spin rate (deg/s)."""
 
     logits: np.ndarray
     labels: np.ndarray
     bins: np.ndarray
     objects: np.ndarray
     sensors: np.ndarray
+    extent_px: np.ndarray
+    spin_rate_deg_s: np.ndarray
 
     def __len__(self) -> int:
         return len(self.labels)
+
+
+TRACK_FIELDS = tuple(f.name for f in fields(TrackLogits))
 
 
 def track_logits(predict, path: Path, split: str, sensors: tuple[str, ...], classes: tuple[str, ...],
@@ -110,20 +116,19 @@ def track_logits(predict, path: Path, split: str, sensors: tuple[str, ...], clas
     rows = store.manifest.where(split)
     data = load_bin(store, None, split, sensors, in_memory=False, classes=classes)
     flat = predict_all(predict, data, batch_size, progress, f"tracks {path.name} {split}")
-    track, frame = (np.tile(rows[c], len(sensors)) for c in ("track", "frame"))
+    track, frame, spin = (np.tile(rows[c], len(sensors)) for c in ("track", "frame", "spin_rate_deg_s"))
     order = np.lexsort((frame, track, data.bins, data.objects, data.sensors))  # tracks contiguous, frames in order
     frames = int(frame.max()) + 1
     require(len(order) % frames == 0, f"{path}: tracks of unequal length")
     heads = order[::frames]
     return TrackLogits(flat[order].reshape(len(heads), frames, -1), data.labels[heads], data.bins[heads],
-                       data.objects[heads], data.sensors[heads])
+                       data.objects[heads], data.sensors[heads], data.extent_px[heads], spin[heads])
 
 
 def save_track_logits(path: Path, sets: dict[str, TrackLogits]) -> None:
     """Every set's per-frame logits [K, T, C] and per-track columns in one ``.npz`` (``<set>_logits``, ...),
     so other fusion rules can be tried on a run without running its networks again."""
-    arrays = {f"{name}_{field}": getattr(tracks, field) for name, tracks in sets.items()
-              for field in ("logits", "labels", "bins", "objects", "sensors")}
+    arrays = {f"{name}_{field}": getattr(tracks, field) for name, tracks in sets.items() for field in TRACK_FIELDS}
     with atomic_writer(path, "wb") as f:
         np.savez_compressed(f, **arrays)
 
@@ -131,9 +136,8 @@ def save_track_logits(path: Path, sets: dict[str, TrackLogits]) -> None:
 def load_track_logits(path: Path) -> dict[str, TrackLogits]:
     """The sets :func:`save_track_logits` wrote."""
     with np.load(path) as data:
-        names = sorted({key.rsplit("_", 1)[0] for key in data.files})
-        return {name: TrackLogits(*(data[f"{name}_{f}"] for f in ("logits", "labels", "bins", "objects", "sensors")))
-                for name in names}
+        names = sorted({key.split("_", 1)[0] for key in data.files})
+        return {name: TrackLogits(*(data[f"{name}_{f}"] for f in TRACK_FIELDS)) for name in names}
 
 
 def accuracy_by_frames(fusion: TrackFusion, tracks: TrackLogits) -> dict[str, list[float]]:
@@ -143,6 +147,25 @@ def accuracy_by_frames(fusion: TrackFusion, tracks: TrackLogits) -> dict[str, li
     out = {"all": correct.mean(axis=0).tolist()}
     for k in np.unique(tracks.bins):
         out[str(int(k))] = correct[tracks.bins == k].mean(axis=0).tolist()
+    return out
+
+
+def accuracy_by_motion(fusion: TrackFusion, tracks: TrackLogits, frames: int) -> dict[str, list[dict]]:
+    """Accuracy of single frames and of ``frames`` fused, by the track's first-frame extent and by its spin rate:
+    what limits a track (small images; slow spin, so the same view frame after frame)."""
+    fused = fusion.posterior(tracks.logits)[:, frames - 1].argmax(axis=-1) == tracks.labels
+    single = (tracks.logits.argmax(axis=-1) == tracks.labels[:, None]).mean(axis=1)
+    out = {}
+    for key, values, edges in (("extent_px", tracks.extent_px, (0, 12, 16, 24, 32, np.inf)),
+                               ("spin_rate_deg_s", tracks.spin_rate_deg_s, (0, 1, 2, 3, 4, np.inf))):
+        rows = []
+        for lo, hi in zip(edges[:-1], edges[1:]):
+            sel = (values >= lo) & (values < hi)
+            if sel.any():
+                rows.append({f"{key}_lo": float(lo), f"{key}_hi": float(hi), "tracks": int(sel.sum()),
+                             "accuracy_single_frame": float(single[sel].mean()),
+                             f"accuracy_{frames}_frames": float(fused[sel].mean())})
+        out[key] = rows
     return out
 
 
@@ -217,6 +240,7 @@ def evaluate_tracks(predict, settings: TrackEval, classes: tuple[str, ...], sens
         "val_tracks": len(val), "fusion": {"model": fusion.model, "correlation": fusion.correlation, "fits": fits},
         "accuracy_by_frames": by_frames,
         "accuracy_single_frame": float((known.logits[:, 0].argmax(-1) == known.labels).mean()),
+        "accuracy_by_motion": accuracy_by_motion(fusion, known, n),
         "ece": calibration(fusion, known, n), "ece_plain_sum": calibration(plain, known, n),
         "ece_by_frames": [calibration(fusion, known, k) for k in range(1, config.frames + 1)],
         "decision": frames_to_decision(fusion, known, config.error_rate),

@@ -382,7 +382,8 @@ def render_dataset(spec: DatasetSpec, shard: int = 0, num_shards: int = 1, overw
               disable=not progress) as bar:
         redrawn = _render_chunks(spec, todo, variant, bar.update, owner)
     if redrawn:
-        log.info("%s: %d redraws of views that saw no lit surface, among %d views", spec.name, redrawn, rendered)
+        unit = "tracks with a frame" if spec.tracks else "views"
+        log.info("%s: %d redraws of %s that saw no lit surface, among %d views", spec.name, redrawn, unit, rendered)
     return RenderReport(spec.path, rendered, total - rendered, merge_manifest(spec, len(chunks), owner), variant,
                         redrawn)
 
