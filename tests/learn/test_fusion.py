@@ -106,7 +106,7 @@ def test_a_frame_outside_every_bin_is_refused_before_it_reaches_a_track():
 
 
 def test_fusion_imports_without_torch():
-    code = ("import sys; import prlearn.learn.fusion as f, numpy as np; f.TrackFusion(0.3).posterior(np.zeros((3, 4))); "
+    code = ("import sys, numpy as np; from prlearn.learn import TrackFusion; TrackFusion(0.3).posterior(np.zeros((3, 4))); "
             "print(sorted(m for m in ('torch', 'lightning', 'mitsuba', 'matplotlib') if m in sys.modules))")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
