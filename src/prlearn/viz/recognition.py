@@ -6,6 +6,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.ticker import MaxNLocator
 
 from prlearn.viz.figure import save_figure
 
@@ -94,6 +95,7 @@ def plot_track_accuracy(by_frames: dict[str, list[float]], path: Path) -> Path:
                 color="black" if overall else None, label="all bins" if overall else f"bin {key}")
     ax.axhline(99, color="grey", ls=":", lw=1, label="99 %")
     ax.set_xlabel("frames fused")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel("test tracks correct (%)")
     ax.grid(alpha=0.3)
     ax.legend()
@@ -116,6 +118,7 @@ def plot_track_posteriors(known: np.ndarray, labels: np.ndarray, bins: np.ndarra
         ax.plot(frames, novel[row].max(axis=-1), color="grey", ls="--", lw=1,
                 label="held-out object: top class" if row == 0 else None)
     ax.set_xlabel("frames fused")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel("fused posterior")
     ax.set_ylim(0, 1.02)
     ax.grid(alpha=0.3)
