@@ -27,7 +27,11 @@ def test_frames_come_back_as_tracks_in_frame_order(tiny_spec):
         return np.stack([phase_deg, images.sum(axis=(1, 2, 3)), np.zeros(len(images))], axis=1)
 
     classes = ("bennu", "voyager", "other")
-    tracks = track_logits(predict, spec.path, "test", ("crisp", "blurry"), classes, batch_size=5, progress=False)
+    def logits_of(data, what):  # in batches of 5, as the evaluation batches
+        return np.concatenate([predict(data.unit_images(np.arange(i, min(i + 5, len(data)))),
+                                       data.phase_deg[i:i + 5].astype(np.float32)) for i in range(0, len(data), 5)])
+
+    tracks = track_logits(logits_of, spec.path, "test", ("crisp", "blurry"), classes)
     assert tracks.logits.shape == (2 * 2 * 1 * 2, 4, 3)  # sensors x objects x bins x test tracks, frames, classes
     assert sorted(set(tracks.sensors)) == ["blurry", "crisp"]
     for k in range(len(tracks)):

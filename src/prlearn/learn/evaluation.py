@@ -314,7 +314,9 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
         report["sensor_sweep"] = rows
         report["figures"].append(str(plot_sensor_sweep(rows, out / "sensor_sweep.png")))
     if settings.tracks is not None:
-        report["tracks"] = evaluate_tracks(predict, settings.tracks, names, sensors, out, batch, progress)
+        def logits_of(images: BinImages, what: str) -> np.ndarray:
+            return predict_all(predict, images, batch, progress, what)
+        report["tracks"] = evaluate_tracks(logits_of, settings.tracks, names, sensors, out, progress)
         report["figures"] += report["tracks"].pop("figures")
     write_json(out / "report.json", report)
     return report

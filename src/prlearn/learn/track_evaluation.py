@@ -15,6 +15,7 @@ track-level novelty AUROC and the share of novel tracks rejected at 95 % recall 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, fields
 from pathlib import Path
 
@@ -23,7 +24,7 @@ import numpy as np
 from prlearn.errors import require
 from prlearn.files import atomic_writer, write_csv, write_json
 from prlearn.learn import metrics
-from prlearn.learn.data import load_bin
+from prlearn.learn.data import BinImages, load_bin
 from prlearn.learn.fusion import MODELS, TRACK_SCORES, TrackFusion, fit_correlation, track_nll
 from prlearn.learn.novelty import BinReference
 from prlearn.render.dataset import ensure_dataset
@@ -106,16 +107,18 @@ class TrackLogits:
 TRACK_FIELDS = tuple(f.name for f in fields(TrackLogits))
 
 
-def track_logits(predict, path: Path, split: str, sensors: tuple[str, ...], classes: tuple[str, ...],
-                 batch_size: int, progress: bool) -> TrackLogits:
-    """Every frame of a track dataset's ``split`` through ``predict``, regrouped as tracks in frame order."""
-    from prlearn.learn.evaluation import predict_all  # the one batching loop of the evaluation
+#: Logits [N, C] of every item of a set of images; the string names the set for a progress bar.
+FrameLogits = Callable[[BinImages, str], np.ndarray]
 
+
+def track_logits(logits_of: FrameLogits, path: Path, split: str, sensors: tuple[str, ...],
+                 classes: tuple[str, ...]) -> TrackLogits:
+    """Every frame of a track dataset's ``split`` through ``logits_of``, regrouped as tracks in frame order."""
     store = StoredDataset.open(path)
     require("track" in store.manifest, f"{path}: not a track dataset (no 'track' column)")
     rows = store.manifest.where(split)
     data = load_bin(store, None, split, sensors, in_memory=False, classes=classes)
-    flat = predict_all(predict, data, batch_size, progress, f"tracks {path.name} {split}")
+    flat = logits_of(data, f"tracks {path.name} {split}")
     track, frame, spin = (np.tile(rows[c], len(sensors)) for c in ("track", "frame", "spin_rate_deg_s"))
     order = np.lexsort((frame, track, data.bins, data.objects, data.sensors))  # tracks contiguous, frames in order
     frames = int(frame.max()) + 1
@@ -219,16 +222,16 @@ def fit_fusion(val: TrackLogits) -> tuple[TrackFusion, dict]:
     return fits[best], {model: {"correlation": fits[model].correlation, "val_nll": nll[model]} for model in MODELS}
 
 
-def evaluate_tracks(predict, settings: TrackEval, classes: tuple[str, ...], sensors: tuple[str, ...],
-                    out: Path, batch_size: int, progress: bool) -> dict:
+def evaluate_tracks(logits_of: FrameLogits, settings: TrackEval, classes: tuple[str, ...], sensors: tuple[str, ...],
+                    out: Path, progress: bool) -> dict:
     """Render (or reuse) the track sets, fuse, and write ``out/tracks_*.csv``, figures and
     ``out/track_fusion.json`` (the fitted fusion and per-bin novelty thresholds, for use in flight);
     returns the ``tracks`` entry of the report."""
     config = settings.config
     paths = {key: ensure_dataset(getattr(settings, key), progress) for key in ("known", "novel")}
-    val = track_logits(predict, paths["known"], "val", sensors, classes, batch_size, progress)
-    known = track_logits(predict, paths["known"], "test", sensors, classes, batch_size, progress)
-    novel = track_logits(predict, paths["novel"], "test", sensors, classes, batch_size, progress)
+    val = track_logits(logits_of, paths["known"], "val", sensors, classes)
+    known = track_logits(logits_of, paths["known"], "test", sensors, classes)
+    novel = track_logits(logits_of, paths["novel"], "test", sensors, classes)
     fusion, fits = fit_fusion(val)
     plain = TrackFusion(0.0, "independent")
     n = config.frames_reported
