@@ -136,8 +136,8 @@ def test_track_evaluation_is_configured_by_the_tracks_group():
     assert tracks.known.camera == eval_settings(cfg).test.camera and tracks.known.sensors == eval_settings(cfg).test.sensors
     assert tracks.known.seed not in {eval_settings(cfg).test.seed, tracks.novel.seed}
     assert eval_settings(composed("train", "experiment=smoke", "tracks.enabled=false")).tracks is None
-    old_run = {k: v for k, v in cfg.items() if k != "tracks"}  # a run config without the group gets its defaults
-    assert eval_settings(old_run).tracks.config.frames == 20
+    without_group = {k: v for k, v in cfg.items() if k != "tracks"}  # a run config without the group: its defaults
+    assert eval_settings(without_group).tracks.config.frames == 20
 
 
 def test_a_bad_tracks_setting_is_a_one_line_error_naming_it():

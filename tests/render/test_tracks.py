@@ -105,7 +105,7 @@ def test_chunks_never_split_a_track(tiny_spec):
             assert (index // SAMPLING.frames == index[:, :1] // SAMPLING.frames).all()
 
 
-def test_a_dataset_of_views_locks_what_it_locked_before_tracks_existed(tiny_spec):
+def test_a_dataset_of_views_locks_no_tracks_entry_so_its_existing_lock_still_matches(tiny_spec):
     assert "tracks" not in tiny_spec().lock()
     assert tiny_spec(tracks=SAMPLING).lock()["tracks"]["frames"] == SAMPLING.frames
 
