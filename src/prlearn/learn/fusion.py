@@ -49,8 +49,9 @@ TRACK_SCORES = ("energy", "posterior", "track_nll")
 def logsumexp(z: np.ndarray) -> np.ndarray:
     """log sum_c exp(z_c) over the last axis, shifted by the maximum so no term overflows.
 
-    In NumPy rather than ``scipy.special``: SciPy's array-API dispatch costs about 20 us a call,
-    which is most of a frame's fusion in flight.
+    In NumPy rather than ``scipy.special``: on one frame's 14 logits SciPy's version (array-API
+    dispatch around the same sums) takes about 20 times as long, more than the rest of a frame's
+    fusion in flight (docs/recognition.md).
     """
     m = z.max(axis=-1, keepdims=True)
     return (m + np.log(np.exp(z - m).sum(axis=-1, keepdims=True)))[..., 0]
