@@ -27,9 +27,9 @@ def track_lines(tracks: dict) -> list[str]:
     """Accuracy per bin after 1 frame and after ``frames_reported``, calibration, decision and novelty of tracks."""
     n, by = tracks["frames_reported"], tracks["accuracy_by_frames"]
     fusion, decision = tracks["fusion"], tracks["decision"]
-    bins = " ".join(f"{k}: {100 * v[0]:.1f} -> {100 * v[n - 1]:.1f}" for k, v in by.items() if k != "all")
+    bins = " | ".join(f"{100 * v[0]:.1f} -> {100 * v[n - 1]:.1f}" for k, v in by.items() if k != "all")
     lines = [f"tracks: {100 * by['all'][0]:.1f} % correct after 1 frame, {100 * by['all'][n - 1]:.1f} % after {n} "
-             f"({tracks['known_tracks']} test tracks; by bin {bins} %)",
+             f"({tracks['known_tracks']} test tracks; bins {', '.join(k for k in by if k != 'all')}: {bins} %)",
              f"tracks: ECE {tracks['ece']:.3f} after {n} frames ({tracks['ece_plain_sum']:.3f} summed plainly; "
              f"{fusion['model']} correlation {fusion['correlation']:.2f})"]
     if decision["median_frames"] is not None:
