@@ -27,7 +27,7 @@ import numpy as np
 import trimesh
 
 from prlearn.keypoints import ScaleSpaceConfig, build_scale_space, dog_extrema, harris3d, harris3d_mesh
-from prlearn.mesh import KINDS, clean_mesh, laplacian, mean_curvature, mean_edge_length
+from prlearn.mesh import KINDS, clean_mesh, laplacian, mean_curvature, mean_edge_length, surface_radius
 from prlearn.mesh.operators import cotangent_stiffness
 from prlearn.mesh.samples import bunny_path, stanford_bunny
 
@@ -56,20 +56,22 @@ def test_mesh() -> tuple[str, np.ndarray, np.ndarray]:
 
 def pipeline(v, f, kind: str) -> int:
     stiffness, mass = laplacian(v, f, kind)
-    space = build_scale_space(stiffness, mass, mean_curvature(v, f), ScaleSpaceConfig().times(mean_edge_length(v, f)))
+    times = ScaleSpaceConfig().times(mean_edge_length(v, f), surface_radius(v, f))
+    space = build_scale_space(stiffness, mass, mean_curvature(v, f), times)
     return len(dog_extrema(space, f)[0])
 
 
 LARGE_CHILD = """
 import json, resource, time, trimesh
-from prlearn.mesh import laplacian, mean_curvature, mean_edge_length
+from prlearn.mesh import laplacian, mean_curvature, mean_edge_length, surface_radius
 from prlearn.keypoints import ScaleSpaceConfig, build_scale_space
 m = trimesh.creation.icosphere(subdivisions=7)
 v, f = m.vertices, m.faces
 t = time.perf_counter(); laplacian(v, f, "mesh"); mesh_s = time.perf_counter() - t
 L, M = laplacian(v, f, "cotangent")
 t = time.perf_counter()
-build_scale_space(L, M, mean_curvature(v, f) + 0.01 * v[:, 0], ScaleSpaceConfig().times(mean_edge_length(v, f)))
+times = ScaleSpaceConfig().times(mean_edge_length(v, f), surface_radius(v, f))
+build_scale_space(L, M, mean_curvature(v, f) + 0.01 * v[:, 0], times)
 print(json.dumps({"vertices": len(v), "mesh_s": mesh_s, "scale_space_s": time.perf_counter() - t,
                   "peak_gib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20}))
 """

@@ -24,10 +24,10 @@ def cube():
     return v, f
 
 
-def test_ladder_times_and_solvers(sphere):
-    config = ScaleSpaceConfig(octaves=2, levels_per_octave=3)
+def test_seed_ladder_times_and_solvers(sphere):
+    config = ScaleSpaceConfig(levels_per_octave=3, octaves=2)
     edge = mean_edge_length(*sphere)
-    times = config.times(edge)
+    times = config.times(edge, radius=1.0)
     assert len(times) == 7
     np.testing.assert_allclose(times[1:] / times[:-1], 2 ** (2 / 3))
     assert times[0] == pytest.approx(edge**2 / 2)  # sigma_0 = one mean edge, t = sigma^2 / 2
@@ -43,6 +43,45 @@ def test_ladder_times_and_solvers(sphere):
     assert np.all(np.diff(np.ptp(cg.levels, axis=1)) < 0)                      # and spreads out
 
 
+def test_object_ladder_spans_the_object_and_is_shared_across_resolutions():
+    config = ScaleSpaceConfig()
+    coarse, fine = config.sigmas(mean_edge=0.04, radius=2.0), config.sigmas(mean_edge=0.01, radius=2.0)
+    assert coarse[-1] == fine[-1] == pytest.approx(1.0)  # the top is half the radius whatever the resolution
+    np.testing.assert_allclose(fine[-len(coarse):], coarse)  # the coarse mesh's levels are the fine mesh's top levels
+    assert coarse[0] >= 0.04 and fine[0] >= 0.02 * 2.0  # no finer than an edge, nor than 2 % of the radius
+    np.testing.assert_allclose(fine[1:] / fine[:-1], 2 ** (1 / 3))
+    np.testing.assert_allclose(config.times(0.01, 2.0), fine**2 / 2)
+    with pytest.raises(PrlearnError, match="too coarse"):
+        config.sigmas(mean_edge=0.5, radius=1.0)
+
+
+def _bumpy_sphere(subdivisions: int, centres: np.ndarray, widths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A unit icosphere with Gaussian bumps of height 0.3 x width (geometry, not a signal)."""
+    m = trimesh.creation.icosphere(subdivisions=subdivisions)
+    d = np.asarray(m.vertices)
+    angle = np.arccos(np.clip(d @ centres.T, -1, 1))
+    return d * (1 + (0.3 * widths * np.exp(-0.5 * (angle / widths) ** 2)).sum(axis=1))[:, None], np.asarray(m.faces)
+
+
+@pytest.mark.parametrize("operator", ["mesh", "cotangent"])
+def test_geometric_bumps_have_one_keypoint_each_at_a_scale_independent_of_the_triangulation(operator):
+    centres = np.eye(3)
+    widths = np.array([0.1, 0.2, 0.4])
+    scales = {}
+    for subdivisions in (5, 6):  # 10,242 and 40,962 vertices
+        v, f = _bumpy_sphere(subdivisions, centres, widths)
+        kp = detect(v, f, operator)
+        directions = kp.positions / np.linalg.norm(kp.positions, axis=1, keepdims=True)
+        for c, w in zip(centres, widths):
+            near = np.flatnonzero(np.linalg.norm(directions - c, axis=1) < w)
+            assert len(near) == 1, f"{len(v)} vertices: {len(near)} keypoints on the bump of width {w}"
+            scales[subdivisions, w] = kp.scales[near[0]]
+    for sub in (5, 6):
+        assert scales[sub, 0.1] < scales[sub, 0.2] < scales[sub, 0.4], "scales ordered like the widths"
+    for w in widths:
+        assert abs(scales[5, w] / scales[6, w] - 1) <= 0.3, f"width {w}: {scales[5, w]:.3f} vs {scales[6, w]:.3f}"
+
+
 @pytest.mark.parametrize("edge_ratio", [None, 10.0])
 def test_dog_finds_each_bump_at_its_scale(sphere, edge_ratio):
     v, f = sphere
@@ -50,7 +89,7 @@ def test_dog_finds_each_bump_at_its_scale(sphere, edge_ratio):
     widths = np.array([0.08, 0.16, 0.32])  # standard deviations on the unit sphere (lengths)
     angle = np.arccos(np.clip(v @ centres.T, -1, 1))
     signal = np.exp(-0.5 * (angle / widths) ** 2).sum(axis=1)
-    kp = detect(v, f, "cotangent", signal, ScaleSpaceConfig(octaves=4, levels_per_octave=3),
+    kp = detect(v, f, "cotangent", signal, ScaleSpaceConfig(levels_per_octave=3, octaves=4),
                 DogConfig(contrast=0.2, edge_ratio=edge_ratio))  # round bumps pass the edge filter
     for c, w in zip(centres, widths):
         near = np.linalg.norm(kp.positions - c, axis=1) < w / 2

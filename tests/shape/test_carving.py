@@ -1,12 +1,14 @@
 """Shape from silhouette: ideal silhouettes of a sphere and an ellipsoid, rendered ones, and bad views."""
 
+import os
+
 import numpy as np
 import pytest
 import trimesh
 
 from prlearn.errors import PrlearnError
 from prlearn.geometry import PinholeCamera, random_rotations
-from prlearn.shape import Views, chamfer_fraction, sphere_carving, volumetric_iou, voxel_hull
+from prlearn.shape import Views, chamfer_fraction, consistent, sphere_carving, volumetric_iou, voxel_hull
 
 
 def ideal_views(semi_axes, n: int = 30, size: int = 160, seed: int = 0) -> Views:
@@ -59,6 +61,28 @@ def test_fewer_views_carve_less():
     one = volumetric_iou(sphere_carving(ideal_views(axes, n=1), 1.3), truth, resolution=64)
     many = volumetric_iou(sphere_carving(ideal_views(axes, n=14), 1.3), truth, resolution=64)
     assert one < 0.8 < many
+
+
+def test_a_point_beyond_the_frame_is_outside_the_silhouette():
+    camera = PinholeCamera(width=16, height=16, focal_length_m=0.1, pixel_pitch_m=10e-6)
+    full = Views(np.ones((1, 16, 16), dtype=bool), np.eye(3)[None], np.array([[0.0, 0.0, 5.0]]), camera)
+    pitch = 5.0 * 10e-6 / 0.1  # object-frame length of one pixel at the range
+    beyond = np.array([[(16.5 - camera.cx) * pitch, 0.0, 0.0], [(-1.5 - camera.cx) * pitch, 0.0, 0.0]])
+    inside = np.array([[(15.0 - camera.cx) * pitch, 0.0, 0.0]])  # on the last column's centre
+    assert not consistent(beyond, full).any()  # reads the zero padding, not the edge column
+    assert consistent(inside, full).all()
+
+
+def test_rendered_carving_gains_from_more_views():
+    from prlearn.catalog import load_catalog
+    from prlearn.shape.silhouettes import silhouette_views
+
+    obj = next(o for o in load_catalog() if o.name == "eros")
+    views = silhouette_views(obj, 50, extent_px=16.0, seed=0, spp=16, variant=os.environ.get("PRLEARN_TEST_VARIANT", "auto"))
+    iou = {n: volumetric_iou(sphere_carving(Views(views.masks[:n], views.r_cam_obj[:n], views.t_cam[:n], views.camera),
+                                            1.25 * obj.bounding_radius_m, subdivisions=3, radial_steps=96),
+                             obj.mesh, resolution=64) for n in (14, 50)}
+    assert iou[50] >= iou[14] > 0.8, iou  # a binary mask at 1/2 loses accuracy here (0.75 -> 0.64)
 
 
 def test_bad_views_are_one_line_errors():

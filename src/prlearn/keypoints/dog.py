@@ -22,7 +22,7 @@ from prlearn.keypoints.neighbourhoods import ring_adjacency, row_max, row_min
 from prlearn.keypoints.scale_space import ScaleSpace, ScaleSpaceConfig, build_scale_space
 from prlearn.mesh.clean import check_arrays
 from prlearn.mesh.curvature import mean_curvature, vertex_normals
-from prlearn.mesh.operators import laplacian, mean_edge_length
+from prlearn.mesh.operators import laplacian, mean_edge_length, surface_radius
 
 #: Percentile of |DoG| over a level that stands for its maximum in the contrast test.
 ROBUST_MAX_PERCENTILE = 99.5
@@ -96,11 +96,12 @@ def detect(vertices, faces, operator: str = "mesh", signal=None, scale_space: Sc
 
     Plain arrays in (vertices [V, 3], faces [F, 3], a clean mesh: :func:`prlearn.mesh.clean_mesh`);
     ``operator_params`` go to :func:`prlearn.mesh.laplacian`. Returns :class:`Keypoints`
-    whose ``scales`` are the levels' sigma = sqrt(2 t) in the mesh's length unit.
+    whose ``scales`` are the levels' sigma = sqrt(2 t) in the mesh's length unit, on the ladder of
+    ``scale_space`` (object units by default: up to half the surface radius).
     """
     v, f = check_arrays(vertices, faces)
     u = mean_curvature(v, f) if signal is None else np.asarray(signal, dtype=float)
     stiffness, mass = laplacian(v, f, operator, **operator_params)
-    space = build_scale_space(stiffness, mass, u, scale_space.times(mean_edge_length(v, f)), scale_space.solver,
-                              scale_space.rtol)
+    times = scale_space.times(mean_edge_length(v, f), surface_radius(v, f))
+    space = build_scale_space(stiffness, mass, u, times, scale_space.solver, scale_space.rtol)
     return space_keypoints(space, v, f, dog)

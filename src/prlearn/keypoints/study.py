@@ -40,7 +40,7 @@ from prlearn.keypoints.repeatability import THRESHOLDS, repeatability
 from prlearn.keypoints.scale_space import ScaleSpaceConfig, build_scale_space
 from prlearn.mesh.clean import clean_mesh
 from prlearn.mesh.curvature import mean_curvature
-from prlearn.mesh.operators import KINDS, laplacian, mean_edge_length
+from prlearn.mesh.operators import KINDS, laplacian, mean_edge_length, surface_radius
 from prlearn.mesh.samples import bunny_path, stanford_bunny
 
 EXPERIMENTS = ("signal", "vertex")
@@ -64,7 +64,7 @@ class RepeatabilityConfig:
     seed: int = 0
     max_edge_fraction: float = 0.06  # catalog meshes subdivided to edges <= 6 % of their bounding radius
     harris_radius_edges: float = 6.0  # Harris3D radius, in mean edge lengths
-    octaves: int = 4
+    octaves: int | None = None  # None: the ladder in object units (ScaleSpaceConfig); 4: the seed's, from one edge
     levels_per_octave: int = 3
     contrast: float = 0.03  # DoG extrema kept above 3 % of the level's robust max |DoG| (99.5th percentile)
     match_count: bool = True  # noisy scenes cut to the model's keypoint count, strongest first
@@ -114,13 +114,13 @@ class DogDetector:
 
     def __init__(self, mesh: StudyMesh, operator: str, config: RepeatabilityConfig):
         self.operator, self.config, self.faces = operator, config, mesh.faces
-        self.ladder = ScaleSpaceConfig(config.octaves, config.levels_per_octave)
+        self.ladder = ScaleSpaceConfig(config.levels_per_octave, octaves=config.octaves)
         self.clean = self.operator_for(mesh.vertices)
 
     def operator_for(self, vertices: np.ndarray):
         """(L, M, diffusion times) of this detector's operator on ``vertices``."""
         stiffness, mass = laplacian(vertices, self.faces, self.operator)
-        return stiffness, mass, self.ladder.times(mean_edge_length(vertices, self.faces))
+        return stiffness, mass, self.ladder.times(mean_edge_length(vertices, self.faces), surface_radius(vertices, self.faces))
 
     def __call__(self, vertices: np.ndarray, signal: np.ndarray, operator=None) -> Keypoints:
         stiffness, mass, times = operator or self.clean

@@ -62,6 +62,17 @@ def mean_edge_length(vertices: np.ndarray, faces: np.ndarray) -> float:
     return float(np.linalg.norm(vertices[e[:, 0]] - vertices[e[:, 1]], axis=1).mean())
 
 
+def surface_radius(vertices: np.ndarray, faces: np.ndarray) -> float:
+    """Largest distance of a vertex from the area-weighted centroid of the surface (a length).
+
+    The centroid weights each face by its area, so two triangulations of one surface of
+    different density give the same centre and, to within an edge's sag, the same radius.
+    """
+    area = face_areas(vertices, faces)
+    centroid = (vertices[faces].mean(axis=1) * area[:, None]).sum(0) / max(float(area.sum()), 1e-300)
+    return float(np.linalg.norm(vertices - centroid, axis=1).max())
+
+
 def face_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return 0.5 * np.linalg.norm(np.cross(vertices[faces[:, 1]] - vertices[faces[:, 0]],
                                          vertices[faces[:, 2]] - vertices[faces[:, 0]]), axis=1)

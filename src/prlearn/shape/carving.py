@@ -1,13 +1,24 @@
 """Shape from silhouette (seed 000, section 2.2): sphere carving and a voxel visual hull.
 
-Inputs are binary silhouettes [V, H, W] (True = object) with, per view, the pinhole camera
-and the pose of the object in the camera frame (R_cam_obj [V, 3, 3], t_cam [V, 3]: known
-relative attitude, as in the seed). A point of the object frame is *consistent* when it
-projects inside every silhouette (points projecting outside a frame are inconsistent);
-"inside" is the mask bilinearly interpolated at the projection being >= 1/2, which puts
-the boundary halfway between inside and outside pixel centres rather than snapping it to
-a pixel (with nearest-pixel sampling, every extra view erodes the shape by up to half a
-pixel, and IoU fell from 14 to 50 views at 48 px).
+Inputs are silhouettes [V, H, W] as coverage fractions in [0, 1] (the share of each
+pixel's area the object covers; a boolean mask is coverage 0 / 1) with, per view, the
+pinhole camera and the pose of the object in the camera frame (R_cam_obj [V, 3, 3],
+t_cam [V, 3]: known relative attitude, as in the seed). A point of the object frame is
+*consistent* when it projects inside every silhouette (points projecting outside a frame
+are inconsistent); "inside" is the coverage bilinearly interpolated at the projection being
+>= ``inside_level`` (default :data:`INSIDE_LEVEL`).
+
+Why coverage and not a mask: a pixel's coverage is the box-filtered silhouette, which
+crosses 1/2 within about 0.1 px of a straight boundary, while a mask thresholded per pixel
+puts the boundary anywhere within half a pixel. The visual hull is an intersection, so
+each view's boundary error inward accumulates as views are added: with masks, the median
+IoU at 16 px fell from 0.85 at 14 views to 0.77 at 50. With coverage the per-view error is
+small and of either sign, and ``inside_level`` below 1/2 (an outward margin of a fraction
+of a pixel) keeps every view's silhouette a superset of the true one, so more views only
+remove volume that is not the object's. The default 0.35 clears both errors of a rendered
+boundary: the interpolated coverage at a straight edge lies within 0.44-0.56, and the
+renderer's 16 samples per pixel add a standard deviation of about 0.12 at a half-covered
+pixel (measured: docs/shape.md).
 
 - Sphere carving, for objects whose extent is single-valued along each ray from the
   origin (star-shaped about the centre of mass): for each direction of an icosphere, the
@@ -29,10 +40,13 @@ from skimage.measure import marching_cubes
 from prlearn.errors import require
 from prlearn.geometry.camera import PinholeCamera
 
+#: Interpolated coverage at and above which a projection counts as inside a silhouette.
+INSIDE_LEVEL = 0.35
+
 
 @dataclass(frozen=True)
 class Views:
-    """Silhouettes [V, H, W] (bool) and the object's pose in each camera frame."""
+    """Silhouettes [V, H, W] as coverage in [0, 1] (bool masks: 0 / 1) and the object's pose in each camera frame."""
 
     masks: np.ndarray
     r_cam_obj: np.ndarray
@@ -40,14 +54,15 @@ class Views:
     camera: PinholeCamera
 
     def __post_init__(self) -> None:
-        masks = np.asarray(self.masks, dtype=bool)
+        masks = np.asarray(self.masks, dtype=np.float32)
         require(masks.ndim == 3 and len(masks) >= 1, "views: need masks [V, H, W] with at least one view")
+        require(bool(np.all((masks >= 0) & (masks <= 1))), "views: masks must be coverage fractions in [0, 1]")
         require(masks.shape[1:] == (self.camera.height, self.camera.width),
                 f"views: masks are {masks.shape[1:]}, the camera is {(self.camera.height, self.camera.width)}")
         require(self.r_cam_obj.shape == (len(masks), 3, 3) and self.t_cam.shape == (len(masks), 3),
                 "views: one pose (R [3, 3], t [3]) per silhouette")
         require(bool(np.all(self.t_cam[:, 2] > 0)), "views: the object must be in front of every camera (t_z > 0)")
-        empty = np.flatnonzero(~masks.reshape(len(masks), -1).any(axis=1))
+        empty = np.flatnonzero(~(masks.reshape(len(masks), -1) > 0).any(axis=1))
         require(len(empty) == 0, f"views: silhouette {empty[:5].tolist()} is empty (no object pixel)")
         orthonormal = np.abs(np.einsum("nij,nkj->nik", self.r_cam_obj, self.r_cam_obj) - np.eye(3)).max() < 1e-6
         require(bool(orthonormal), "views: R_cam_obj must be rotation matrices")
@@ -55,10 +70,14 @@ class Views:
 
 
 def _bilinear(mask: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Mask [H, W] (as 0/1) interpolated at (u, v) pixels; zero outside the frame."""
+    """Coverage [H, W] interpolated at (u, v) pixels (pixel centres at integers); zero beyond the frame.
+
+    The frame is padded with one ring of zeros and positions are clipped into the padding,
+    so a point projecting beyond the frame reads 0, not the edge row or column.
+    """
     h, w = mask.shape
     padded = np.pad(mask.astype(float), 1)
-    x, y = np.clip(u + 1, 0, w), np.clip(v + 1, 0, h)
+    x, y = np.clip(u + 1, 0, w + 1), np.clip(v + 1, 0, h + 1)
     x0, y0 = np.floor(x).astype(int), np.floor(y).astype(int)
     fx, fy = x - x0, y - y0
     x1, y1 = np.minimum(x0 + 1, w + 1), np.minimum(y0 + 1, h + 1)
@@ -66,36 +85,39 @@ def _bilinear(mask: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
             + (1 - fx) * fy * padded[y1, x0] + fx * fy * padded[y1, x1])
 
 
-def consistent(points: np.ndarray, views: Views) -> np.ndarray:
-    """[P] True where object-frame points [P, 3] project inside every silhouette."""
+def consistent(points: np.ndarray, views: Views, inside_level: float = INSIDE_LEVEL) -> np.ndarray:
+    """[P] True where object-frame points [P, 3] project inside every silhouette (coverage >= ``inside_level``)."""
+    require(0 < inside_level <= 1, f"inside_level: must be in (0, 1], got {inside_level}")
     ok = np.ones(len(points), dtype=bool)
     for mask, r, t in zip(views.masks, views.r_cam_obj, views.t_cam):
         p = points[ok] @ r.T + t
         uv = views.camera.project(p)
-        hit = (p[:, 2] > 0) & (_bilinear(mask, uv[:, 0], uv[:, 1]) >= 0.5)
+        hit = (p[:, 2] > 0) & (_bilinear(mask, uv[:, 0], uv[:, 1]) >= inside_level)
         ok[np.flatnonzero(ok)[~hit]] = False
     return ok
 
 
-def sphere_carving(views: Views, max_radius: float, subdivisions: int = 4, radial_steps: int = 256) -> trimesh.Trimesh:
+def sphere_carving(views: Views, max_radius: float, subdivisions: int = 4, radial_steps: int = 256,
+                   inside_level: float = INSIDE_LEVEL) -> trimesh.Trimesh:
     """Star-shaped mesh: per icosphere direction, the largest radius consistent with every silhouette."""
     require(max_radius > 0, f"max_radius: must be > 0, got {max_radius}")
     sphere = trimesh.creation.icosphere(subdivisions=subdivisions)
     d = np.asarray(sphere.vertices)
     radii = max_radius * (np.arange(1, radial_steps + 1) / radial_steps)
     points = (d[:, None, :] * radii[None, :, None]).reshape(-1, 3)
-    inside = consistent(points, views).reshape(len(d), radial_steps)
+    inside = consistent(points, views, inside_level).reshape(len(d), radial_steps)
     first_out = np.where(inside.all(axis=1), radial_steps, np.argmin(inside, axis=1))
     r = np.where(first_out > 0, radii[np.maximum(first_out - 1, 0)], 0.25 * radii[0])
     return trimesh.Trimesh(d * r[:, None], sphere.faces, process=False)
 
 
-def voxel_hull(views: Views, max_radius: float, resolution: int = 64) -> tuple[np.ndarray, trimesh.Trimesh]:
+def voxel_hull(views: Views, max_radius: float, resolution: int = 64,
+               inside_level: float = INSIDE_LEVEL) -> tuple[np.ndarray, trimesh.Trimesh]:
     """Occupancy [N, N, N] of the visual hull on a grid over [-R, R]^3 and its marching-cubes surface."""
     require(resolution >= 8, f"resolution: need >= 8 voxels across, got {resolution}")
     centres = -max_radius + (np.arange(resolution) + 0.5) * (2 * max_radius / resolution)
     grid = np.stack(np.meshgrid(centres, centres, centres, indexing="ij"), axis=-1).reshape(-1, 3)
-    occupancy = consistent(grid, views).reshape((resolution,) * 3)
+    occupancy = consistent(grid, views, inside_level).reshape((resolution,) * 3)
     require(bool(occupancy.any()), "views: the silhouettes share no point (inconsistent poses?)")
     padded = np.pad(occupancy, 1).astype(float)
     spacing = 2 * max_radius / resolution

@@ -1,7 +1,7 @@
 """Silhouettes of a catalog object from the renderer: known attitudes, the object on the boresight.
 
-The mask is the renderer's per-pixel coverage (the fraction of pixel samples that hit the
-object) above one half: the whole silhouette, lit or not. A threshold on the stored image
+The silhouette is the renderer's per-pixel coverage (the fraction of pixel samples that hit
+the object), kept as a fraction for sub-pixel carving: the whole silhouette, lit or not. A threshold on the stored image
 would miss the unlit part at non-zero phase angle, so it is not used for carving here.
 Views: ``n`` Haar-random attitudes (seeded), the object at the range where its bounding
 sphere spans ``extent_px``; the camera is the dataset camera scaled so the frame is
@@ -34,4 +34,4 @@ def silhouette_views(obj: CatalogObject, n: int, extent_px: float, seed: int = 0
     sun = np.tile([0.0, 0.0, -1.0], (n, 1))  # irrelevant to the coverage mask
     views = ViewBatch(r, t, sun, np.arange(n, dtype=np.uint64) + 1000 * seed)
     coverage = make_renderer(obj, camera, spp, variant)(views).coverage
-    return Views(coverage > 0.5, r, t, camera)
+    return Views(coverage, r, t, camera)
