@@ -22,6 +22,8 @@ from prlearn.tasks.repeatability import run_repeatability_study
 def main(cfg: DictConfig) -> None:
     out = Path(HydraConfig.get().runtime.output_dir)
     report = run_repeatability_study(plain(cfg), out)
+    for name, reason in report["skipped"].items():
+        print(f"skipped {name}: {reason}")
     for line in report["headline"]:
         print(line)
     print(f"results in {out}")

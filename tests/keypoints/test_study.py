@@ -31,11 +31,19 @@ def test_zero_noise_repeats_every_detector_exactly(rows):
         assert r["relative"] == 1.0 and r["scale"] == pytest.approx(1.0), r
 
 
-def test_noise_lowers_repeatability_and_the_table_has_medians(rows):
-    table = median_table(rows)
-    noisy = [t for t in table if t["level"] > 0]
-    assert noisy and min(t["median_relative"] for t in noisy) < 1.0
-    assert all(0.0 <= t["median_relative"] <= 1.0 for t in table)
+def test_noise_lowers_repeatability_and_the_mesh_lbo_repeats_best(rows):
+    table = {(t["detector"], t["experiment"], t["level"]): t for t in median_table(rows)}
+    for detector in ("dog_cotangent", "dog_mesh", "harris3d_mesh"):
+        for experiment, level in (("signal", 0.5), ("vertex", 0.2)):
+            if (detector, experiment, level) in table:
+                assert table[detector, experiment, level]["median_relative"] < 0.9, (detector, experiment)
+    for experiment, level in (("signal", 0.5), ("vertex", 0.2)):  # the seed's ranking of the DoG operators
+        assert (table["dog_mesh", experiment, level]["median_relative"]
+                > table["dog_cotangent", experiment, level]["median_relative"] + 0.2), experiment
+    for key, t in table.items():
+        counts = [r["model_count"] for r in rows if (r["detector"], r["experiment"], r["level"]) == key
+                  and r["threshold"] == t["threshold"]]
+        assert t["n"] == len(counts) and t["median_model_count"] == np.median(counts)
 
 
 def test_unknown_mesh_and_operator_are_errors():
@@ -65,3 +73,15 @@ def test_repeatability_script_writes_tables_figures_and_picture(tmp_path):
     bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "repeatability.py"), "study.trials=0",
                           f"hydra.run.dir={tmp_path}/bad"], capture_output=True, text=True, cwd=tmp_path, env=env)
     assert bad.returncode == 2 and bad.stderr.strip().splitlines()[-1] == "error: study.trials: must be >= 1"
+
+
+def test_a_missing_bunny_is_reported_with_how_to_get_it(monkeypatch, caplog):
+    import prlearn.keypoints.study as study
+
+    monkeypatch.setattr(study, "bunny_path", lambda: None)
+    config = RepeatabilityConfig(meshes=("bunny", "fuse"), max_edge_fraction=0.12)
+    assert "pip install -e '.[meshlab]'" in study.unavailable_meshes(config)["bunny"]
+    with caplog.at_level("WARNING"):
+        assert [m.name for m in study_meshes(config)] == ["fuse"]
+    assert "skipping the bunny" in caplog.text and "[meshlab]" in caplog.text
+    assert study.unavailable_meshes(RepeatabilityConfig(meshes=("fuse",))) == {}

@@ -26,6 +26,23 @@ def test_unit_sphere_spectrum_within_2_percent(icosphere, kind):
     np.testing.assert_allclose(values[1:], SPHERE_SPECTRUM[1:], rtol=0.02)
 
 
+def test_geodesic_mesh_lbo_is_the_mesh_lbo_on_a_smooth_surface(icosphere):
+    euclidean, _ = laplacian(*icosphere, "mesh")
+    geodesic, _ = laplacian(*icosphere, "mesh_geodesic")
+    assert euclidean.nnz == geodesic.nnz  # every pair within the cut-off is found on the surface
+    assert abs(euclidean - geodesic).max() < 1e-12 * abs(euclidean).max()
+
+
+def test_umbrella_l3_split_is_a_property_of_the_icosphere_not_of_resolution():
+    """The uniform graph Laplacian is not a consistent discretisation on irregular meshes (Wardetzky et al. 2007):
+    on the icosphere its l = 3 eigenvalue (exactly 12) splits 3 + 4 by about -5.5 % / +2.3 %, at every resolution."""
+    for subdivisions in (4, 5):
+        m = trimesh.creation.icosphere(subdivisions=subdivisions)
+        stiffness, mass = laplacian(m.vertices, m.faces, "umbrella")
+        l3 = np.sort(eigsh(stiffness, k=16, M=mass, sigma=-1e-2, which="LM")[0])[9:16] / 12 - 1
+        assert np.all((l3[:3] > -0.065) & (l3[:3] < -0.045)) and np.all((l3[3:] > 0.015) & (l3[3:] < 0.03)), l3
+
+
 @pytest.mark.parametrize("kind", KINDS)
 def test_convention_symmetric_psd_constant_in_kernel(kind):
     m = trimesh.creation.icosphere(subdivisions=3)

@@ -54,7 +54,7 @@ log = logging.getLogger(__name__)
 class RepeatabilityConfig:
     """Settings of ``scripts/repeatability.py`` (``conf/repeatability.yaml``)."""
 
-    # catalog names, or bunny (needs the [bunny] extra)
+    # catalog names, or bunny (needs the [meshlab] extra)
     meshes: tuple[str, ...] = ("bunny", "bennu", "itokawa", "cassini", "hubble")
     operators: tuple[str, ...] = KINDS
     harris: bool = True  # Harris3D (PCL semantics) and the Sipiran-Bustos mesh Harris3D, vertex noise only
@@ -85,6 +85,15 @@ class StudyMesh:
     faces: np.ndarray
 
 
+#: Why the Stanford bunny can be missing, and how to get it.
+BUNNY_MISSING = "the Stanford bunny comes with pymeshlab, which is not installed (pip install -e '.[meshlab]')"
+
+
+def unavailable_meshes(config: RepeatabilityConfig) -> dict[str, str]:
+    """The configured meshes this machine cannot provide, each with the reason and the remedy."""
+    return {"bunny": BUNNY_MISSING} if "bunny" in config.meshes and bunny_path() is None else {}
+
+
 def study_meshes(config: RepeatabilityConfig) -> list[StudyMesh]:
     """The configured meshes, cleaned; catalog meshes subdivided to edges <= ``max_edge_fraction`` x radius."""
     catalog = {o.name: o for o in load_catalog()}
@@ -92,7 +101,7 @@ def study_meshes(config: RepeatabilityConfig) -> list[StudyMesh]:
     for name in config.meshes:
         if name == "bunny":
             if bunny_path() is None:
-                log.warning("repeatability: pymeshlab is not installed; skipping the Stanford bunny")
+                log.warning("repeatability: skipping the bunny: %s", BUNNY_MISSING)
                 continue
             v, f = stanford_bunny()
             kind = "bunny"

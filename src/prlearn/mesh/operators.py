@@ -28,15 +28,17 @@ Kinds:
   are kept where G_ij >= ``cutoff`` (default 1e-4, i.e. d <= sqrt(4 h ln 1/cutoff)),
   found with a KD-tree (``scipy.spatial.cKDTree``).
 - ``mesh_geodesic``: the same with d_ij the geodesic distance. The local solver is
-  Dijkstra on the edge graph (``scipy.sparse.csgraph.dijkstra``, truncated at the same
-  radius, in chunks of sources), whose path length g_ij bounds the geodesic from above
+  Dijkstra on the edge graph (``scipy.sparse.csgraph.dijkstra``, truncated, in chunks of
+  sources), whose path length g_ij bounds the geodesic from above
   (by 5-20 % on triangulations, too much to use as is: it shrinks the spectrum), while the
   chord c_ij bounds it from below. Where g_ij <= ``chord_tolerance`` x c_ij (default 1.3)
   the two points are surface neighbours and the geodesic equals the chord to
   O(curvature^2 d^3), so d_ij = c_ij; elsewhere (across a gap or a fold, where the chord
   would wrongly couple a panel's two sides or two nearby parts) d_ij = g_ij. Pairs never
   reached on the surface within the radius are not coupled at all, which is what
-  distinguishes this operator from ``mesh``.
+  distinguishes this operator from ``mesh``. The search runs to ``chord_tolerance`` x the
+  cut-off radius, so on a smooth surface every pair of ``mesh`` is found and the two
+  operators are the same matrix (tested on a sphere).
 """
 
 from __future__ import annotations
@@ -149,14 +151,18 @@ def _gaussian_pairs(vertices, faces, h, cutoff, geodesic, chord_tolerance=1.3, c
     rows, cols, dist = [], [], []
     for start in range(0, len(vertices), chunk):
         sources = np.arange(start, min(start + chunk, len(vertices)))
-        d = csgraph.dijkstra(graph, directed=False, indices=sources, limit=radius)
+        # the search reaches chord_tolerance x radius, so that every pair whose chord is within the radius
+        # is found when its path is within the tolerance; pairs are then cut at the radius of the chosen distance
+        d = csgraph.dijkstra(graph, directed=False, indices=sources, limit=chord_tolerance * radius)
         r, c = np.nonzero(np.isfinite(d))
         keep = sources[r] < c
         i, j, path = sources[r[keep]], c[keep], d[r[keep], c[keep]]
         chord = np.linalg.norm(vertices[i] - vertices[j], axis=1)
-        rows.append(i)
-        cols.append(j)
-        dist.append(np.where(path <= chord_tolerance * chord, chord, path))
+        distance = np.where(path <= chord_tolerance * chord, chord, path)
+        near = distance <= radius
+        rows.append(i[near])
+        cols.append(j[near])
+        dist.append(distance[near])
     return np.concatenate(rows), np.concatenate(cols), np.concatenate(dist)
 
 

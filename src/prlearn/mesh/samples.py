@@ -23,6 +23,6 @@ def bunny_path() -> Path | None:
 def stanford_bunny() -> tuple[np.ndarray, np.ndarray]:
     """The Stanford bunny (vertices, faces) in its file's units; a one-line error without pymeshlab."""
     path = bunny_path()
-    require(path is not None, "bunny: install the optional extra (pip install -e '.[bunny]') for the Stanford bunny")
+    require(path is not None, "bunny: install the optional extra (pip install -e '.[meshlab]') for the Stanford bunny")
     mesh = trimesh.load(path, force="mesh", process=False)
     return np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces, dtype=np.int64)

@@ -11,7 +11,14 @@ from prlearn.catalog import load_catalog
 from prlearn.errors import require
 from prlearn.files import write_csv, write_json
 from prlearn.keypoints.dog import detect
-from prlearn.keypoints.study import RESULT_COLUMNS, RepeatabilityConfig, median_table, run_repeatability, study_meshes
+from prlearn.keypoints.study import (
+    RESULT_COLUMNS,
+    RepeatabilityConfig,
+    median_table,
+    run_repeatability,
+    study_meshes,
+    unavailable_meshes,
+)
 from prlearn.mesh.operators import KINDS
 from prlearn.schema import build, defaults_of
 from prlearn.tasks import register_defaults
@@ -73,7 +80,8 @@ def repeatability_outputs(study: RepeatabilityConfig, picture: KeypointPictureCo
                        "Keypoint repeatability, l_d = sigma / 2 (median over meshes and trials)")
     plot_repeatability(tables["edges"], out / "repeatability_edges.png",
                        "Keypoint repeatability, l_d = 2 mean edges (median over meshes and trials)")
-    report = {"meshes": sorted({(r["mesh"], r["vertices"]) for r in rows}), "median": tables,
+    report = {"meshes": sorted({(r["mesh"], r["vertices"]) for r in rows}), "skipped": unavailable_meshes(study),
+              "median": tables,
               "picture": picture_outputs(study, picture, out), "headline": _headline(tables["half_scale"])}
     write_json(out / "report.json", report)
     return report
