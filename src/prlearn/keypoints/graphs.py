@@ -4,7 +4,7 @@ A keypoint graph has the keypoints' positions and scales as vertex values and th
 Euclidean distances as edge values, so it does not depend on the object frame. Matching a
 measured set against a catalog follows star-tracker and LIDAR-reflector identification:
 
-1. Invariant features. Every triangle of (up to ``max_points``) keypoints gives its sorted
+1. Invariant features. Every triangle of (up to ``max_points``, default 50) keypoints gives its sorted
    side lengths and the scales of its vertices, ordered by the opposite side. These six
    numbers are invariant to rotation and translation.
 2. Voting. Tolerances are fractions of each catalog graph's size s (the RMS distance of its
@@ -15,7 +15,10 @@ measured set against a catalog follows star-tracker and LIDAR-reflector identifi
    graph and proposes three correspondences.
 3. Consistency. For the graphs with the most votes, up to ``hypotheses`` proposals are
    turned into a rigid motion (Kabsch fit on the three pairs). The proposal that brings the
-   most catalog keypoints within ``distance_tol`` x s of a measured one wins.
+   most catalog keypoints within ``distance_tol`` x s of a measured one of the same scale
+   (within ``scale_tol`` x s; paired one-to-one,
+   by the assignment of least total distance) wins, and its motion is fitted again on all
+   its inlier pairs.
 
 The score is that inlier count over min(measured, catalog) size. Below ``min_score``, with
 fewer than ``min_inliers`` consistent pairs (three pairs always fit a rigid motion exactly,
@@ -33,11 +36,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from scipy.optimize import linear_sum_assignment
 from scipy.spatial import cKDTree
 
 from prlearn.errors import PrlearnError, require
 from prlearn.files import atomic_writer
-from prlearn.keypoints.dog import detect
+from prlearn.keypoints.dog import DogConfig, detect
+from prlearn.keypoints.scale_space import ScaleSpaceConfig
 
 
 @dataclass(frozen=True)
@@ -68,9 +73,9 @@ class GraphMatch:
 class MatchConfig:
     """Matcher tolerances (fractions of a catalog graph's size) and budget."""
 
-    distance_tol: float = 0.03
-    scale_tol: float = 0.1
-    max_points: int = 30
+    distance_tol: float = 0.05
+    scale_tol: float = 0.15
+    max_points: int = 50
     candidates: int = 3
     hypotheses: int = 300
     min_score: float = 0.65
@@ -127,10 +132,23 @@ class GraphCatalog:
 
     def _score(self, measured: KeypointGraph, g: int, r: np.ndarray, t: np.ndarray):
         moved = self.graphs[g].positions @ r.T + t
-        distance, nearest = cKDTree(measured.positions).query(moved)
-        inlier = distance <= self.config.distance_tol * self.sizes[g]
-        pairs = np.column_stack([nearest[inlier], np.flatnonzero(inlier)])
-        return len(np.unique(pairs[:, 0])) / min(len(measured.positions), len(self.graphs[g].positions)), pairs
+        tol = self.config.distance_tol * self.sizes[g]
+        distance = np.linalg.norm(measured.positions[:, None, :] - moved[None, :, :], axis=2)  # [measured, catalog]
+        same_scale = np.abs(measured.scales[:, None] - self.graphs[g].scales[None, :]) <= self.config.scale_tol * self.sizes[g]
+        close = (distance <= tol) & same_scale
+        rows, cols = linear_sum_assignment(np.where(close, distance, 1e3 * tol))  # one-to-one pairs
+        keep = close[rows, cols]
+        pairs = np.column_stack([rows[keep], cols[keep]])
+        return len(pairs) / min(len(measured.positions), len(self.graphs[g].positions)), pairs
+
+    def _refine(self, measured: KeypointGraph, best: GraphMatch) -> GraphMatch:
+        """The winning pose fitted again on all its inlier pairs (Kabsch), kept where it scores no lower."""
+        if best.name is None or len(best.pairs) < 3:
+            return best
+        g = next(k for k, graph in enumerate(self.graphs) if graph.name == best.name)
+        r, t = kabsch(self.graphs[g].positions[best.pairs[:, 1]], measured.positions[best.pairs[:, 0]])
+        score, pairs = self._score(measured, g, r, t)
+        return GraphMatch(best.name, score, pairs, r, t) if score >= best.score else best
 
     def match(self, measured: KeypointGraph) -> GraphMatch:
         """Identify ``measured`` (positions in any frame, metric); an explicit no-match below ``min_score``."""
@@ -153,14 +171,20 @@ class GraphCatalog:
                 score, pairs = self._score(measured, g, r, t)
                 if score > best.score:
                     best = GraphMatch(self.graphs[g].name, score, pairs, r, t)
+        best = self._refine(measured, best)
         if best.score < self.config.min_score or len(np.unique(best.pairs[:, 0])) < self.config.min_inliers:
             return GraphMatch(None, best.score, best.pairs, best.rotation, best.translation)
         return best
 
 
-def graph_from_mesh(name: str, vertices, faces, operator: str = "cotangent", max_points: int = 30) -> KeypointGraph:
-    """The keypoint graph of a mesh: its ``max_points`` strongest DoG keypoints (mean curvature, ``operator``)."""
-    kp = detect(vertices, faces, operator).strongest(max_points)
+def graph_from_mesh(name: str, vertices, faces, operator: str = "cotangent", max_points: int = 50,
+                    scale_space: ScaleSpaceConfig = ScaleSpaceConfig(), dog: DogConfig = DogConfig()) -> KeypointGraph:
+    """The keypoint graph of a mesh: its ``max_points`` strongest DoG keypoints (mean curvature, ``operator``).
+
+    ``scale_space`` and ``dog`` go to :func:`prlearn.keypoints.detect` (the ladder is in object
+    units by default, so graphs of two triangulations of one surface share their levels).
+    """
+    kp = detect(vertices, faces, operator, scale_space=scale_space, dog=dog).strongest(max_points)
     return KeypointGraph(name, kp.positions, kp.scales)
 
 

@@ -8,8 +8,12 @@ Cases (rows of ``results.csv``):
   precision reported);
 - ``vertex_noise``: Gaussian noise of ``level`` x mean edge on the mesh's vertices,
   keypoints detected again;
-- ``remeshed``: the original mesh subdivided to ``remesh_edge_fraction`` of its radius
-  instead of the catalog graphs' edge fraction, keypoints detected again;
+- ``remeshed``: an independent triangulation of the catalog mesh (MeshLab's isotropic
+  remeshing, :func:`prlearn.mesh.remesh.isotropic_remesh`) at ``level`` x its vertex density
+  (``remesh_resolutions``), under a random rigid motion, keypoints detected again; each row
+  records the remeshed vertex count and the Hausdorff distance to the catalog mesh (as a
+  fraction of its radius), so that the case is checked to be another mesh of the same
+  surface. Skipped, with a warning, without pymeshlab;
 - ``sfs_<method>``: the mesh carved from ``sfs_views`` rendered silhouettes at ``level`` px
   extent (the full classical chain).
 
@@ -21,11 +25,11 @@ silhouettes.
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import trimesh
 from tqdm import tqdm
 
 from prlearn.catalog import load_catalog
@@ -35,13 +39,16 @@ from prlearn.geometry.rotations import random_rotations
 from prlearn.keypoints.graphs import GraphCatalog, KeypointGraph, MatchConfig, graph_from_mesh, graph_size
 from prlearn.keypoints.study import RepeatabilityConfig, study_meshes
 from prlearn.mesh.clean import clean_mesh
-from prlearn.mesh.operators import mean_edge_length
+from prlearn.mesh.operators import mean_edge_length, surface_radius
+from prlearn.mesh.remesh import MISSING, hausdorff_distance, isotropic_remesh, remeshing_available
 from prlearn.shape.carving import sphere_carving, voxel_hull
 from prlearn.shape.silhouettes import silhouette_views
 from prlearn.shape.study import METHODS as SFS_METHODS
 
+log = logging.getLogger(__name__)
+
 RESULT_COLUMNS = ["object", "kind", "case", "level", "trial", "predicted", "recognised", "wrong", "score",
-                  "precision"]
+                  "precision", "vertices", "hausdorff"]
 
 
 @dataclass(frozen=True)
@@ -50,7 +57,7 @@ class RecognitionConfig:
 
     objects: tuple[str, ...] = ()  # empty: the 14 built-in objects (the catalog of graphs)
     edge_fraction: float = 0.06  # catalog meshes subdivided to edges <= 6 % of their radius
-    remesh_edge_fraction: float = 0.045  # the re-meshed case: 4.5 % instead
+    remesh_resolutions: tuple[float, ...] = (1.0, 0.5)  # re-meshed case: vertex density relative to the catalog mesh
     trials: int = 3
     vertex_levels: tuple[float, ...] = (0.01, 0.02, 0.05, 0.1)  # x mean edge (the repeatability study's vertex levels)
     sfs_extents_px: tuple[float, ...] = (16.0, 32.0, 48.0)
@@ -63,8 +70,8 @@ class RecognitionConfig:
     def __post_init__(self) -> None:
         require(self.trials >= 1, f"recognition.trials: must be >= 1, got {self.trials}")
         require(self.sfs_views >= 1, f"recognition.sfs_views: must be >= 1, got {self.sfs_views}")
-        require(self.edge_fraction > 0 and self.remesh_edge_fraction > 0,
-                "recognition.edge_fraction, remesh_edge_fraction: must be > 0")
+        require(self.edge_fraction > 0, f"recognition.edge_fraction: must be > 0, got {self.edge_fraction}")
+        require(all(r > 0 for r in self.remesh_resolutions), "recognition.remesh_resolutions: must be > 0")
         require(set(self.sfs_methods) <= set(SFS_METHODS),
                 f"recognition.sfs_methods: must be among {SFS_METHODS}, got {list(self.sfs_methods)}")
         require(all(e > 0 for e in self.sfs_extents_px), "recognition.sfs_extents_px: must be > 0")
@@ -74,10 +81,25 @@ class RecognitionConfig:
                     f"run scripts/evaluate.py run_dir={self.cnn_run} first")
 
 
-def _row(obj, kind, case, level, trial, result, truth, precision=float("nan")) -> dict:
+def _row(obj, kind, case, level, trial, result, truth, precision=float("nan"), vertices=0,
+         hausdorff=float("nan")) -> dict:
     return {"object": obj, "kind": kind, "case": case, "level": level, "trial": trial,
             "predicted": result.name or "", "recognised": result.name == truth,
-            "wrong": result.name is not None and result.name != truth, "score": result.score, "precision": precision}
+            "wrong": result.name is not None and result.name != truth, "score": result.score, "precision": precision,
+            "vertices": vertices, "hausdorff": hausdorff}
+
+
+def _remeshed_rows(mesh, index: GraphCatalog, config: RecognitionConfig, rng) -> list[dict]:
+    """The re-meshed case at each of ``remesh_resolutions``: another triangulation, moved rigidly, matched."""
+    rows = []
+    radius = surface_radius(mesh.vertices, mesh.faces)
+    for resolution in config.remesh_resolutions:
+        v, f = isotropic_remesh(mesh.vertices, mesh.faces, resolution)
+        distance = hausdorff_distance((mesh.vertices, mesh.faces), (v, f)) / radius
+        result = index.match(graph_from_mesh("x", v @ random_rotations(rng, 1)[0].T + rng.normal(size=3) * radius, f))
+        rows.append(_row(mesh.name, mesh.kind, "remeshed", resolution, 0, result, mesh.name, vertices=len(v),
+                         hausdorff=distance))
+    return rows
 
 
 def _rigid(graph: KeypointGraph, rng) -> tuple[KeypointGraph, np.ndarray]:
@@ -98,6 +120,9 @@ def run_recognition(config: RecognitionConfig, progress: bool = True) -> tuple[l
     graphs = [graph_from_mesh(m.name, m.vertices, m.faces) for m in meshes]
     index = GraphCatalog(graphs, MatchConfig())
     rng = np.random.default_rng(config.seed)
+    remesh = bool(config.remesh_resolutions) and remeshing_available()
+    if config.remesh_resolutions and not remesh:
+        log.warning("recognition: skipping the re-meshed case: %s", MISSING)
     rows = []
     for mesh, graph in tqdm(list(zip(meshes, graphs)), desc="recognition", disable=not progress):
         obj = catalog_objects[mesh.name]
@@ -112,11 +137,8 @@ def run_recognition(config: RecognitionConfig, progress: bool = True) -> tuple[l
                 noisy = mesh.vertices + rng.normal(0, level * edge, mesh.vertices.shape)
                 result = index.match(graph_from_mesh("x", noisy @ random_rotations(rng, 1)[0].T, mesh.faces))
                 rows.append(_row(mesh.name, mesh.kind, "vertex_noise", level, trial, result, mesh.name))
-        v, f = trimesh.remesh.subdivide_to_size(obj.mesh.vertices, obj.mesh.faces,
-                                                config.remesh_edge_fraction * obj.bounding_radius_m)
-        v, f, _ = clean_mesh(v, f)
-        result = index.match(graph_from_mesh("x", v @ random_rotations(rng, 1)[0].T, f))
-        rows.append(_row(mesh.name, mesh.kind, "remeshed", config.remesh_edge_fraction, 0, result, mesh.name))
+        if remesh:
+            rows += _remeshed_rows(mesh, index, config, rng)
         for extent in config.sfs_extents_px:
             views = silhouette_views(obj, config.sfs_views, extent, config.seed, variant=config.variant)
             for method in config.sfs_methods:
