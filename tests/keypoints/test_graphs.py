@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from prlearn.catalog import BUILTIN_NAMES
+from prlearn.errors import PrlearnError
 from prlearn.geometry import random_rotations
 from prlearn.keypoints.graphs import GraphCatalog, KeypointGraph, MatchConfig, graph_from_mesh, graph_size, kabsch
 from prlearn.keypoints.study import RepeatabilityConfig, study_meshes
@@ -28,10 +29,10 @@ def moved(graph: KeypointGraph, rng, drop=0.2, spurious=5, noise=0.005):
 
 
 def test_every_catalog_object_is_identified_from_its_own_keypoints_under_rigid_motion(catalog):
-    graphs, index = catalog
+    _, index = catalog
     rng = np.random.default_rng(0)
     precision, angles = [], []
-    for graph in graphs:
+    for graph in index.graphs:
         measured, keep, r, t = moved(graph, rng)
         result = index.match(measured)
         assert result.name == graph.name, (graph.name, result.name, result.score)
@@ -43,6 +44,47 @@ def test_every_catalog_object_is_identified_from_its_own_keypoints_under_rigid_m
     # the relative pose from the rigid fit on all inliers; Dawn's keypoints lie close to its solar-array axis,
     # which leaves the roll about that axis the least constrained (about 4 deg)
     assert max(angles) < 5.0 and np.median(angles) < 0.5, np.round(angles, 2)
+
+
+def test_graphs_match_across_an_independent_triangulation(catalog):
+    """Another triangulation of the surface (MeshLab isotropic remeshing) at half the density, moved rigidly."""
+    from prlearn.mesh.remesh import hausdorff_distance, isotropic_remesh
+
+    _, index = catalog
+    meshes = {m.name: m for m in study_meshes(RepeatabilityConfig(meshes=("cassini", "bennu"), max_edge_fraction=0.06))}
+    rng = np.random.default_rng(2)
+    for name, mesh in meshes.items():  # a spacecraft of sharp-edged parts and a rough asteroid
+        v, f = isotropic_remesh(mesh.vertices, mesh.faces, resolution=0.5)
+        assert len(v) < 0.6 * len(mesh.vertices) and hausdorff_distance((mesh.vertices, mesh.faces), (v, f)) < 0.05 * (
+            np.linalg.norm(mesh.vertices - mesh.vertices.mean(0), axis=1).max())
+        result = index.match(graph_from_mesh("x", v @ random_rotations(rng, 1)[0].T + 10.0, f))
+        assert result.name == name, (name, result.name, result.score)
+
+
+def test_a_graph_that_cannot_match_is_skipped_by_name(caplog):
+    rng = np.random.default_rng(4)
+    good = KeypointGraph("good", rng.normal(size=(12, 3)), np.ones(12))
+    with caplog.at_level("WARNING"):
+        index = GraphCatalog([good, KeypointGraph("smooth", np.zeros((2, 3)), np.ones(2)),
+                              KeypointGraph("point", np.zeros((4, 3)), np.ones(4))])
+    assert [g.name for g in index.graphs] == ["good"] and set(index.skipped) == {"smooth", "point"}
+    assert "'smooth'" in caplog.text and "2 keypoints" in caplog.text
+    with pytest.raises(PrlearnError, match="no usable keypoint graph"):
+        GraphCatalog([KeypointGraph("smooth", np.zeros((2, 3)), np.ones(2))])
+
+
+def test_radial_signal_is_the_normalised_distance_from_the_surface_centroid():
+    import trimesh
+
+    from prlearn.keypoints.graphs import graph_signal
+
+    box = trimesh.creation.box(extents=(2.0, 1.0, 0.5))
+    v, f = trimesh.remesh.subdivide_to_size(box.vertices, box.faces, 0.2)
+    signal = graph_signal(v + [5.0, 0, 0], f, "radial")  # translation-invariant: about the surface's own centroid
+    np.testing.assert_allclose(signal, np.linalg.norm(v, axis=1) / np.linalg.norm(v, axis=1).max(), atol=1e-9)
+    assert graph_signal(v, f, "mean_curvature") is None
+    with pytest.raises(PrlearnError, match="signal"):
+        graph_signal(v, f, "colour")
 
 
 def test_fewer_than_three_points_and_random_points_are_no_match(catalog):
@@ -59,7 +101,6 @@ def test_fewer_than_three_points_and_random_points_are_no_match(catalog):
 
 
 def test_graph_catalog_files_round_trip(tmp_path, catalog):
-    from prlearn.errors import PrlearnError
     from prlearn.keypoints.graphs import load_graphs, save_graphs
 
     graphs, _ = catalog

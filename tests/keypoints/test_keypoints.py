@@ -33,7 +33,7 @@ def test_seed_ladder_times_and_solvers(sphere):
     assert times[0] == pytest.approx(edge**2 / 2)  # sigma_0 = one mean edge, t = sigma^2 / 2
     stiffness, mass = laplacian(*sphere, "cotangent")
     signal = np.random.default_rng(0).normal(size=len(sphere[0]))
-    cg = build_scale_space(stiffness, mass, signal, times, "cg")
+    cg = build_scale_space(stiffness, mass, signal, times, "cg", rtol=1e-8)
     lu = build_scale_space(stiffness, mass, signal, times, "lu")
     np.testing.assert_allclose(cg.levels, lu.levels, atol=1e-6)
     np.testing.assert_allclose(cg.sigmas, np.sqrt(2 * times))
@@ -41,6 +41,23 @@ def test_seed_ladder_times_and_solvers(sphere):
     np.testing.assert_allclose(lu.levels @ areas, signal @ areas, rtol=1e-10)  # heat is conserved
     np.testing.assert_allclose(cg.levels @ areas, signal @ areas, rtol=1e-6)   # (to the CG tolerance)
     assert np.all(np.diff(np.ptp(cg.levels, axis=1)) < 0)                      # and spreads out
+    default = build_scale_space(stiffness, mass, signal, times)  # CG at its default tolerance, 1e-6
+    assert np.abs(default.levels - lu.levels).max() < 1e-4 * np.abs(signal).max()
+
+
+def test_cg_that_does_not_converge_falls_back_to_lu(sphere, monkeypatch, caplog):
+    import prlearn.keypoints.scale_space as scale_space
+
+    stiffness, mass = laplacian(*sphere, "cotangent")
+    signal = np.random.default_rng(0).normal(size=len(sphere[0]))
+    times = ScaleSpaceConfig().times(mean_edge_length(*sphere), 1.0)
+    monkeypatch.setattr(scale_space, "CG_MAX_ITERATIONS", 1)
+    with caplog.at_level("INFO"):
+        space = build_scale_space(stiffness, mass, signal, times, "cg")
+    lu = build_scale_space(stiffness, mass, signal, times, "lu")
+    assert -1 in space.iterations and "sparse LU" in caplog.text
+    np.testing.assert_allclose(space.levels[space.iterations.index(-1)], lu.levels[space.iterations.index(-1)],
+                               atol=1e-8)
 
 
 def test_object_ladder_spans_the_object_and_is_shared_across_resolutions():

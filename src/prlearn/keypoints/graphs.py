@@ -32,6 +32,7 @@ star-tracker lost-in-space algorithms.
 from __future__ import annotations
 
 import itertools
+import logging
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -43,6 +44,12 @@ from prlearn.errors import PrlearnError, require
 from prlearn.files import atomic_writer
 from prlearn.keypoints.dog import DogConfig, detect
 from prlearn.keypoints.scale_space import ScaleSpaceConfig
+from prlearn.mesh.operators import surface_centroid
+
+log = logging.getLogger(__name__)
+
+#: Vertex signals a keypoint graph can be built on (:func:`graph_signal`).
+GRAPH_SIGNALS = ("radial", "mean_curvature")
 
 
 @dataclass(frozen=True)
@@ -110,17 +117,31 @@ def graph_size(graph: KeypointGraph) -> float:
     return float(np.sqrt(np.mean(np.sum((p - p.mean(0)) ** 2, axis=1))))
 
 
+def _unusable(graph: KeypointGraph) -> str:
+    """Why ``graph`` cannot be matched ("" when it can): a triangle needs 3 keypoints, a size needs 2 places."""
+    if len(graph.positions) < 3:
+        return f"{len(graph.positions)} keypoints (a match needs at least 3)"
+    return "all its keypoints at one point" if graph_size(graph) == 0 else ""
+
+
 class GraphCatalog:
-    """Per-graph triangle indices over a catalog of keypoint graphs."""
+    """Per-graph triangle indices over a catalog of keypoint graphs.
+
+    A graph that cannot match (fewer than 3 keypoints, or all at one point) is left out by
+    name, with a warning, and listed in ``skipped``; the others are still indexed.
+    """
 
     def __init__(self, graphs: list[KeypointGraph], config: MatchConfig = MatchConfig()):
         require(len(graphs) > 0, "catalog: no keypoint graphs")
-        self.graphs, self.config = graphs, config
+        self.config = config
+        self.skipped = {g.name: reason for g in graphs if (reason := _unusable(g))}  # name -> why it cannot match
+        for name, reason in self.skipped.items():
+            log.warning("catalog: skipping graph %r: %s", name, reason)
+        self.graphs = [g for g in graphs if g.name not in self.skipped]
+        require(len(self.graphs) > 0, f"catalog: no usable keypoint graph ({self.skipped})")
         self.sizes, self.vertices, self.trees = [], [], []
-        for graph in graphs:
-            require(len(graph.positions) >= 3, f"catalog: graph {graph.name!r} has fewer than 3 keypoints")
+        for graph in self.graphs:
             size = graph_size(graph)
-            require(size > 0, f"catalog: graph {graph.name!r} has all its keypoints at one point")
             features, tri = _triangles(graph, config.max_points)
             self.sizes.append(size)
             self.vertices.append(tri)
@@ -177,15 +198,40 @@ class GraphCatalog:
         return best
 
 
-def graph_from_mesh(name: str, vertices, faces, operator: str = "cotangent", max_points: int = 50,
-                    scale_space: ScaleSpaceConfig = ScaleSpaceConfig(), dog: DogConfig = DogConfig()) -> KeypointGraph:
-    """The keypoint graph of a mesh: its ``max_points`` strongest DoG keypoints (mean curvature, ``operator``).
+def graph_signal(vertices, faces, signal: str) -> np.ndarray | None:
+    """The vertex signal a graph's keypoints are detected on (None: :func:`detect`'s mean curvature).
 
-    ``scale_space`` and ``dog`` go to :func:`prlearn.keypoints.detect` (the ladder is in object
-    units by default, so graphs of two triangulations of one surface share their levels).
+    ``radial``: the distance from the surface's area-weighted centroid over the surface radius,
+    a function of the position on the surface alone, so its diffusion is the same on any
+    triangulation of it; its DoG extrema are the bulges, lobes, tips and corners of the shape
+    at each scale. ``mean_curvature``: the seed's signal, concentrated on a spacecraft's sharp
+    edges, where its discrete value depends on how each edge is triangulated.
     """
-    kp = detect(vertices, faces, operator, scale_space=scale_space, dog=dog).strongest(max_points)
-    return KeypointGraph(name, kp.positions, kp.scales)
+    require(signal in GRAPH_SIGNALS, f"signal: must be one of {GRAPH_SIGNALS}, got {signal!r}")
+    if signal == "mean_curvature":
+        return None
+    v = np.asarray(vertices, dtype=float)
+    distance = np.linalg.norm(v - surface_centroid(v, np.asarray(faces)), axis=1)
+    return distance / distance.max()
+
+
+def graph_from_mesh(name: str, vertices, faces, operator: str = "cotangent", max_points: int = 50,
+                    signal: str = "radial", min_points: int = 12, scale_space: ScaleSpaceConfig = ScaleSpaceConfig(),
+                    dog: DogConfig = DogConfig()) -> KeypointGraph:
+    """The keypoint graph of a mesh: its ``max_points`` strongest DoG keypoints of ``signal`` (:func:`graph_signal`).
+
+    Where the signal has fewer than ``min_points`` extrema (a smooth elongated asteroid has
+    few bulges), the strongest mean-curvature keypoints fill the graph up to ``min_points``.
+    ``operator``, ``scale_space`` and ``dog`` go to :func:`prlearn.keypoints.detect` (the
+    ladder is in object units by default, so graphs of two triangulations of one surface
+    share their levels).
+    """
+    kp = detect(vertices, faces, operator, graph_signal(vertices, faces, signal), scale_space, dog).strongest(max_points)
+    positions, scales = kp.positions, kp.scales
+    if signal != "mean_curvature" and len(kp) < min(min_points, max_points):
+        extra = detect(vertices, faces, operator, None, scale_space, dog).strongest(min(min_points, max_points) - len(kp))
+        positions, scales = np.vstack([positions, extra.positions]), np.concatenate([scales, extra.scales])
+    return KeypointGraph(name, positions, scales)
 
 
 def save_graphs(path, graphs: list[KeypointGraph]):

@@ -7,7 +7,7 @@ vertex areas, so that L phi = lambda M phi approximates -Delta phi = lambda phi
 
 from prlearn.mesh.clean import CleanReport, clean_mesh
 from prlearn.mesh.curvature import gaussian_curvature, mean_curvature, vertex_normals
-from prlearn.mesh.operators import KINDS, laplacian, mean_edge_length, surface_radius
+from prlearn.mesh.operators import KINDS, laplacian, mean_edge_length, surface_centroid, surface_radius
 
-__all__ = ["CleanReport", "clean_mesh", "laplacian", "KINDS", "mean_edge_length", "surface_radius", "mean_curvature",
-           "gaussian_curvature", "vertex_normals"]
+__all__ = ["CleanReport", "clean_mesh", "laplacian", "KINDS", "mean_edge_length", "surface_centroid", "surface_radius",
+           "mean_curvature", "gaussian_curvature", "vertex_normals"]

@@ -64,15 +64,18 @@ def mean_edge_length(vertices: np.ndarray, faces: np.ndarray) -> float:
     return float(np.linalg.norm(vertices[e[:, 0]] - vertices[e[:, 1]], axis=1).mean())
 
 
-def surface_radius(vertices: np.ndarray, faces: np.ndarray) -> float:
-    """Largest distance of a vertex from the area-weighted centroid of the surface (a length).
-
-    The centroid weights each face by its area, so two triangulations of one surface of
-    different density give the same centre and, to within an edge's sag, the same radius.
-    """
+def surface_centroid(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Area-weighted centroid of the surface [3]: the same for two triangulations of one surface of any density."""
     area = face_areas(vertices, faces)
-    centroid = (vertices[faces].mean(axis=1) * area[:, None]).sum(0) / max(float(area.sum()), 1e-300)
-    return float(np.linalg.norm(vertices - centroid, axis=1).max())
+    return (vertices[faces].mean(axis=1) * area[:, None]).sum(0) / max(float(area.sum()), 1e-300)
+
+
+def surface_radius(vertices: np.ndarray, faces: np.ndarray) -> float:
+    """Largest distance of a vertex from the surface's area-weighted centroid (a length).
+
+    Two triangulations of one surface give the same centre and, to within an edge's sag, the same radius.
+    """
+    return float(np.linalg.norm(vertices - surface_centroid(vertices, faces), axis=1).max())
 
 
 def face_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
