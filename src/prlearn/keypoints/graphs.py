@@ -50,6 +50,10 @@ log = logging.getLogger(__name__)
 
 #: Vertex signals a keypoint graph can be built on (:func:`graph_signal`).
 GRAPH_SIGNALS = ("radial", "mean_curvature")
+#: The graphs' ladder, 5-50 % of the surface radius: every mesh with edges up to 5 % of the radius resolves all of
+#: it, so two triangulations of one surface at different densities give keypoints on the same levels (from 2 %, the
+#: finest levels exist on the denser mesh only, and at half the density 10 of 14 catalog objects matched, not 13).
+GRAPH_SCALE_SPACE = ScaleSpaceConfig(sigma_min_fraction=0.05)
 
 
 @dataclass(frozen=True)
@@ -216,15 +220,14 @@ def graph_signal(vertices, faces, signal: str) -> np.ndarray | None:
 
 
 def graph_from_mesh(name: str, vertices, faces, operator: str = "cotangent", max_points: int = 50,
-                    signal: str = "radial", min_points: int = 12, scale_space: ScaleSpaceConfig = ScaleSpaceConfig(),
+                    signal: str = "radial", min_points: int = 12, scale_space: ScaleSpaceConfig = GRAPH_SCALE_SPACE,
                     dog: DogConfig = DogConfig()) -> KeypointGraph:
     """The keypoint graph of a mesh: its ``max_points`` strongest DoG keypoints of ``signal`` (:func:`graph_signal`).
 
     Where the signal has fewer than ``min_points`` extrema (a smooth elongated asteroid has
     few bulges), the strongest mean-curvature keypoints fill the graph up to ``min_points``.
-    ``operator``, ``scale_space`` and ``dog`` go to :func:`prlearn.keypoints.detect` (the
-    ladder is in object units by default, so graphs of two triangulations of one surface
-    share their levels).
+    ``operator``, ``scale_space`` and ``dog`` go to :func:`prlearn.keypoints.detect`; the
+    default ladder (:data:`GRAPH_SCALE_SPACE`) runs from 5 % to 50 % of the surface radius.
     """
     kp = detect(vertices, faces, operator, graph_signal(vertices, faces, signal), scale_space, dog).strongest(max_points)
     positions, scales = kp.positions, kp.scales
