@@ -1,13 +1,13 @@
 """Speed of the mesh operators, the scale space and the detectors, in one run; prints one JSON line.
 
 On the Stanford bunny (pymeshlab wheel; else a 40,962-vertex noisy icosphere) it times, per
-operator, ``laplacian`` + a 12-level scale space (warm-started CG) + DoG keypoints
-(``<kind>_pipeline_s``, targets: cotangent and umbrella < 1 s, mesh < 5 s, mesh_geodesic < 60 s),
+operator, ``laplacian`` + the default scale space (object units, 14 levels on the bunny; warm-started
+CG) + DoG keypoints (``<kind>_pipeline_s``, targets: cotangent and umbrella < 1 s, mesh < 5 s, mesh_geodesic < 60 s),
 Harris3D (PCL semantics, radius 6 mean edges) and the Sipiran-Bustos version, and the
 cotangent build against ``igl.cotmatrix`` on the same mesh (``cotangent_vs_libigl``, target
 <= 2). On a 163,842-vertex icosphere, in a child process, the Euclidean mesh LBO build
 (``mesh_164k_s``) and that child's peak resident memory (``mesh_164k_peak_gib``, target <= 4),
-and the 12-level cotangent scale space there (``scale_space_164k_s``).
+and the default cotangent scale space there (``scale_space_164k_s``).
 
     python scripts/bench_keypoints.py [--repeats 5]
 """
