@@ -2,7 +2,8 @@
 
 On the Stanford bunny (pymeshlab wheel; else a 40,962-vertex noisy icosphere) it times, per
 operator, ``laplacian`` + the default scale space (object units, 14 levels on the bunny; warm-started
-CG) + DoG keypoints (``<kind>_pipeline_s``, targets: cotangent and umbrella < 1 s, mesh < 5 s, mesh_geodesic < 60 s),
+CG) + DoG keypoints (``<kind>_pipeline_s``, targets: cotangent and umbrella < 1 s, mesh < 5 s, mesh_geodesic < 60 s;
+the mesh pipeline on the seed's ladder, 4 octaves from one edge, and the ratio of the two),
 Harris3D (PCL semantics, radius 6 mean edges) and the Sipiran-Bustos version, and the
 cotangent build against ``igl.cotmatrix`` on the same mesh (``cotangent_vs_libigl``, target
 <= 2). On a 163,842-vertex icosphere, in a child process, the Euclidean mesh LBO build
@@ -54,9 +55,9 @@ def test_mesh() -> tuple[str, np.ndarray, np.ndarray]:
     return name, v, f
 
 
-def pipeline(v, f, kind: str) -> int:
+def pipeline(v, f, kind: str, ladder: ScaleSpaceConfig = ScaleSpaceConfig()) -> int:
     stiffness, mass = laplacian(v, f, kind)
-    times = ScaleSpaceConfig().times(mean_edge_length(v, f), surface_radius(v, f))
+    times = ladder.times(mean_edge_length(v, f), surface_radius(v, f))
     space = build_scale_space(stiffness, mass, mean_curvature(v, f), times)
     return len(dog_extrema(space, f)[0])
 
@@ -85,6 +86,9 @@ def main() -> None:
     out = {"mesh": name, "vertices": len(v)}
     for kind in KINDS:
         out[f"{kind}_pipeline_s"] = round(best_of(lambda kind=kind: pipeline(v, f, kind), 1 if "mesh" in kind else args.repeats), 3)
+    seed_ladder = best_of(lambda: pipeline(v, f, "mesh", ScaleSpaceConfig(octaves=4)), 1)
+    out.update(mesh_seed_ladder_pipeline_s=round(seed_ladder, 3),
+               mesh_ladder_vs_seed_ladder=round(out["mesh_pipeline_s"] / seed_ladder, 2))
     edge = mean_edge_length(v, f)
     out["harris3d_s"] = round(best_of(lambda: harris3d(v, f, 6 * edge), args.repeats), 3)
     out["harris3d_mesh_s"] = round(best_of(lambda: harris3d_mesh(v, f), args.repeats), 3)
