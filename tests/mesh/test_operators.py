@@ -18,7 +18,7 @@ def icosphere():
     return np.asarray(m.vertices), np.asarray(m.faces)
 
 
-@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("kind", [k for k in KINDS if k != "mesh_geodesic"])  # on a sphere it is `mesh` (tested below)
 def test_unit_sphere_spectrum_within_2_percent(icosphere, kind):
     stiffness, mass = laplacian(*icosphere, kind)
     values = np.sort(eigsh(stiffness, k=9, M=mass, sigma=-1e-3, which="LM")[0])
