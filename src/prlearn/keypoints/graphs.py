@@ -4,7 +4,7 @@ A keypoint graph has the keypoints' positions and scales as vertex values and th
 Euclidean distances as edge values, so it does not depend on the object frame. Matching a
 measured set against a catalog follows star-tracker and LIDAR-reflector identification:
 
-1. Invariant features. Every triangle of (up to ``max_points``, default 50) keypoints gives its sorted
+1. Invariant features. Every triangle of (up to ``max_points``) keypoints gives its sorted
    side lengths and the scales of its vertices, ordered by the opposite side. These six
    numbers are invariant to rotation and translation.
 2. Voting. Tolerances are fractions of each catalog graph's size s (the RMS distance of its
@@ -16,9 +16,8 @@ measured set against a catalog follows star-tracker and LIDAR-reflector identifi
 3. Consistency. For the graphs with the most votes, up to ``hypotheses`` proposals are
    turned into a rigid motion (Kabsch fit on the three pairs). The proposal that brings the
    most catalog keypoints within ``distance_tol`` x s of a measured one of the same scale
-   (within ``scale_tol`` x s; paired one-to-one,
-   by the assignment of least total distance) wins, and its motion is fitted again on all
-   its inlier pairs.
+   (within ``scale_tol`` x s), paired one-to-one by the assignment of least total distance,
+   wins, and its motion is fitted again on all its inlier pairs.
 
 The score is that inlier count over min(measured, catalog) size. Below ``min_score``, with
 fewer than ``min_inliers`` consistent pairs (three pairs always fit a rigid motion exactly,

@@ -99,7 +99,11 @@ class ScaleSpaceConfig:
 
 @dataclass(frozen=True)
 class ScaleSpace:
-    """Diffused signals ``levels`` [N + 1, V] at times ``times`` [N + 1]; ``sigmas`` = sqrt(2 t) (lengths)."""
+    """Diffused signals ``levels`` [N + 1, V] at times ``times`` [N + 1]; ``sigmas`` = sqrt(2 t) (lengths).
+
+    ``iterations`` holds the CG iterations of each level (0 with ``solver="lu"``, -1 where CG
+    did not converge and the level was solved by sparse LU).
+    """
 
     levels: np.ndarray
     times: np.ndarray
