@@ -20,7 +20,7 @@ import importlib.util
 
 import numpy as np
 
-from prlearn.errors import require
+from prlearn.errors import PrlearnError, require
 from prlearn.mesh.clean import check_arrays, clean_mesh
 from prlearn.mesh.operators import mean_edge_length
 
@@ -34,7 +34,10 @@ def remeshing_available() -> bool:
 
 def _meshset(*meshes):
     require(remeshing_available(), MISSING)
-    import pymeshlab
+    try:
+        import pymeshlab
+    except (ImportError, OSError) as exc:  # installed, but a system library it needs (libGL) is missing
+        raise PrlearnError(f"remeshing: pymeshlab does not load ({exc}); on Debian/Ubuntu: apt-get install libgl1") from None
 
     ms = pymeshlab.MeshSet()
     for v, f in meshes:
