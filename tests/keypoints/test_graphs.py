@@ -54,6 +54,7 @@ def test_every_catalog_object_is_identified_from_its_own_keypoints_under_rigid_m
 
 def test_graphs_match_across_an_independent_triangulation(catalog):
     """Another triangulation of the surface (MeshLab isotropic remeshing) at half the density, moved rigidly."""
+    from prlearn.mesh import surface_radius
     from prlearn.mesh.remesh import hausdorff_distance, isotropic_remesh
 
     _, index = catalog
@@ -61,8 +62,8 @@ def test_graphs_match_across_an_independent_triangulation(catalog):
     rng = np.random.default_rng(2)
     for name, mesh in meshes.items():  # a spacecraft of sharp-edged parts and a rough asteroid
         v, f = isotropic_remesh(mesh.vertices, mesh.faces, resolution=0.5)
-        assert len(v) < 0.6 * len(mesh.vertices) and hausdorff_distance((mesh.vertices, mesh.faces), (v, f)) < 0.05 * (
-            np.linalg.norm(mesh.vertices - mesh.vertices.mean(0), axis=1).max())
+        assert len(v) < 0.6 * len(mesh.vertices)
+        assert hausdorff_distance((mesh.vertices, mesh.faces), (v, f)) < 0.05 * surface_radius(mesh.vertices, mesh.faces)
         result = index.match(graph_from_mesh("x", v @ random_rotations(rng, 1)[0].T + 10.0, f))
         assert result.name == name, (name, result.name, result.score)
 

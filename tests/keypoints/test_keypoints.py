@@ -60,6 +60,22 @@ def test_cg_that_does_not_converge_falls_back_to_lu(sphere, monkeypatch, caplog)
                                atol=1e-8)
 
 
+def test_a_stiffness_without_a_stored_diagonal_entry_diffuses_the_same(sphere):
+    """M + dt L is written into L's pattern when L stores its whole diagonal, and added as matrices when not."""
+    from scipy import sparse
+
+    stiffness, mass = laplacian(*sphere, "cotangent")
+    stored = sparse.csr_matrix(stiffness, copy=True)
+    stored[0, 0] = 0.0  # an explicit zero: still stored
+    missing = stored.copy()
+    missing.eliminate_zeros()  # the same matrix with that entry left out of storage
+    assert stored.nnz == missing.nnz + 1
+    signal = np.random.default_rng(3).normal(size=len(sphere[0]))
+    times = ScaleSpaceConfig().times(mean_edge_length(*sphere), 1.0)
+    np.testing.assert_allclose(build_scale_space(missing, mass, signal, times, "lu").levels,
+                               build_scale_space(stored, mass, signal, times, "lu").levels, atol=1e-10)
+
+
 def test_object_ladder_spans_the_object_and_is_shared_across_resolutions():
     config = ScaleSpaceConfig()
     coarse, fine = config.sigmas(mean_edge=0.04, radius=2.0), config.sigmas(mean_edge=0.01, radius=2.0)

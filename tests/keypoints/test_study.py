@@ -33,10 +33,10 @@ def test_zero_noise_repeats_every_detector_exactly(rows):
 
 def test_noise_lowers_repeatability_and_the_mesh_lbo_repeats_best(rows):
     table = {(t["detector"], t["experiment"], t["level"]): t for t in median_table(rows)}
-    for detector in ("dog_cotangent", "dog_mesh", "harris3d_mesh"):
-        for experiment, level in (("signal", 0.5), ("vertex", 0.2)):
-            if (detector, experiment, level) in table:
-                assert table[detector, experiment, level]["median_relative"] < 0.9, (detector, experiment)
+    noisy = [("dog_cotangent", "signal", 0.5), ("dog_cotangent", "vertex", 0.2), ("dog_mesh", "signal", 0.5),
+             ("dog_mesh", "vertex", 0.2), ("harris3d_mesh", "vertex", 0.2)]  # Harris3D ignores the signal
+    for key in noisy:
+        assert table[key]["median_relative"] < 0.9, key
     for experiment, level in (("signal", 0.5), ("vertex", 0.2)):  # the seed's ranking of the DoG operators
         assert (table["dog_mesh", experiment, level]["median_relative"]
                 > table["dog_cotangent", experiment, level]["median_relative"] + 0.2), experiment

@@ -1,8 +1,9 @@
 """Silhouettes of a catalog object from the renderer: known attitudes, the object on the boresight.
 
 The silhouette is the renderer's per-pixel coverage (the fraction of pixel samples that hit
-the object), kept as a fraction for sub-pixel carving: the whole silhouette, lit or not. A threshold on the stored image
-would miss the unlit part at non-zero phase angle, so it is not used for carving here.
+the object), kept as a fraction for sub-pixel carving: the whole silhouette, lit or not. A
+threshold on the stored image would miss the unlit part at non-zero phase angle, so it is
+not used for carving here.
 Views: ``n`` Haar-random attitudes (seeded), the object at the range where its bounding
 sphere spans ``extent_px``; the camera is the dataset camera scaled so the frame is
 ``frame_margin`` x the extent.
