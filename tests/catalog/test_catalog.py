@@ -4,6 +4,7 @@ import trimesh
 
 from prlearn.catalog import BUILTIN_NAMES, load_catalog, select_objects
 from prlearn.catalog.descriptor import d2_descriptor
+from prlearn.catalog.user_mesh import span
 from prlearn.errors import PrlearnError
 
 
@@ -79,10 +80,10 @@ def test_user_catalog_extends_and_replaces(tmp_path):
     trimesh.creation.icosphere(radius=3.0).export(tmp_path / "ball.ply")
     path = _write_yaml(tmp_path, "objects:\n"
                        "  - {name: bennu, kind: asteroid, mesh: ball.ply}\n"
-                       "  - {name: cubesat, kind: satellite, mesh: box.stl, material: white_paint, size_m: 0.3}\n")
+                       "  - {name: cubesat, kind: satellite, mesh: box.stl, material: white_paint, span_m: 0.3}\n")
     cat = load_catalog(path)
     assert len(cat) == 15 and cat[-1].name == "cubesat" and cat[-1].label == 14
-    np.testing.assert_allclose(cat[-1].mesh.extents.max(), 0.3)
+    np.testing.assert_allclose(span(cat[-1].mesh.vertices), 0.3)
     bennu = next(o for o in cat if o.name == "bennu")
     np.testing.assert_allclose(bennu.bounding_radius_m, 3.0, rtol=1e-6)
     alone = load_catalog(_write_yaml(tmp_path, "include_builtin: false\nobjects:\n"

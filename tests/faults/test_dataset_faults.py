@@ -80,8 +80,8 @@ def test_a_malformed_catalog_file_is_a_one_line_error(tmp_path, doc, message):
 
 @pytest.mark.parametrize("size", ["abc", 0, -1.0, float("nan"), float("inf"), True, [1.0]], ids=repr)
 def test_a_bad_size_is_a_one_line_error(tmp_path, size):
-    with pytest.raises(PrlearnError, match=r"objects\[0\] \(rock\)\.size_m: must be a positive number"):
-        load_catalog(_catalog(tmp_path, size_m=size))
+    with pytest.raises(PrlearnError, match=r"objects\[0\] \(rock\)\.span_m: (must be a positive|a length is)"):
+        load_catalog(_catalog(tmp_path, span_m=size))
 
 
 def test_an_unknown_material_fails_before_the_lock_so_the_corrected_catalog_renders(tiny_spec, tmp_path):

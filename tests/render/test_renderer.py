@@ -82,3 +82,37 @@ def test_subset_renders_bit_identically(variant, fast_spp):
     alone = render(views[1:2]).radiance
     np.testing.assert_array_equal(all_three[1], alone[0])
     np.testing.assert_array_equal(all_three, render(views).radiance)
+
+
+@pytest.mark.parametrize("material", ["regolith", "lambert"])
+def test_an_inside_out_surface_renders_black_one_sided_and_like_the_sphere_two_sided(variant, fast_spp, material):
+    """One-sided BSDFs see nothing of a sphere with inward normals; ``two_sided`` renders it as the outward one."""
+    import dataclasses
+
+    d = CAM.range_for_extent(1.0, 16.0)
+    views = _views([0.0, 0.0, d], [0.5, 0.0, -np.sqrt(0.75)])
+    outward = sphere_object(material, subdivisions=3)
+    mesh = outward.mesh.copy()
+    mesh.invert()
+    inward = dataclasses.replace(outward, mesh=mesh)
+    reference = _renderer(variant, outward, fast_spp)(views)
+    assert _renderer(variant, inward, fast_spp)(views).radiance.max() == 0.0
+    two_sided = _renderer(variant, dataclasses.replace(inward, two_sided=True), fast_spp)(views)
+    np.testing.assert_allclose(two_sided.radiance.sum(), reference.radiance.sum(), rtol=1e-4)
+    np.testing.assert_allclose(two_sided.coverage, reference.coverage)
+
+
+def test_reference_coverage_counts_either_side_of_a_face(variant):
+    """The reference renderer's coverage is the same for an outward and an inside-out two-sided sphere."""
+    import dataclasses
+
+    d = CAM.range_for_extent(1.0, 12.0)
+    views = _views([0.0, 0.0, d], [0.0, 0.0, -1.0])
+    use_variant(variant)
+    outward = sphere_object("lambert", subdivisions=3)
+    mesh = outward.mesh.copy()
+    mesh.invert()
+    inward = dataclasses.replace(outward, mesh=mesh, two_sided=True)
+    a, b = (ReferenceRenderer(o, CAM, 16).render(views).coverage for o in (outward, inward))
+    np.testing.assert_allclose(a, b, atol=1e-6)
+    assert 0.9 * np.pi * 36 < a.sum() < 1.1 * np.pi * 36  # a disc of 6 px radius

@@ -7,6 +7,7 @@ per-face material index and the material names it indexes.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import hashlib
 import zlib
@@ -23,11 +24,11 @@ from prlearn.catalog.novel import NOVEL_ASTEROIDS, NOVEL_SATELLITES
 from prlearn.catalog.outliers import OUTLIER_NAMES, outlier_object
 from prlearn.catalog.parts import assemble
 from prlearn.catalog.satellites import SATELLITES
+from prlearn.catalog.user_mesh import ENTRY_KEYS, UserMesh, load_user_mesh
 from prlearn.errors import PrlearnError, first_line, require
 from prlearn.files import check_name
 
 KINDS = ("satellite", "asteroid")
-DEFAULT_MATERIAL = {"satellite": "white_paint", "asteroid": "regolith"}
 #: Seed of the built-in asteroids' noise and craters; changing it changes the catalog.
 CATALOG_SEED = 20190528
 
@@ -42,6 +43,8 @@ class CatalogObject:
     mesh: trimesh.Trimesh
     face_material: np.ndarray = field(repr=False)
     material_names: tuple[str, ...] = ()
+    #: Render both sides of every face: an open surface, whose outside is not known (user meshes).
+    two_sided: bool = False
 
     @functools.cached_property
     def bounding_radius_m(self) -> float:
@@ -68,7 +71,8 @@ class CatalogObject:
         rounding makes last-bit float differences between library versions change it only for
         a vertex coordinate that sits on a rounding boundary.
         """
-        digest = hashlib.sha256(f"{self.kind}|{'|'.join(self.material_names)}".encode())
+        sides = "|two_sided" if self.two_sided else ""  # absent for one-sided objects: built-ins keep their prints
+        digest = hashlib.sha256(f"{self.kind}|{'|'.join(self.material_names)}{sides}".encode())
         for array in (np.rint(np.asarray(self.mesh.vertices) * 1e6).astype(np.int64),
                       np.asarray(self.mesh.faces, dtype=np.int64), np.asarray(self.face_material, dtype=np.int64)):
             digest.update(np.ascontiguousarray(array).tobytes())
@@ -121,43 +125,18 @@ def builtin_objects(names: tuple[str, ...] = BUILTIN_NAMES) -> list[CatalogObjec
     return objects
 
 
-def _load_user_mesh(path: Path, entry: str) -> trimesh.Trimesh:
-    require(path.is_file(), f"{entry}.mesh: file not found: {path}")
-    try:
-        loaded = trimesh.load(path, force="mesh", process=False)  # keep NaNs visible to the check
-    except Exception as exc:  # trimesh raises many types for unreadable files
-        raise PrlearnError(f"{entry}.mesh: cannot read {path}: {exc}".splitlines()[0]) from None
-    require(isinstance(loaded, trimesh.Trimesh) and len(loaded.faces) > 0,
-            f"{entry}.mesh: no triangles in {path}")
-    require(np.isfinite(loaded.vertices).all(), f"{entry}.mesh: NaN or infinite vertices in {path}")
-    return loaded
-
-
-def _centre(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
-    """Move the origin to the centre of mass: the volume centroid if watertight, else the area centroid."""
-    centre = mesh.center_mass if mesh.is_watertight else (
-        (mesh.triangles_center * mesh.area_faces[:, None]).sum(0) / mesh.area_faces.sum())
-    mesh.apply_translation(-centre)
-    return mesh
-
-
-def _user_object(raw: dict, index: int, base: Path) -> tuple[str, str, trimesh.Trimesh, str]:
+def _user_object(raw: dict, index: int, base: Path) -> tuple[str, str, UserMesh]:
     entry = f"objects[{index}]"
     require(isinstance(raw, dict), f"{entry}: must be a mapping with name, kind and mesh")
-    for key in ("name", "kind", "mesh"):
+    for key in ("name", "kind"):
         require(key in raw, f"{entry}.{key}: missing")
-    unknown = set(raw) - {"name", "kind", "mesh", "material", "size_m"}
-    require(not unknown, f"{entry}: unknown keys {sorted(unknown)}")
+    require("mesh" in raw or "parts" in raw, f"{entry}.mesh: missing (or parts: a file per part)")
+    unknown = sorted(set(raw) - {"name", "kind", "size_m", *ENTRY_KEYS})
+    require(not unknown, f"{entry}: unknown keys {unknown}; known: {['name', 'kind', *ENTRY_KEYS]}")
     name, kind = check_name(raw["name"], f"{entry}.name", "object name"), str(raw["kind"])
     entry = f"objects[{index}] ({name})"
     require(kind in KINDS, f"{entry}.kind: must be one of {KINDS}, got {kind!r}")
-    mesh = _centre(_load_user_mesh((base / str(raw["mesh"])).resolve(), entry))
-    if "size_m" in raw:
-        size = raw["size_m"]
-        require(isinstance(size, (int, float)) and not isinstance(size, bool) and np.isfinite(size) and size > 0,
-                f"{entry}.size_m: must be a positive number of metres, got {size!r}")
-        mesh.apply_scale(float(size) / float(mesh.extents.max()))
-    return name, kind, mesh, str(raw.get("material", DEFAULT_MATERIAL[kind]))
+    return name, kind, load_user_mesh(raw, kind, entry, base)
 
 
 #: The top-level keys of a catalog YAML.
@@ -185,11 +164,11 @@ def load_catalog(path: str | Path | None = None) -> list[CatalogObject]:
     :mod:`prlearn.catalog.outliers`), or those of a user catalog YAML.
 
     A YAML has a top-level ``objects:`` list of entries with ``name``, ``kind``
-    (satellite/asteroid), ``mesh`` (any format trimesh reads, relative to the YAML) and
-    optionally ``material`` (see ``prlearn.render.materials``) and ``size_m`` (largest
-    bounding-box dimension in metres, the mesh is rescaled to it). ``include_builtin:
-    true`` (the default) keeps the built-ins: an entry with a built-in's name replaces it,
-    others are appended. Labels are positions in the resulting list.
+    (satellite/asteroid) and the mesh keys of :mod:`prlearn.catalog.user_mesh`: ``mesh``
+    (relative to the YAML) or ``parts``, one size (``units``, ``span_m`` or ``diameter_m``)
+    and ``material`` (a name, or one per part). ``include_builtin: true`` (the default)
+    keeps the built-ins: an entry with a built-in's name replaces it, others are appended.
+    Labels are positions in the resulting list.
     """
     if path is None:
         return builtin_objects()
@@ -201,17 +180,16 @@ def load_catalog(path: str | Path | None = None) -> list[CatalogObject]:
     names = [o.name for o in objects]
     seen = set()
     for i, raw in enumerate(doc["objects"]):
-        name, kind, mesh, material = _user_object(raw, i, path.parent)
+        name, kind, user = _user_object(raw, i, path.parent)
         require(name not in seen, f"objects[{i}].name: duplicate name {name!r} in {path}")
         seen.add(name)
-        obj = CatalogObject(name, kind, 0, mesh, np.zeros(len(mesh.faces), dtype=np.int32), (material,))
+        obj = CatalogObject(name, kind, 0, user.mesh, user.face_material, user.material_names, user.two_sided)
         if name in names:
             objects[names.index(name)] = obj
         else:
             objects.append(obj)
             names.append(name)
-    return [CatalogObject(o.name, o.kind, i, o.mesh, o.face_material, o.material_names)
-            for i, o in enumerate(objects)]
+    return [dataclasses.replace(o, label=i) for i, o in enumerate(objects)]
 
 
 def select_objects(catalog: list[CatalogObject], names: list[str] | None) -> list[CatalogObject]:

@@ -8,7 +8,7 @@ black, white paint and dish surfaces diffuse.
 
 from __future__ import annotations
 
-from prlearn.errors import require
+from prlearn.catalog.materials import MATERIAL_NAMES, check_material
 
 MATERIALS: dict[str, dict] = {
     "mli_foil": {"type": "roughconductor", "material": "Au", "distribution": "ggx", "alpha": 0.35},
@@ -24,7 +24,9 @@ MATERIALS: dict[str, dict] = {
 }
 
 
+assert tuple(MATERIALS) == MATERIAL_NAMES, "every catalog material name renders as exactly one BSDF"
+
+
 def bsdf_dict(material: str) -> dict:
     """Mitsuba dict of the BSDF for a catalog material name."""
-    require(material in MATERIALS, f"material: unknown {material!r}; known: {sorted(MATERIALS)}")
-    return dict(MATERIALS[material])
+    return dict(MATERIALS[check_material(material, "material")])

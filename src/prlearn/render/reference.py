@@ -35,5 +35,6 @@ class ReferenceRenderer:
         if self.coverage_scene is None:
             coverage = np.zeros_like(radiance)
         else:
-            coverage = np.stack([self._render(self.coverage_scene, views, i) for i in range(len(views))])
+            background = np.stack([self._render(self.coverage_scene, views, i) for i in range(len(views))])
+            coverage = np.clip(1.0 - background, 0.0, 1.0)
         return RenderedViews(radiance, coverage)

@@ -20,16 +20,15 @@ OPENCV_TO_MITSUBA = np.diag([-1.0, -1.0, 1.0])
 
 
 def mitsuba_mesh(name: str, vertices: np.ndarray, faces: np.ndarray, material: str,
-                 emitter: bool = False) -> mi.Mesh:
+                 two_sided: bool = False) -> mi.Mesh:
     """A Mitsuba mesh from vertex [V, 3] and face [F, 3] arrays, with the BSDF of ``material``.
 
-    With ``emitter`` the mesh also emits unit radiance, so that a ``direct`` render of it
-    measures per-pixel coverage (the fraction of pixel samples that hit the object).
+    Mitsuba's BSDFs reflect on the side the face normal points to; ``two_sided`` wraps the
+    BSDF in ``twosided``, for an open surface whose outside is not known.
     """
     props = mi.Properties()
-    props["bsdf"] = mi.load_dict(bsdf_dict("black" if emitter else material))
-    if emitter:
-        props["emitter"] = mi.load_dict({"type": "area", "radiance": 1.0})
+    bsdf = bsdf_dict(material)
+    props["bsdf"] = mi.load_dict({"type": "twosided", "bsdf": bsdf} if two_sided else bsdf)
     mesh = mi.Mesh(name, len(vertices), len(faces), props=props, has_vertex_normals=False,
                    has_vertex_texcoords=False)
     params = mi.traverse(mesh)
@@ -40,9 +39,10 @@ def mitsuba_mesh(name: str, vertices: np.ndarray, faces: np.ndarray, material: s
     return mesh
 
 
-def object_shapes(obj: CatalogObject, emitter: bool = False) -> dict:
-    """Scene-dict entries, one Mitsuba mesh per material of ``obj``."""
-    return {f"{obj.name}_{material}": mitsuba_mesh(f"{obj.name}_{material}", m.vertices, m.faces, material, emitter)
+def object_shapes(obj: CatalogObject, coverage: bool = False) -> dict:
+    """Scene-dict entries, one Mitsuba mesh per material of ``obj`` (all ``black`` for ``coverage``)."""
+    return {f"{obj.name}_{material}": mitsuba_mesh(f"{obj.name}_{material}", m.vertices, m.faces,
+                                                   "black" if coverage else material, obj.two_sided)
             for material, m in obj.submeshes().items()}
 
 
@@ -64,8 +64,10 @@ def reference_scene(obj: CatalogObject, camera: PinholeCamera, spp: int, coverag
 
     Views are set with :func:`set_reference_view`. The box reconstruction filter keeps the
     LLVM variant bit-reproducible (Gaussian splatting uses atomic adds). With ``coverage``
-    the object glows with unit radiance, so the image is its per-pixel coverage.
+    the object is black before a uniform unit background, so the image is one minus its
+    per-pixel coverage (either side of a face occludes, unlike a one-sided area emitter).
     """
+    background = {"background": {"type": "constant", "radiance": 1.0}} if coverage else {}
     return mi.load_dict({
         "type": "scene",
         "integrator": {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0},
@@ -80,7 +82,8 @@ def reference_scene(obj: CatalogObject, camera: PinholeCamera, spp: int, coverag
                      "rfilter": {"type": "box"}, "pixel_format": "rgb"},
         },
         "sun": {"type": "directional", "direction": [0.0, 0.0, -1.0], "irradiance": 1.0},
-        **object_shapes(obj, emitter=coverage),
+        **background,
+        **object_shapes(obj, coverage),
     })
 
 
