@@ -3,6 +3,7 @@
 defaults:
   - paths: default
   - hydra: default
+  - catalog: builtin   # catalog.path=FILE: a user catalog YAML (prlearn.catalog.user_mesh)
   - recognition_defaults       # recognition: the dataclass defaults (prlearn.tasks.recognition)
   - _self_
 

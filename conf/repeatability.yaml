@@ -3,6 +3,7 @@
 defaults:
   - paths: default
   - hydra: default
+  - catalog: builtin   # catalog.path=FILE: a user catalog YAML (prlearn.catalog.user_mesh)
   - repeatability_defaults       # study, picture: the dataclass defaults (prlearn.tasks.repeatability)
   - _self_
 

@@ -3,6 +3,7 @@
 defaults:
   - paths: default
   - hydra: default
+  - catalog: builtin   # catalog.path=FILE: a user catalog YAML (prlearn.catalog.user_mesh)
   - sfs_defaults       # sfs: the dataclass defaults (prlearn.tasks.sfs)
   - _self_
 

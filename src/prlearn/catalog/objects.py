@@ -192,11 +192,12 @@ def load_catalog(path: str | Path | None = None) -> list[CatalogObject]:
     return [dataclasses.replace(o, label=i) for i, o in enumerate(objects)]
 
 
-def select_objects(catalog: list[CatalogObject], names: list[str] | None) -> list[CatalogObject]:
-    """The catalog objects named in ``names`` (all when None or empty); unknown names are an error."""
+def select_objects(catalog: list[CatalogObject], names: list[str] | None,
+                   field: str = "dataset.objects") -> list[CatalogObject]:
+    """The catalog objects named in ``names`` (all when None or empty); unknown names are an error naming ``field``."""
     if not names:
         return catalog
     known = {o.name: o for o in catalog}
     unknown = [n for n in names if n not in known]
-    require(not unknown, f"dataset.objects: unknown object(s) {unknown}; known: {sorted(known)}")
+    require(not unknown, f"{field}: unknown object(s) {unknown}; known: {sorted(known)}")
     return [known[n] for n in names]

@@ -27,6 +27,8 @@ local maxima over the 1-ring are ranked and the top ``fraction`` of the vertex c
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -35,8 +37,41 @@ from prlearn.keypoints.keypoint_set import Keypoints
 from prlearn.keypoints.neighbourhoods import radius_neighbours, ring_adjacency, row_max
 from prlearn.mesh.clean import check_arrays
 from prlearn.mesh.curvature import vertex_normals
+from prlearn.mesh.operators import mean_edge_length, surface_radius
 
 METHODS = ("harris", "noble", "lowe", "tomasi", "curvature")
+#: Default Harris3D radius as a fraction of the surface radius (``prlearn.mesh.surface_radius``): on the DEOS-like
+#: mock-up (R = 0.90 m) 3.6 cm, near the seed's 3.5 cm; an absolute ``radius`` overrides it.
+RADIUS_FRACTION = 0.04
+#: The default radius is at least this many mean edges: PCA normals need a few vertices in each neighbourhood.
+MIN_RADIUS_EDGES = 2.0
+#: Neighbour pairs a radius may give (about 50 bytes each in the sparse neighbourhood): past this the radius is
+#: far too large for the mesh's resolution, and the error says so before memory runs out.
+MAX_NEIGHBOUR_PAIRS = 50_000_000
+
+log = logging.getLogger(__name__)
+
+
+def harris_radius(vertices: np.ndarray, faces: np.ndarray, radius: float | None = None,
+                  radius_fraction: float = RADIUS_FRACTION) -> float:
+    """The Harris3D radius: ``radius`` (a length) when given, else ``radius_fraction`` x the surface radius
+    or ``MIN_RADIUS_EDGES`` mean edges, whichever is larger.
+
+    A radius whose neighbourhoods would exceed ``MAX_NEIGHBOUR_PAIRS`` (estimated from 256
+    vertices) is a one-line error naming the radius, the object's size and its mean edge.
+    """
+    if radius is None:
+        require(radius_fraction > 0, f"radius_fraction: must be > 0, got {radius_fraction}")
+        radius = max(radius_fraction * surface_radius(vertices, faces),
+                     MIN_RADIUS_EDGES * mean_edge_length(vertices, faces))
+    require(radius > 0, f"radius: must be a positive length, got {radius}")
+    sample = np.random.default_rng(0).choice(len(vertices), min(256, len(vertices)), replace=False)
+    per_vertex = np.mean([len(n) for n in cKDTree(vertices).query_ball_point(vertices[sample], radius)])
+    require(per_vertex * len(vertices) <= MAX_NEIGHBOUR_PAIRS,
+            f"radius: {radius:.4g} gives about {per_vertex:.0f} neighbours per vertex ({len(vertices)} vertices, "
+            f"surface radius {surface_radius(vertices, faces):.4g}, mean edge {mean_edge_length(vertices, faces):.3g}):"
+            f" too large for this mesh; give a few mean edges, or a radius_fraction (default {RADIUS_FRACTION})")
+    return float(radius)
 
 
 def _neighbourhood_means(neighbours, values: np.ndarray) -> np.ndarray:
@@ -90,11 +125,17 @@ def refine_corners(points: np.ndarray, normals: np.ndarray, starts: np.ndarray, 
     return out
 
 
-def harris3d(vertices, faces, radius: float, threshold: float = 1e-6, method: str = "harris",
-             normals: str = "pca", nonmax: bool = True, refine: bool = True) -> Keypoints:
-    """Harris3D keypoints with PCL ``HarrisKeypoint3D`` semantics (module docstring); ``radius`` is a length."""
+def harris3d(vertices, faces, radius: float | None = None, threshold: float = 1e-6, method: str = "harris",
+             normals: str = "pca", nonmax: bool = True, refine: bool = True,
+             radius_fraction: float = RADIUS_FRACTION) -> Keypoints:
+    """Harris3D keypoints with PCL ``HarrisKeypoint3D`` semantics (module docstring).
+
+    ``radius`` is a length in the mesh's units; without it, ``radius_fraction`` x the
+    surface radius (:func:`harris_radius`). No keypoint at all is logged as a warning with
+    the radius in mean edges, the usual cause being a radius of about one edge or less.
+    """
     v, f = check_arrays(vertices, faces)
-    require(radius > 0, f"radius: must be a positive length, got {radius}")
+    radius = harris_radius(v, f, radius, radius_fraction)
     require(method in METHODS, f"method: must be one of {METHODS}, got {method!r}")
     require(normals in ("pca", "mesh"), f"normals: must be 'pca' or 'mesh', got {normals!r}")
     neighbours = radius_neighbours(v, radius)
@@ -106,6 +147,9 @@ def harris3d(vertices, faces, radius: float, threshold: float = 1e-6, method: st
     if nonmax:
         keep &= response >= row_max(neighbours, response)
     idx = np.flatnonzero(keep)
+    if not len(idx):
+        log.warning("harris3d: no keypoint: radius %.4g is %.2g mean edges, the largest response %.3g is below the "
+                    "threshold %.3g", radius, radius / mean_edge_length(v, f), float(response.max()), threshold)
     positions = v[idx]
     if refine and len(idx):
         positions = refine_corners(v, n, positions, radius)

@@ -31,7 +31,7 @@ import numpy as np
 import trimesh
 from tqdm import tqdm
 
-from prlearn.catalog import load_catalog
+from prlearn.catalog import CatalogObject, load_catalog
 from prlearn.errors import require
 from prlearn.keypoints.dog import DogConfig, space_keypoints
 from prlearn.keypoints.harris import harris3d, harris3d_mesh
@@ -94,9 +94,10 @@ def unavailable_meshes(config: RepeatabilityConfig) -> dict[str, str]:
     return {"bunny": BUNNY_MISSING} if "bunny" in config.meshes and bunny_path() is None else {}
 
 
-def study_meshes(config: RepeatabilityConfig) -> list[StudyMesh]:
-    """The configured meshes, cleaned; catalog meshes subdivided to edges <= ``max_edge_fraction`` x radius."""
-    catalog = {o.name: o for o in load_catalog()}
+def study_meshes(config: RepeatabilityConfig, catalog: list[CatalogObject] | None = None) -> list[StudyMesh]:
+    """The configured meshes, cleaned; objects of ``catalog`` (the built-ins when None) subdivided to edges
+    <= ``max_edge_fraction`` x radius."""
+    catalog = {o.name: o for o in catalog or load_catalog()}
     out = []
     for name in config.meshes:
         if name == "bunny":
@@ -185,9 +186,10 @@ def study_mesh(mesh: StudyMesh, config: RepeatabilityConfig, rng: np.random.Gene
     return rows
 
 
-def run_repeatability(config: RepeatabilityConfig, progress: bool = True) -> list[dict]:
-    """All result rows (``RESULT_COLUMNS``) of the study."""
-    meshes = study_meshes(config)
+def run_repeatability(config: RepeatabilityConfig, progress: bool = True,
+                      catalog: list[CatalogObject] | None = None) -> list[dict]:
+    """All result rows (``RESULT_COLUMNS``) of the study, on meshes of ``catalog`` (the built-ins when None)."""
+    meshes = study_meshes(config, catalog)
     rng = np.random.default_rng(config.seed)
     rows = []
     with tqdm(total=len(meshes) * len(config.levels) * config.trials, desc="repeatability",

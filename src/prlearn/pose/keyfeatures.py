@@ -23,6 +23,10 @@ from prlearn.pose.target import HEX_HALF_LENGTH, HEX_RADIUS, TargetGeometry
 MODELS = ("manual", "harris3d", "harris3d_manual")
 
 
+#: Seed 001's Harris3D radius on its target (the mock-up's scale); other targets are sized by their own surface.
+SEED_HARRIS_RADIUS_M = 0.035
+
+
 @dataclass(frozen=True)
 class KeyFeatureModel:
     """A named set of 3D points [K, 3] in the target frame (metres)."""
@@ -51,7 +55,7 @@ def manual_model(geometry: TargetGeometry) -> KeyFeatureModel:
                                                 geometry.cone_points]))
 
 
-def harris_model(vertices: np.ndarray, faces: np.ndarray, radius_m: float = 0.035,
+def harris_model(vertices: np.ndarray, faces: np.ndarray, radius_m: float = SEED_HARRIS_RADIUS_M,
                  threshold: float = 1e-6) -> KeyFeatureModel:
     return KeyFeatureModel("harris3d", harris3d(vertices, faces, radius_m, threshold).positions)
 

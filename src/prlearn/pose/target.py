@@ -1,4 +1,6 @@
-"""The pose-tracking target: a procedural mock-up like seed 001's (DEOS-like client), or the user's own mesh.
+"""The pose-tracking target: a procedural mock-up like seed 001's (DEOS-like client).
+
+A user's own target is a catalog object (``target.object``, with ``catalog.path`` for a mesh file).
 
 Seed 001, section 2.2: a hexagonal body with an MLI front face and six solar side panels, a
 nose cone, and a disc in an octagonal frame; a dense STL (42k vertices). Here, in metres,
@@ -16,15 +18,16 @@ Every face is subdivided to edges <= ``max_edge_m`` (default 0.02 m: about 40k v
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import trimesh
 
 from prlearn.catalog import CatalogObject
 from prlearn.catalog.parts import cone, cylinder
-from prlearn.errors import PrlearnError, require
+from prlearn.errors import require
+from prlearn.mesh.operators import surface_radius
 
 HEX_RADIUS, HEX_HALF_LENGTH = 0.55, 0.40
 CONE_RADIUS, CONE_APEX_Z = 0.35, -0.85
@@ -106,14 +109,14 @@ def deos_like_target(max_edge_m: float = 0.02) -> tuple[CatalogObject, TargetGeo
     return CatalogObject("deos_like", "satellite", 0, mesh, material, names), geometry
 
 
-def load_target(path: Path, scale: float = 1.0, material: str = "white_paint") -> CatalogObject:
-    """A user's mesh (any format trimesh reads, e.g. STL in mm with ``scale=0.001``) as the target, one material."""
-    path = Path(path)
-    require(path.is_file(), f"target.path: no such file {path}")
-    try:
-        mesh = trimesh.load(path, force="mesh")
-    except Exception as exc:  # trimesh raises many types for unreadable files
-        raise PrlearnError(f"target.path: cannot read {path}: {exc}") from None
-    require(len(mesh.faces) > 0, f"target.path: {path} has no faces")
-    mesh.apply_scale(scale)
-    return CatalogObject(path.stem, "satellite", 0, mesh, np.zeros(len(mesh.faces), dtype=np.int32), (material,))
+def catalog_target(obj: CatalogObject, max_edge_fraction: float = 0.02) -> CatalogObject:
+    """A catalog object as the target, its faces subdivided to edges <= ``max_edge_fraction`` x its surface radius.
+
+    Harris3D works on the points of the mesh (PCL semantics): a flat face of a coarse mesh has
+    none inside, so the target is made dense first, as the seed's STL was.
+    """
+    require(max_edge_fraction > 0, f"target.max_edge_fraction: must be > 0, got {max_edge_fraction}")
+    max_edge = max_edge_fraction * surface_radius(obj.mesh.vertices, obj.mesh.faces)
+    v, f, material, names = _subdivide([(m, name) for name, m in obj.submeshes().items()], max_edge)
+    return dataclasses.replace(obj, mesh=trimesh.Trimesh(v, f, process=False), face_material=material,
+                               material_names=names)

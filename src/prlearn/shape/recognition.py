@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from prlearn.catalog import load_catalog
+from prlearn.catalog import CatalogObject, load_catalog, select_objects
 from prlearn.errors import require
 from prlearn.files import read_csv
 from prlearn.geometry.rotations import random_rotations
@@ -112,11 +112,15 @@ def _rigid(graph: KeypointGraph, rng) -> tuple[KeypointGraph, np.ndarray]:
     return KeypointGraph("measured", np.vstack([p, extra]), scales), np.flatnonzero(keep)
 
 
-def run_recognition(config: RecognitionConfig, progress: bool = True) -> tuple[list[dict], list[KeypointGraph]]:
-    """Every case x level x trial for every object, and the catalog of graphs (all configured objects)."""
-    catalog_objects = {o.name: o for o in load_catalog()}
-    names = tuple(config.objects) or tuple(catalog_objects)
-    meshes = study_meshes(RepeatabilityConfig(meshes=names, max_edge_fraction=config.edge_fraction))
+def run_recognition(config: RecognitionConfig, progress: bool = True, catalog: list[CatalogObject] | None = None
+                    ) -> tuple[list[dict], list[KeypointGraph]]:
+    """Every case x level x trial for every object of ``catalog`` (the built-ins when None) that ``config`` names,
+    and the catalog of their graphs."""
+    catalog_objects = {o.name: o for o in select_objects(catalog or load_catalog(), list(config.objects),
+                                                         "recognition.objects")}
+    names = tuple(catalog_objects)
+    meshes = study_meshes(RepeatabilityConfig(meshes=names, max_edge_fraction=config.edge_fraction),
+                          list(catalog_objects.values()))
     graphs = [graph_from_mesh(m.name, m.vertices, m.faces) for m in meshes]
     index = GraphCatalog(graphs, MatchConfig())
     rng = np.random.default_rng(config.seed)

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from tqdm import tqdm
 
-from prlearn.catalog import load_catalog
+from prlearn.catalog import CatalogObject, load_catalog, select_objects
 from prlearn.errors import require
 from prlearn.shape.carving import Views, sphere_carving, voxel_hull
 from prlearn.shape.metrics import chamfer_fraction, volumetric_iou
@@ -53,11 +53,9 @@ def reconstruct(views: Views, method: str, max_radius: float, config: SfsConfig)
     return voxel_hull(views, max_radius, config.voxel_resolution)[1]
 
 
-def run_sfs(config: SfsConfig, progress: bool = True) -> list[dict]:
-    """All result rows (``RESULT_COLUMNS``)."""
-    catalog = {o.name: o for o in load_catalog()}
-    unknown = sorted(set(config.objects) - set(catalog))
-    require(not unknown, f"sfs.objects: unknown {unknown}; known: {sorted(catalog)}")
+def run_sfs(config: SfsConfig, progress: bool = True, catalog: list[CatalogObject] | None = None) -> list[dict]:
+    """All result rows (``RESULT_COLUMNS``) for the objects of ``catalog`` (the built-ins when None)."""
+    catalog = {o.name: o for o in select_objects(catalog or load_catalog(), list(config.objects), "sfs.objects")}
     rows = []
     jobs = [(o, e) for o in config.objects for e in config.extent_px]
     for name, extent in tqdm(jobs, desc="shape from silhouette", disable=not progress):

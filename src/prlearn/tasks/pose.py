@@ -4,12 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from prlearn.catalog import CatalogObject, load_catalog, select_objects
 from prlearn.errors import require
+from prlearn.keypoints.harris import harris_radius
 from prlearn.pose.experiment import run_experiment
 from prlearn.pose.features import FeatureConfig
-from prlearn.pose.keyfeatures import MODELS, KeyFeatureModel, build_models
+from prlearn.pose.keyfeatures import MODELS, SEED_HARRIS_RADIUS_M, KeyFeatureModel, build_models
 from prlearn.pose.scenario import TESTS, CameraConfig, ScenarioConfig
-from prlearn.pose.target import deos_like_target, load_target
+from prlearn.pose.target import TargetGeometry, catalog_target, deos_like_target
 from prlearn.pose.tracker import TrackerConfig
 from prlearn.render.variant import resolve_variant
 from prlearn.schema import build, check_types, defaults_of
@@ -19,9 +21,22 @@ from prlearn.tasks import register_defaults
 def _models(names: list, target, geometry, harris: dict) -> list[KeyFeatureModel]:
     builtin = [n for n in names if n in MODELS]
     files = [n for n in names if n not in MODELS]
-    models = build_models(builtin, target.mesh.vertices, target.mesh.faces, geometry, harris["radius_m"],
-                          harris["threshold"]) if builtin else []
+    v, f = target.mesh.vertices, target.mesh.faces
+    radius = harris["radius_m"]
+    if radius is None:  # the seed's radius belongs to the seed's target; any other is sized by its own surface
+        radius = SEED_HARRIS_RADIUS_M if geometry is not None else harris_radius(v, f, None, harris["radius_fraction"])
+    models = build_models(builtin, v, f, geometry, radius, harris["threshold"]) if builtin else []
     return models + [KeyFeatureModel.load(Path(f)) for f in files]
+
+
+def _target(t: dict, catalog_path: str | None) -> tuple[CatalogObject, TargetGeometry | None]:
+    """The mock-up with its construction points, or the catalog object ``target.object`` (built-in or user)."""
+    if t["object"] is None:
+        require(catalog_path is None, f"catalog.path: {catalog_path} is given but target.object is null (the mock-up):"
+                " name the catalog object to track")
+        return deos_like_target(t["max_edge_m"])
+    obj = select_objects(load_catalog(catalog_path), [t["object"]], "target.object")[0]
+    return catalog_target(obj, t["max_edge_fraction"]), None
 
 
 def _check_settings(cfg: dict) -> None:
@@ -30,12 +45,14 @@ def _check_settings(cfg: dict) -> None:
     missing = [m for m in cfg["models"] if m not in MODELS and not Path(m).is_file()]
     require(not missing, f"models: {missing} are neither built-in models {list(MODELS)} nor keypoint files (CSV/PLY)")
     t, harris, render = cfg["target"], cfg["harris"], cfg["render"]
-    check_types(t, {"path": str | None, "scale": float, "max_edge_m": float}, "target.")
-    check_types(harris, {"radius_m": float, "threshold": float}, "harris.")
+    check_types(t, {"object": str | None, "max_edge_m": float, "max_edge_fraction": float}, "target.")
+    check_types(harris, {"radius_m": float | None, "radius_fraction": float, "threshold": float}, "harris.")
     check_types(render, {"spp": int, "variant": str}, "render.")
-    for where, value in (("target.scale", t["scale"]), ("target.max_edge_m", t["max_edge_m"]),
-                         ("harris.radius_m", harris["radius_m"]), ("harris.threshold", harris["threshold"]),
-                         ("render.spp", render["spp"])):
+    lengths = [("harris.radius_m", harris["radius_m"])] if harris["radius_m"] is not None else []
+    for where, value in (("target.max_edge_m", t["max_edge_m"]), ("target.max_edge_fraction", t["max_edge_fraction"]),
+                         *lengths,
+                         ("harris.radius_fraction", harris["radius_fraction"]),
+                         ("harris.threshold", harris["threshold"]), ("render.spp", render["spp"])):
         require(value > 0, f"{where}: must be > 0, got {value}")
     resolve_variant(render["variant"])
 
@@ -49,11 +66,7 @@ def run_pose(cfg: dict, out: Path) -> dict:
     scenarios = [build(ScenarioConfig, {**cfg["scenario"], "test": t}, "scenario") for t in tests]
     tracker = build(TrackerConfig, cfg["tracker"], "tracker")
     features = build(FeatureConfig, cfg["features"], "features")
-    t = cfg["target"]
-    if t["path"] is None:
-        target, geometry = deos_like_target(t["max_edge_m"])
-    else:
-        target, geometry = load_target(Path(t["path"]), t["scale"]), None
+    target, geometry = _target(cfg["target"], cfg["catalog"]["path"])
     models = _models(list(cfg["models"]), target, geometry, cfg["harris"])
     report = run_experiment(target, models, scenarios, camera, out, tracker, features, cfg["render"]["spp"],
                             cfg["render"]["variant"], cfg["progress"])

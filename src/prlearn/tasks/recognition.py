@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from prlearn.catalog import load_catalog
-from prlearn.errors import require
 from prlearn.files import write_csv, write_json
 from prlearn.keypoints.graphs import save_graphs
 from prlearn.schema import build, defaults_of
@@ -16,10 +15,7 @@ from prlearn.tasks import register_defaults
 def run_graph_recognition(cfg: dict, out: Path) -> dict:
     """Recognise the catalog's objects by keypoint graphs in every case of ``cfg['recognition']``."""
     config = build(RecognitionConfig, cfg["recognition"], "recognition")
-    known = {o.name for o in load_catalog()}
-    unknown = sorted(set(config.objects) - known)
-    require(not unknown, f"recognition.objects: unknown {unknown}; known: {sorted(known)}")
-    rows, graphs = run_recognition(config, cfg["progress"])
+    rows, graphs = run_recognition(config, cfg["progress"], load_catalog(cfg["catalog"]["path"]))
     save_graphs(out / "graphs.npz", graphs)  # the catalog of keypoint graphs, reusable with load_graphs
     table = summary(rows, config)
     write_csv(out / "results.csv", rows, RESULT_COLUMNS)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from prlearn.catalog import load_catalog
+from prlearn.catalog import CatalogObject, load_catalog
 from prlearn.errors import require
 from prlearn.files import write_csv, write_json
 from prlearn.keypoints.dog import detect
@@ -57,10 +57,11 @@ def _headline(table: list[dict]) -> list[str]:
     return lines
 
 
-def picture_outputs(study: RepeatabilityConfig, picture: KeypointPictureConfig, out: Path) -> dict:
+def picture_outputs(study: RepeatabilityConfig, picture: KeypointPictureConfig, out: Path,
+                    catalog: list[CatalogObject] | None = None) -> dict:
     """Detect on the picture's mesh and render it; the keypoints also go to ``keypoints.ply``."""
     candidates = (picture.mesh, *(m for m in study.meshes if m != picture.mesh))
-    mesh = study_meshes(replace(study, meshes=candidates))[0]  # the bunny is skipped without pymeshlab
+    mesh = study_meshes(replace(study, meshes=candidates), catalog)[0]  # the bunny is skipped without pymeshlab
     keypoints = detect(mesh.vertices, mesh.faces, picture.operator)
     keypoints.save(out / "keypoints.ply")
     render_keypoints(mesh.vertices, mesh.faces, keypoints.strongest(picture.max_keypoints), out / "keypoints.png",
@@ -70,9 +71,10 @@ def picture_outputs(study: RepeatabilityConfig, picture: KeypointPictureConfig, 
 
 
 def repeatability_outputs(study: RepeatabilityConfig, picture: KeypointPictureConfig, out: Path,
-                          progress: bool = True) -> dict:
-    """Run the study and the picture; write every output into ``out``; return the report."""
-    rows = run_repeatability(study, progress)
+                          progress: bool = True, catalog: list[CatalogObject] | None = None) -> dict:
+    """Run the study and the picture on meshes of ``catalog`` (the built-ins when None); write every output into
+    ``out``; return the report."""
+    rows = run_repeatability(study, progress, catalog)
     write_csv(out / "results.csv", rows, RESULT_COLUMNS)
     tables = {t: median_table(rows, t) for t in ("half_scale", "edges")}
     write_csv(out / "median.csv", tables["half_scale"] + tables["edges"], list(tables["half_scale"][0]))
@@ -82,7 +84,7 @@ def repeatability_outputs(study: RepeatabilityConfig, picture: KeypointPictureCo
                        "Keypoint repeatability, l_d = 2 mean edges (median over meshes and trials)")
     report = {"meshes": sorted({(r["mesh"], r["vertices"]) for r in rows}), "skipped": unavailable_meshes(study),
               "median": tables,
-              "picture": picture_outputs(study, picture, out), "headline": _headline(tables["half_scale"])}
+              "picture": picture_outputs(study, picture, out, catalog), "headline": _headline(tables["half_scale"])}
     write_json(out / "report.json", report)
     return report
 
@@ -92,9 +94,10 @@ def run_repeatability_study(cfg: dict, out: Path) -> dict:
     """``scripts/repeatability.py``: the study and the picture of ``cfg`` into ``out``; returns the report."""
     study = build(RepeatabilityConfig, cfg["study"], "study")
     picture = build(KeypointPictureConfig, cfg["picture"], "picture")
-    known = {o.name for o in load_catalog()} | {"bunny"}
+    catalog = load_catalog(cfg["catalog"]["path"])
+    known = {o.name for o in catalog} | {"bunny"}
     require(picture.mesh in known, f"picture.mesh: unknown mesh {picture.mesh!r}; known: {sorted(known)}")
-    return repeatability_outputs(study, picture, out, cfg["progress"])
+    return repeatability_outputs(study, picture, out, cfg["progress"], catalog)
 
 
 register_defaults("repeatability", {"study": defaults_of(RepeatabilityConfig()),

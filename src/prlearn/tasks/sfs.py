@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from prlearn.catalog import load_catalog
 from prlearn.files import write_csv, write_json
 from prlearn.schema import build, defaults_of
 from prlearn.shape.study import RESULT_COLUMNS, SfsConfig, median_by, run_sfs
@@ -14,7 +15,7 @@ from prlearn.viz.shape import plot_iou_vs_views
 def run_sfs_study(cfg: dict, out: Path) -> dict:
     """Carve every object of ``cfg['sfs']`` from rendered silhouettes; returns the median IoU per case."""
     config = build(SfsConfig, cfg["sfs"], "sfs")
-    rows = run_sfs(config, cfg["progress"])
+    rows = run_sfs(config, cfg["progress"], load_catalog(cfg["catalog"]["path"]))
     write_csv(out / "results.csv", rows, RESULT_COLUMNS)
     plot_iou_vs_views(rows, out / "iou_vs_views.png", median_by)
     medians = {f"{kind} {method} {extent:g}px": dict(zip(*median_by(rows, kind, method, extent)))
