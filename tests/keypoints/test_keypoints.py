@@ -160,6 +160,26 @@ def test_harris3d_finds_the_eight_corners_of_a_cube(cube):
         assert np.all(kp.scales == 0.15)
 
 
+def test_harris3d_default_radius_follows_the_object_not_its_units(cube):
+    """The same cube in metres and in millimetres: the same eight corners, scales in each file's unit."""
+    metres = harris3d(*cube)
+    millimetres = harris3d(cube[0] * 1000.0, cube[1])
+    assert len(metres) == 8
+    np.testing.assert_array_equal(metres.indices, millimetres.indices)
+    np.testing.assert_allclose(millimetres.scales, 1000.0 * metres.scales)
+
+
+def test_harris3d_radius_far_too_large_is_refused_before_the_neighbourhoods_are_built(cube, caplog):
+    import prlearn.keypoints.harris as harris
+
+    fine = trimesh.creation.icosphere(subdivisions=6)  # 40,962 vertices
+    with pytest.raises(PrlearnError, match=r"^radius: 3 gives about 40962 neighbours per vertex .* too large"):
+        harris.harris3d(fine.vertices, fine.faces, radius=3.0)
+    with caplog.at_level("WARNING", logger="prlearn.keypoints.harris"):
+        assert len(harris3d(*cube, radius=1e-3)) == 0
+    assert "harris3d: no keypoint: radius 0.001 is" in caplog.text
+
+
 def test_sipiran_bustos_top_eight_are_the_corners(cube):
     kp = harris3d_mesh(*cube, rings=2, fraction=8 / len(cube[0]))
     corners = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)])
