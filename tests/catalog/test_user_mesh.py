@@ -35,7 +35,8 @@ def test_units_scale_the_file_and_the_origin_moves_to_the_centre_of_mass(tmp_pat
 
 
 @pytest.mark.parametrize("size, expected_span", [("span_m: 520", 520.0), ("span_m: '0.52 km'", 520.0),
-                                                 ("span_m: 566.5 m", 566.5), ("units: km", 500.0), ("units: cm", 0.005)])
+                                                 ("span_m: 566.5 m", 566.5), ("units: km", 500.0), ("units: cm", 0.005),
+                                                 ("units: 170 m", 85.0)])
 def test_a_size_is_a_number_or_a_string_with_a_unit(tmp_path, size, expected_span):
     _ellipsoid_km(tmp_path)
     rock = _catalog(tmp_path, f"{{name: rock, kind: asteroid, mesh: rock.obj, {size}}}")[0]
@@ -62,7 +63,8 @@ def test_a_km_model_without_units_is_loaded_as_metres_with_a_warning(tmp_path, c
 
 @pytest.mark.parametrize("entry, message", [
     ("size_m: 566.5", r"objects\[0\] \(rock\)\.size_m: ambiguous.*span_m"),
-    ("units: miles", r"objects\[0\] \(rock\)\.units: must be one of \['m', 'km', 'cm', 'mm'\]"),
+    ("units: miles", r"objects\[0\] \(rock\)\.units: must be one of \['m', 'km', 'cm', 'mm'\] or the length"),
+    ("units: 3", r"objects\[0\] \(rock\)\.units: must be one of"),
     ("span_m: 566.5 furlongs", r"objects\[0\] \(rock\)\.span_m: a length is a number"),
     ("span_m: -3", r"objects\[0\] \(rock\)\.span_m: must be a positive length"),
     ("span_m: 1.2.3 m", r"objects\[0\] \(rock\)\.span_m: '1.2.3' is not a number"),

@@ -1,14 +1,17 @@
 # The public shape models of ../shared/meshes (sources, units and real sizes in its README) as a user catalog:
-# radar models in km get `units: km`; the printable spacecraft are scaled-down prints, so each gets its real span.
+# radar models in km get `units: km`. The printable spacecraft are scaled-down prints (thin antennas and booms
+# thickened): a print whose longest dimension is one the README gives gets that span; Cassini and Voyager, whose
+# longest dimensions are booms, get the length of one print millimetre, from the 4 m antenna (24 mm) and 6.8 m
+# height (38 mm) of Cassini and the 3.66 m antenna (20 mm) of Voyager. MESSENGER's 6 m is approximate.
 include_builtin: false
 objects:
   - {name: bennu, kind: asteroid, mesh: ../../../shared/meshes/bennu_nolan2013_radar.obj, units: km}
   - {name: itokawa, kind: asteroid, mesh: ../../../shared/meshes/itokawa_radar_ostro2004.obj, units: km}
   - {name: castalia, kind: asteroid, mesh: ../../../shared/meshes/4769castalia.tab, units: km}
   - {name: kw4alpha, kind: asteroid, mesh: ../../../shared/meshes/kw4alpha_radar.obj, units: km}
-  - {name: cassini, kind: satellite, mesh: ../../../shared/meshes/cassini_nasa_print.stl, span_m: 6.8 m}
+  - {name: cassini, kind: satellite, mesh: ../../../shared/meshes/cassini_nasa_print.stl, units: 0.17 m}
   - {name: dawn, kind: satellite, mesh: ../../../shared/meshes/dawn_nasa_print.stl, span_m: 19.7 m}
-  - {name: voyager, kind: satellite, mesh: ../../../shared/meshes/voyager_nasa_print.stl, span_m: 13 m}
+  - {name: voyager, kind: satellite, mesh: ../../../shared/meshes/voyager_nasa_print.stl, units: 0.183 m}
   - {name: juno, kind: satellite, mesh: ../../../shared/meshes/juno_nasa_print.stl, span_m: 20 m}
   - {name: messenger, kind: satellite, mesh: ../../../shared/meshes/messenger_nasa_print.stl, span_m: 6 m}
   - {name: rosetta, kind: satellite, mesh: ../../../shared/meshes/rosetta_nasa_print.stl, span_m: 32 m}

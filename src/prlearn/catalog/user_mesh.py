@@ -8,7 +8,8 @@ besides ``name`` and ``kind``:
 - ``mesh``: a file trimesh reads (OBJ, STL, PLY, OFF, glTF, ...); a PDS shape model ``.tab``
   is read as OBJ text, as its label states. Or ``parts``: a list of ``{mesh, material}``,
   one file per part (for STL, which has no groups).
-- at most one size: ``units`` (``m``, ``km``, ``cm``, ``mm``: the file's length unit),
+- at most one size: ``units`` (``m``, ``km``, ``cm``, ``mm``: the file's length unit; or the
+  length one file unit stands for, ``"0.17 m"`` for a 1:170 print in millimetres),
   ``span_m`` (the largest distance between two points of the object: tip to tip of a solar
   array, the length of an elongated asteroid) or ``diameter_m`` (the volume-equivalent
   diameter (6 V / pi)^(1/3), closed meshes only). Without one the file is taken to be in
@@ -190,8 +191,12 @@ def _scale(raw: dict, mesh: trimesh.Trimesh, where: str) -> tuple[float, str]:
         return 1.0, "file taken as metres (no units or size given)"
     key, value = given[0], raw[given[0]]
     if key == "units":
-        require(value in LENGTH_UNITS, f"{where}.units: must be one of {list(LENGTH_UNITS)}, got {value!r}")
-        return LENGTH_UNITS[value], f"file in {value}"
+        if value in LENGTH_UNITS:
+            return LENGTH_UNITS[value], f"file in {value}"
+        require(isinstance(value, str) and _LENGTH.fullmatch(value) is not None,
+                f"{where}.units: must be one of {list(LENGTH_UNITS)} or the length of one file unit ('0.17 m' for a "
+                f"print at 1:170 in mm), got {value!r}")
+        return parse_length(value, f"{where}.units"), f"one file unit is {value}"
     length = parse_length(value, f"{where}.{key}")
     if key == "span_m":
         return length / span(mesh.vertices), f"span set to {length:.4g} m"
