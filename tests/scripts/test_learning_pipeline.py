@@ -188,3 +188,35 @@ def test_evaluation_takes_other_track_settings_beside_the_runs(smoke_run):
     assert report["tracks"]["frames"] == 6 and len(report["tracks"]["accuracy_by_frames"]["all"]) == 6
     assert (tmp / "renders" / "smoke_long").is_dir() and (tmp / "renders" / "smoke_novel_long").is_dir()
     assert (tmp / "renders" / "smoke_tracks").is_dir()  # the run's own track sets are kept as they were
+
+
+def test_transfer_scores_the_run_on_a_user_catalog_of_its_objects(smoke_run):
+    """The run's own Bennu exported in km, and a plain box in Eros' place: labels kept, images rendered like the run's."""
+    import trimesh
+
+    from prlearn.catalog import load_catalog
+    from prlearn.tasks.transfer import run_transfer
+
+    tmp, run, _ = smoke_run
+    bennu = next(o for o in load_catalog() if o.name == "bennu").mesh.copy()
+    bennu.apply_scale(1e-3)
+    bennu.export(tmp / "bennu_km.obj")
+    trimesh.creation.box([16000.0, 8000.0, 6000.0]).export(tmp / "box.stl")
+    (tmp / "others.yaml").write_text("include_builtin: false\nobjects:\n"
+                                     "  - {name: bennu, kind: asteroid, mesh: bennu_km.obj, units: km}\n"
+                                     "  - {name: eros, kind: asteroid, mesh: box.stl}\n"
+                                     "  - {name: didymos, kind: asteroid, mesh: box.stl}\n")
+    cfg = composed("transfer", f"run_dir={run}", f"catalog.path={tmp / 'others.yaml'}", f"paths.renders={tmp}/renders",
+                   "images_per_object_per_bin=8", "progress=false")
+    out = tmp / "transfer"
+    report = run_transfer(cfg, out)
+    assert report["images"] == 2 * 5 * 8 * 2  # didymos is not one of the run's classes: left out
+    by_object = {r["object"] for r in report["accuracy_by_object"]}
+    assert by_object == {"bennu", "eros"} and (out / "by_object_and_bin.csv").is_file()
+    crisp = {r["object"]: r["accuracy"] for r in report["accuracy_by_object"] if r["sensor"] == "crisp"}
+    own = {r["object"]: r["accuracy"] for r in json.loads((run / "eval" / "report.json").read_text())["accuracy_by_object"]
+           if r["sensor"] == "crisp"}
+    assert crisp["bennu"] >= own["bennu"] - 0.2  # the same surface, read through the loader: still Bennu
+    assert 0.0 <= report["flagged_novel"] <= 1.0
+    with pytest.raises(PrlearnError, match=r"objects: \['didymos'\] of .* among the run's classes"):
+        run_transfer({**cfg, "objects": ["didymos"]}, out)

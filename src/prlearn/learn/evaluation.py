@@ -136,7 +136,8 @@ def sensor_sweep_rows(predict: Predictor, settings: EvalSettings, names: tuple[s
     return sweep_table(sweep, correct, bins, large)
 
 
-def _accuracy_by_bin(data: BinImages, correct: np.ndarray, min_extent: float) -> list[dict]:
+def accuracy_by_bin(data: BinImages, correct: np.ndarray, min_extent: float) -> list[dict]:
+    """Per sensor and bin: accuracy of all images and of those at least ``min_extent`` pixels across."""
     rows = []
     for sensor in np.unique(data.sensors):
         for k in np.unique(data.bins):
@@ -148,7 +149,8 @@ def _accuracy_by_bin(data: BinImages, correct: np.ndarray, min_extent: float) ->
     return rows
 
 
-def _accuracy_by_object(data: BinImages, correct: np.ndarray) -> list[dict]:
+def accuracy_by_object(data: BinImages, correct: np.ndarray) -> list[dict]:
+    """Per object and sensor: accuracy and image count."""
     rows = []
     for name in dict.fromkeys(data.objects):
         for sensor in np.unique(data.sensors):
@@ -278,8 +280,8 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
         require(not unknown, f"{sets[key]}: objects {unknown} are not among the run's classes {list(names)}")
     logits = {key: predict_all(predict, d, batch, progress, f"eval {key}") for key, d in data.items()}
     correct = {key: logits[key].argmax(1) == data[key].labels for key in ("test", "extent")}
-    tables = {"accuracy_by_bin": _accuracy_by_bin(data["test"], correct["test"], min_extent_px),
-              "accuracy_by_object": _accuracy_by_object(data["test"], correct["test"]),
+    tables = {"accuracy_by_bin": accuracy_by_bin(data["test"], correct["test"], min_extent_px),
+              "accuracy_by_object": accuracy_by_object(data["test"], correct["test"]),
               "accuracy_vs_extent": _accuracy_by_extent(data["extent"], correct["extent"], settings.extent_bin_px)}
     confusion = metrics.confusion_matrix(data["test"].labels, logits["test"].argmax(1), len(names))
     out = run_dir / "eval"

@@ -1,0 +1,33 @@
+"""Recognition beyond the catalog: ``python scripts/transfer.py run_dir=RUN catalog.path=FILE [objects=[...]]``.
+
+Renders the catalog file's meshes of the run's objects like the run's dataset (test only) and
+writes ``accuracy_by_bin.csv``, ``accuracy_by_object.csv``, ``by_object_and_bin.csv`` and
+``report.json`` (with the share of images flagged novel) into the run folder.
+"""
+
+from pathlib import Path
+
+import hydra
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig
+
+from prlearn.cli import plain, user_errors_exit
+from prlearn.tasks.transfer import run_transfer
+
+
+@hydra.main(version_base="1.3", config_path="../conf", config_name="transfer")
+@user_errors_exit
+def main(cfg: DictConfig) -> None:
+    out = Path(HydraConfig.get().runtime.output_dir)
+    report = run_transfer(plain(cfg), out)
+    print(f"{report['images']} images of {report['catalog']}: accuracy {report['accuracy']:.3f}, "
+          f"flagged novel {report['flagged_novel']:.3f}")
+    for row in report["accuracy_by_bin"]:
+        print(f"  bin {row['bin']} {row['sensor']}: {row['accuracy']:.3f}")
+    for row in report["accuracy_by_object"]:
+        print(f"  {row['object']} {row['sensor']}: {row['accuracy']:.3f}")
+    print(f"results in {out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,60 @@
+"""A trained run on renders of other meshes of its own objects: how far recognition carries beyond its catalog.
+
+The meshes come from a user catalog whose entries replace built-ins by name (for example the
+real shape models of objects the run learned procedurally), so each image keeps its object's
+label. They are rendered like the run's dataset (camera, sensors, bins, extents) into a
+test-only dataset, and the run's recogniser is scored on them: accuracy per bin and object,
+and the share of images its energy score flags as novel at the threshold that keeps 95 % of
+the run's own validation images (``prlearn.learn.novelty.BinReference``, per routed bin).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from prlearn.errors import require
+from prlearn.learn import metrics
+from prlearn.learn.checkpoints import load_recognizer
+from prlearn.learn.data import load_bin
+from prlearn.learn.evaluation import (
+    accuracy_by_bin,
+    accuracy_by_object,
+    logit_score_references,
+    predict_all,
+    torch_predictor,
+)
+from prlearn.render.dataset import ensure_dataset
+from prlearn.render.spec import DatasetSpec
+
+#: Known-image recall at which the energy threshold is set.
+RECALL = 0.95
+
+
+def evaluate_transfer(run_dir: Path, spec: DatasetSpec, reference: DatasetSpec, sensors: tuple[str, ...],
+                      batch_size: int = 512, min_extent_px: float = 16.0, progress: bool = True) -> dict:
+    """Score the run on ``spec``'s test images (rendered on first use); ``reference``: the run's own dataset.
+
+    Returns accuracy overall, by bin (``accuracy_by_bin``), by object and by object x bin,
+    and ``flagged_novel`` (share of images above the run's energy threshold), overall and by object.
+    """
+    recognizer = load_recognizer(Path(run_dir))
+    names, predict = recognizer.class_names, torch_predictor(recognizer)
+    data = load_bin(ensure_dataset(spec, progress), None, "test", sensors, in_memory=False, classes=names)
+    unknown = sorted(set(data.objects[data.labels < 0]))
+    require(not unknown, f"{spec.path}: objects {unknown} are not among the run's classes {list(names)}")
+    logits = predict_all(predict, data, batch_size, progress, "transfer")
+    correct = logits.argmax(1) == data.labels
+    energy = logit_score_references(recognizer, predict, reference.path, sensors, batch_size, progress)["energy"]
+    flagged = energy.quantile_of(metrics.novelty_scores(logits)["energy"], recognizer.route(data.phase_deg)) > RECALL
+    objects = list(dict.fromkeys(data.objects))
+    return {
+        "images": len(data), "accuracy": float(correct.mean()), "flagged_novel": float(flagged.mean()),
+        "accuracy_by_bin": accuracy_by_bin(data, correct, min_extent_px),
+        "accuracy_by_object": accuracy_by_object(data, correct),
+        "by_object_and_bin": [{"object": str(o), "bin": int(k), "accuracy": float(correct[sel].mean()),
+                               "flagged_novel": float(flagged[sel].mean()), "count": int(sel.sum())}
+                              for o in objects for k in np.unique(data.bins)
+                              if (sel := (data.objects == o) & (data.bins == k)).any()],
+    }

@@ -1,0 +1,47 @@
+"""What ``scripts/transfer.py`` writes: a trained run scored on renders of other meshes of its objects."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from prlearn.catalog import load_catalog
+from prlearn.config import dataset_spec, with_renders
+from prlearn.errors import require
+from prlearn.files import check_name, write_csv, write_json
+from prlearn.learn.checkpoints import load_recognizer
+from prlearn.learn.run import load_run_config
+from prlearn.learn.transfer import evaluate_transfer
+from prlearn.schema import check_types
+
+
+def _objects(cfg: dict, classes: tuple[str, ...]) -> list[str]:
+    """The configured objects, or those of the catalog file the run knows; each must be one of the run's classes."""
+    catalog = cfg["catalog"]["path"]
+    require(catalog is not None, "catalog.path: missing: the catalog YAML of the other meshes (entries named as the"
+            " run's objects)")
+    names = list(cfg["objects"]) or [o.name for o in load_catalog(catalog) if o.name in classes]
+    unknown = sorted(set(names) - set(classes))
+    require(names and not unknown, f"objects: {unknown or 'none'} of {catalog} among the run's classes {list(classes)}")
+    return names
+
+
+def run_transfer(cfg: dict, out: Path) -> dict:
+    """Render the other meshes like the run's dataset (test only), score the run on them; returns the report."""
+    check_types(cfg, {"run_dir": str, "objects": list[str], "images_per_object_per_bin": int, "seed": int,
+                      "min_extent_px": float, "progress": bool})
+    require(cfg["images_per_object_per_bin"] >= 1, "images_per_object_per_bin: must be >= 1")
+    run_cfg = load_run_config(Path(cfg["run_dir"]))
+    objects = _objects(cfg, load_recognizer(Path(cfg["run_dir"])).class_names)
+    catalog = Path(cfg["catalog"]["path"])
+    name = check_name(f"{run_cfg['dataset']['name']}_{catalog.stem}", "catalog.path", "dataset name")
+    test_only = {"train": 0.0, "val": 0.0, "test": 1.0}
+    spec = dataset_spec(with_renders(run_cfg, cfg["paths"]["renders"]), "transfer", name=name, splits=test_only,
+                        catalog_path=str(catalog.resolve()), objects=objects, seed=cfg["seed"],
+                        images_per_object_per_bin=cfg["images_per_object_per_bin"])
+    report = evaluate_transfer(Path(cfg["run_dir"]), spec, dataset_spec(run_cfg), tuple(run_cfg["data"]["sensors"]),
+                               min_extent_px=cfg["min_extent_px"], progress=cfg["progress"])
+    report = {"run_dir": cfg["run_dir"], "catalog": str(catalog), "dataset": str(spec.path), **report}
+    for table in ("accuracy_by_bin", "accuracy_by_object", "by_object_and_bin"):
+        write_csv(out / f"{table}.csv", report[table], list(report[table][0]))
+    write_json(out / "report.json", report)
+    return report
