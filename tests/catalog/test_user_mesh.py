@@ -171,3 +171,30 @@ def test_span_is_the_diameter_of_the_point_set():
     points = rng.normal(size=(500, 3))
     brute = np.sqrt(((points[:, None] - points[None]) ** 2).sum(-1).max())
     assert span(points) == pytest.approx(brute)
+
+
+def test_regions_paint_a_single_part_file_by_place(tmp_path, caplog):
+    """One STL (no parts): the faces beyond the bus become solar cells, those in a box on top a dish."""
+    bus = trimesh.creation.box([1, 1, 1])
+    arrays = [trimesh.creation.box([3, 1, 0.05], trimesh.transformations.translation_matrix([s * 2.5, 0, 0]))
+              for s in (1, -1)]
+    antenna = trimesh.creation.box([0.4, 0.4, 0.1], trimesh.transformations.translation_matrix([0, 0, 0.55]))
+    trimesh.util.concatenate([bus, *arrays, antenna]).export(tmp_path / "print.stl")
+    with caplog.at_level(logging.INFO, logger="prlearn.catalog.user_mesh"):
+        sat = _catalog(tmp_path, "{name: sat, kind: satellite, mesh: print.stl, material: mli_foil, regions: "
+                                 "[{material: solar_cell, beyond_m: 1.0}, {material: dish, box_m: [[-1, -1, 0.5], [1, 1, 1]]}]}")[0]
+    parts = sat.submeshes()
+    assert set(sat.material_names) == {"mli_foil", "solar_cell", "dish"}
+    np.testing.assert_allclose(parts["solar_cell"].bounds[:, 0], [-4.0, 4.0])
+    # the antenna's top and sides (its bottom lies on the bus, below the box once centred on the centre of mass)
+    assert len(parts["dish"].faces) == 10 and parts["dish"].triangles_center[:, 2].min() >= 0.5
+    assert "regions: solar_cell on 24 faces, dish on 10 faces" in caplog.text
+    with caplog.at_level(logging.WARNING, logger="prlearn.catalog.user_mesh"):
+        _catalog(tmp_path, "{name: sat2, kind: satellite, mesh: print.stl, regions: [{material: dish, beyond_m: 50}]}")
+    assert "objects[0] (sat2).regions[0]: selects no face" in caplog.text
+    for bad, message in (("[{material: dish}]", r"regions\[0\]: must be a mapping with material and one of"),
+                         ("[{material: gold, beyond_m: 1}]", r"regions\[0\]\.material: unknown 'gold'"),
+                         ("[{material: dish, box_m: [[1, 1, 1], [0, 0, 0]]}]", r"regions\[0\]\.box_m: must be"),
+                         ("{material: dish}", r"regions: must be a non-empty list")):
+        with pytest.raises(PrlearnError, match=message):
+            _catalog(tmp_path, f"{{name: sat3, kind: satellite, mesh: print.stl, regions: {bad}}}")

@@ -9,9 +9,13 @@ objects:
   - {name: itokawa, kind: asteroid, mesh: ../../../shared/meshes/itokawa_radar_ostro2004.obj, units: km}
   - {name: castalia, kind: asteroid, mesh: ../../../shared/meshes/4769castalia.tab, units: km}
   - {name: kw4alpha, kind: asteroid, mesh: ../../../shared/meshes/kw4alpha_radar.obj, units: km}
-  - {name: cassini, kind: satellite, mesh: ../../../shared/meshes/cassini_nasa_print.stl, units: 0.17 m}
-  - {name: dawn, kind: satellite, mesh: ../../../shared/meshes/dawn_nasa_print.stl, span_m: 19.7 m}
+  - {name: cassini, kind: satellite, mesh: ../../../shared/meshes/cassini_nasa_print.stl, units: 0.17 m, material: mli_foil,
+     regions: [{material: dish, box_m: [[-2.2, -2.2, 2.0], [2.2, 2.2, 3.5]]}]}   # the 4 m antenna on top
+  - {name: dawn, kind: satellite, mesh: ../../../shared/meshes/dawn_nasa_print.stl, span_m: 19.7 m, material: mli_foil,
+     regions: [{material: solar_cell, beyond_m: 1.6}]}   # the wings, beyond the 1.6 x 1.3 x 1.8 m bus
   - {name: voyager, kind: satellite, mesh: ../../../shared/meshes/voyager_nasa_print.stl, units: 0.183 m}
-  - {name: juno, kind: satellite, mesh: ../../../shared/meshes/juno_nasa_print.stl, span_m: 20 m}
+  - {name: juno, kind: satellite, mesh: ../../../shared/meshes/juno_nasa_print.stl, span_m: 20 m, material: mli_foil,
+     regions: [{material: solar_cell, beyond_m: 2.5}]}
   - {name: messenger, kind: satellite, mesh: ../../../shared/meshes/messenger_nasa_print.stl, span_m: 6 m}
-  - {name: rosetta, kind: satellite, mesh: ../../../shared/meshes/rosetta_nasa_print.stl, span_m: 32 m}
+  - {name: rosetta, kind: satellite, mesh: ../../../shared/meshes/rosetta_nasa_print.stl, span_m: 32 m, material: mli_foil,
+     regions: [{material: solar_cell, beyond_m: 3.0}]}

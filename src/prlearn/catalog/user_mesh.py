@@ -17,6 +17,11 @@ besides ``name`` and ``kind``:
 - ``material``: one material name (:mod:`prlearn.catalog.materials`) for the whole object,
   or a mapping from the part names in the file (OBJ groups ``g`` or objects ``o``, glTF
   nodes) to material names, with ``default`` for the parts it does not name.
+- ``regions``: materials by place, for a file with no parts (a printable STL): a list of
+  ``{material, beyond_m: R}`` (faces whose centre is farther than R from the centre of mass:
+  the solar arrays of a spacecraft whose bus fits in R) or ``{material, box_m: [[x0, y0, z0],
+  [x1, y1, z1]]}`` (faces whose centre is in the box), in metres after scaling and centring,
+  applied in order after ``material``.
 
 Repairs, each stated in the object's one-line summary (logged at INFO, once per file and
 entry in a process): vertices at the same position merged (STL files are triangle soups),
@@ -52,7 +57,9 @@ LENGTH_UNITS = {"m": 1.0, "km": 1e3, "cm": 1e-2, "mm": 1e-3}
 #: The keys that set an object's size; an entry gives at most one.
 SIZE_KEYS = ("units", "span_m", "diameter_m")
 #: The keys of an entry read here (``name`` and ``kind`` are read by the catalog).
-ENTRY_KEYS = ("mesh", "parts", "material") + SIZE_KEYS
+ENTRY_KEYS = ("mesh", "parts", "material", "regions") + SIZE_KEYS
+#: How a region selects faces (by the face's centre, metres about the centre of mass).
+REGION_SELECTORS = ("beyond_m", "box_m")
 #: File extensions trimesh does not know, and the format they hold.
 READ_AS = {".tab": "obj"}
 #: Spans (m) outside which an object of each kind is reported as implausibly sized.
@@ -205,6 +212,41 @@ def _scale(raw: dict, mesh: trimesh.Trimesh, where: str) -> tuple[float, str]:
     return length / float(np.cbrt(6.0 * mesh.volume / np.pi)), f"volume-equivalent diameter set to {length:.4g} m"
 
 
+def _region_mask(region, centres: np.ndarray, where: str) -> np.ndarray:
+    """The faces (by centre [F, 3], metres about the centre of mass) that one ``regions`` entry selects."""
+    require(isinstance(region, dict) and "material" in region and len(set(region) & set(REGION_SELECTORS)) == 1
+            and set(region) <= {"material", *REGION_SELECTORS},
+            f"{where}: must be a mapping with material and one of {list(REGION_SELECTORS)}, got {region!r}")
+    if "beyond_m" in region:
+        return np.linalg.norm(centres, axis=1) > parse_length(region["beyond_m"], f"{where}.beyond_m")
+    try:
+        box = np.asarray(region["box_m"], dtype=float)
+    except (TypeError, ValueError):
+        box = np.zeros(0)
+    require(box.shape == (2, 3) and np.isfinite(box).all() and (box[0] < box[1]).all(),
+            f"{where}.box_m: must be [[x0, y0, z0], [x1, y1, z1]] in metres with x0 < x1, y0 < y1, z0 < z1")
+    return ((centres >= box[0]) & (centres <= box[1])).all(axis=1)
+
+
+def _apply_regions(regions, mesh: trimesh.Trimesh, face_material: np.ndarray, names: tuple[str, ...],
+                   where: str) -> tuple[np.ndarray, tuple[str, ...], str]:
+    """Face materials after the ``regions`` entries (in order; later ones win), the names still used, and a note."""
+    if regions is None:
+        return face_material, names, ""
+    require(isinstance(regions, list) and regions, f"{where}.regions: must be a non-empty list")
+    per_face = np.asarray(names, dtype=object)[face_material]
+    notes = []
+    for i, region in enumerate(regions):
+        mask = _region_mask(region, mesh.triangles_center, f"{where}.regions[{i}]")
+        per_face[mask] = check_material(region["material"], f"{where}.regions[{i}].material")
+        notes.append(f"{region['material']} on {int(mask.sum())} faces")
+        if not mask.any():
+            log.warning("%s.regions[%d]: selects no face; check its size against the object's (metres)", where, i)
+    used = tuple(dict.fromkeys(per_face.tolist()))
+    return (np.array([used.index(m) for m in per_face], dtype=np.int32), used,
+            "; regions: " + ", ".join(notes))
+
+
 def _centre_of_mass(mesh: trimesh.Trimesh) -> np.ndarray:
     if mesh.is_watertight and mesh.volume > 0:
         return np.asarray(mesh.center_mass)
@@ -245,11 +287,12 @@ def _load_cached(raw_json: str, kind: str, where: str, base: str, stamps: tuple)
     factor, how = _scale(raw, mesh, where)
     mesh.apply_scale(factor)
     mesh.apply_translation(-_centre_of_mass(mesh))
+    face_material, names, painted = _apply_regions(raw.get("regions"), mesh, face_material, names, where)
     extent = span(mesh.vertices)
     _check_span(extent, kind, where)
     dropped = sum(d for _, d, _ in cleaned)
     summary = (f"{where}: {len(mesh.vertices)} vertices, {len(mesh.faces)} faces in {len(cleaned)} part(s), "
                f"span {extent:.4g} m ({how}); {orientation}" + (f"; {dropped} degenerate or repeated faces dropped"
-                                                               if dropped else ""))
+                                                               if dropped else "") + painted)
     log.info(summary)
     return UserMesh(mesh, face_material, names, two_sided, summary)
