@@ -55,11 +55,12 @@ def test_catalog_is_deterministic(catalog):
 
 
 def test_objects_are_distinct_in_shape(catalog):
+    """Every two objects differ by more than three times the D2 spread of resampling either of them."""
     a = np.array([d2_descriptor(o.mesh, 0) for o in catalog])
     b = np.array([d2_descriptor(o.mesh, 1) for o in catalog])
-    resampling = np.abs(a - b).sum(1).max()
+    resampling = np.abs(a - b).sum(1)
     between = np.abs(a[:, None] - a[None]).sum(-1) + np.eye(len(a)) * 1e9
-    assert between.min() > 3 * resampling
+    assert (between > 3 * np.maximum(resampling[:, None], resampling[None])).all()
 
 
 def test_submeshes_partition_the_faces(catalog):

@@ -101,7 +101,7 @@ def test_refuses_renders_of_a_mesh_that_has_changed_since(tiny_spec, tmp_path):
     trimesh.creation.icosphere(subdivisions=2).export(tmp_path / "rock.stl")
     catalog = tmp_path / "catalog.yaml"
     write = lambda size: catalog.write_text(  # noqa: E731
-        f"include_builtin: false\nobjects:\n  - {{name: rock, kind: asteroid, mesh: rock.stl, size_m: {size}}}\n")
+        f"include_builtin: false\nobjects:\n  - {{name: rock, kind: asteroid, mesh: rock.stl, span_m: {size}}}\n")
     write(500)
     spec = tiny_spec(objects=(), catalog_path=str(catalog), images_per_object_per_bin=1, split_fractions=(1, 0, 0))
     render_dataset(spec, progress=False)

@@ -42,15 +42,15 @@ def test_batched_renderer_agrees_with_mitsuba_direct_integrator(variant):
         pytest.skip("the batched renderer needs a vectorised variant (libLLVM or CUDA)")
     from prlearn.catalog import load_catalog
 
-    voyager = load_catalog()[3]
+    galileo = load_catalog()[2]  # Galileo: foil and paint, its bus large in the frame (Voyager's boom shrinks it)
     use_variant(variant)
     rng = np.random.default_rng(3)
     from prlearn.render.views import ViewSampling, sample_view
 
-    views = ViewBatch.concatenate([sample_view(rng, i, ViewSampling((20, 100), (20, 28)), CAM, voyager.bounding_radius_m)
+    views = ViewBatch.concatenate([sample_view(rng, i, ViewSampling((20, 100), (20, 28)), CAM, galileo.bounding_radius_m)
                                    for i in range(6)])
-    batched = make_renderer(voyager, CAM, 256, variant)(views)
-    reference = ReferenceRenderer(voyager, CAM, 256).render(views)  # glints on foil need many samples
+    batched = make_renderer(galileo, CAM, 256, variant)(views)
+    reference = ReferenceRenderer(galileo, CAM, 256).render(views)  # glints on foil need many samples
     flux_ratio = batched.radiance.sum((1, 2)) / reference.radiance.sum((1, 2))
     np.testing.assert_allclose(flux_ratio, 1.0, atol=0.02)
     np.testing.assert_allclose(batched.coverage.sum((1, 2)) / reference.coverage.sum((1, 2)), 1.0, atol=0.02)

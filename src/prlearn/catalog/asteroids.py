@@ -115,13 +115,16 @@ def ryugu(rng: np.random.Generator) -> trimesh.Trimesh:
 
 
 def itokawa(rng: np.random.Generator) -> trimesh.Trimesh:
-    """Itokawa: contact binary 535 x 294 x 209 m, a larger "body" and a smaller "head" joined at a neck.
+    """Itokawa: contact binary 535 m long, a larger "body" and a smaller "head" joined at a shallow neck.
 
-    Fujiwara et al. (2006), Science 312, 1330-1334; Demura et al. (2006).
+    Fujiwara et al. (2006), Science 312, 1330-1334 (535 x 294 x 209 m); Demura et al. (2006).
+    The lobes overlap as in the radar model of Ostro et al. (2004): an elongated body with a
+    shallow neck, not two balls (their sizes fitted to that model's D2 shape distribution,
+    ``prlearn.catalog.descriptor``, 0.04-0.06 from it against 0.07-0.09 for Gaspra).
     """
     def r(d):
-        body = ellipsoid_radius(d, (180.0, 147.0, 100.0), (-80.0, 0.0, 0.0))
-        head = ellipsoid_radius(d, (110.0, 100.0, 85.0), (155.0, 0.0, 5.0))
+        body = ellipsoid_radius(d, (214.0, 147.0, 131.0), (-40.0, 0.0, 0.0))
+        head = ellipsoid_radius(d, (144.0, 131.0, 109.0), (132.0, 0.0, 5.0))
         k = 6.0  # smooth maximum: a neck instead of a crease
         return (body**k + head**k) ** (1.0 / k) * (1 + 0.02 * multiscale_noise(d, rng, base_frequency=3.0))
     return radial_mesh(r)

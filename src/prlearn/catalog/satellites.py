@@ -1,9 +1,10 @@
 """The seven built-in spacecraft, assembled from parts (metres, +z the main axis).
 
 Dimensions are rounded public figures (NASA/JPL and APL mission fact sheets, as cited per
-model); small appendages are simplified. Sub-10 cm lattice magnetometer booms (Cassini
-11 m, Galileo 11 m, Voyager 13 m) are left out: they are invisible at partially resolved
-scale and would only inflate the bounding sphere that sets the apparent extent.
+model); small appendages are simplified. The long booms and antennas of Cassini and Voyager
+are included as thin cylinders: they are sub-pixel at partially resolved scale, but they set
+the bounding sphere, and so how small the body appears at a given apparent extent, as they
+do for the real spacecraft.
 """
 
 from __future__ import annotations
@@ -16,15 +17,22 @@ from prlearn.geometry.rotations import rotation_about_axis
 X, Y, Z = np.eye(3)
 
 
+def _unit(v) -> np.ndarray:
+    v = np.asarray(v, dtype=float)
+    return v / np.linalg.norm(v)
+
+
 def _ring(n: int, radius: float, z: float, phase: float = 0.0) -> np.ndarray:
     a = phase + 2 * np.pi * np.arange(n) / n
     return np.column_stack([radius * np.cos(a), radius * np.sin(a), np.full(n, z)])
 
 
 def cassini() -> list[Part]:
-    """Cassini-Huygens: 6.8 m tall, 4 m high-gain antenna, three RTGs, Huygens probe (2.7 m) on the side.
+    """Cassini-Huygens: 6.8 m tall, 4 m high-gain antenna, three RTGs, Huygens probe (2.7 m) on the side,
+    an 11 m magnetometer boom and three 10 m radio and plasma wave antennas.
 
-    JPL, "Cassini Launch Press Kit" (1997): height 6.8 m, width 4 m.
+    JPL, "Cassini Launch Press Kit" (1997): height 6.8 m, width 4 m, 11 m magnetometer boom;
+    Gurnett et al. (2004), Space Sci. Rev. 114, 395-463: three 10 m electric antennas.
     """
     parts = [
         dish(4.0, 0.55, (0, 0, 3.1), Z),
@@ -36,6 +44,10 @@ def cassini() -> list[Part]:
     ]
     for p in _ring(3, 0.95, -1.2, phase=np.pi / 3):
         parts.append(cylinder(0.22, p, p + np.array([0.5 * p[0], 0.5 * p[1], -1.1]), "black_paint"))
+    parts.append(cylinder(0.08, (0, 1.0, 2.6), (0, 12.0, 2.6), "metal", sections=6))  # magnetometer boom
+    root = np.array([0.0, -0.5, 3.0])
+    for direction in ((-0.85, -0.4, 0.35), (0.85, -0.4, 0.35), (0.0, -0.6, -0.8)):  # RPWS antennas
+        parts.append(cylinder(0.03, root, root + 10.0 * _unit(direction), "metal", sections=6))
     return parts
 
 
@@ -80,9 +92,11 @@ def galileo() -> list[Part]:
 
 
 def voyager() -> list[Part]:
-    """Voyager: 3.7 m high-gain antenna over a ten-sided bus, RTG boom and science boom with scan platform.
+    """Voyager: 3.7 m high-gain antenna over a ten-sided bus, RTG boom, science boom with scan platform,
+    and the 13 m magnetometer boom.
 
-    JPL, "Voyager Backgrounder" (1977): HGA 3.66 m; bus decagon 1.78 m across, 0.47 m tall.
+    JPL, "Voyager Backgrounder" (1977): HGA 3.66 m; bus decagon 1.78 m across, 0.47 m tall;
+    magnetometer boom 13 m.
     """
     parts = [
         dish(3.66, 0.5, (0, 0, 0.45), Z),
@@ -95,6 +109,8 @@ def voyager() -> list[Part]:
         parts.append(cylinder(0.2, c - (0.28, 0, 0), c + (0.28, 0, 0), "black_paint"))
     parts.append(cylinder(0.05, (0.8, 0, 0), (3.0, 0, 0.3), "metal", sections=8))  # science boom
     parts.append(box((0.7, 0.5, 0.6), (3.1, 0, 0.4), "black_paint"))  # scan platform
+    root = np.array([0.0, -0.89, 0.0])
+    parts.append(cylinder(0.06, root, root + 13.0 * _unit((0.0, -0.86, 0.51)), "metal", sections=6))  # magnetometer
     return parts
 
 
