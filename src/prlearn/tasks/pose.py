@@ -26,7 +26,7 @@ def _models(names: list, target, geometry, harris: dict) -> list[KeyFeatureModel
     if radius is None:  # the seed's radius belongs to the seed's target; any other is sized by its own surface
         radius = SEED_HARRIS_RADIUS_M if geometry is not None else harris_radius(v, f, None, harris["radius_fraction"])
     models = build_models(builtin, v, f, geometry, radius, harris["threshold"]) if builtin else []
-    return models + [KeyFeatureModel.load(Path(f)) for f in files]
+    return models + [KeyFeatureModel.load(Path(file)) for file in files]
 
 
 def _target(t: dict, catalog_path: str | None) -> tuple[CatalogObject, TargetGeometry | None]:
