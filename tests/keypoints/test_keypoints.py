@@ -56,8 +56,9 @@ def test_cg_that_does_not_converge_falls_back_to_lu(sphere, monkeypatch, caplog)
         space = build_scale_space(stiffness, mass, signal, times, "cg")
     lu = build_scale_space(stiffness, mass, signal, times, "lu")
     assert -1 in space.iterations and "sparse LU" in caplog.text
-    np.testing.assert_allclose(space.levels[space.iterations.index(-1)], lu.levels[space.iterations.index(-1)],
-                               atol=1e-8)
+    first = space.iterations.index(-1)
+    assert set(space.iterations[first:]) == {-1} and caplog.text.count("did not converge") == 1  # CG tried once
+    np.testing.assert_allclose(space.levels[first:], lu.levels[first:], atol=1e-8)
 
 
 def test_a_stiffness_without_a_stored_diagonal_entry_diffuses_the_same(sphere):

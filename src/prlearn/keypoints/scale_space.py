@@ -20,8 +20,8 @@ octaves up from sigma_0, one mean edge by default) is kept as an explicit option
 Every system is symmetric positive definite; the default solver is conjugate gradients with
 a Jacobi preconditioner, warm-started from the previous level (the solution changes little
 from level to level), which was much faster than a sparse LU per level on large meshes;
-where CG does not converge the level is solved by sparse LU instead (``solver="cg"``), or
-always by LU (``solver="lu"``).
+where CG does not converge the level and every coarser one (larger steps, no better
+conditioned) are solved by sparse LU instead (``solver="cg"``), or always by LU (``solver="lu"``).
 """
 
 from __future__ import annotations
@@ -102,7 +102,7 @@ class ScaleSpace:
     """Diffused signals ``levels`` [N + 1, V] at times ``times`` [N + 1]; ``sigmas`` = sqrt(2 t) (lengths).
 
     ``iterations`` holds the CG iterations of each level (0 with ``solver="lu"``, -1 where CG
-    did not converge and the level was solved by sparse LU).
+    did not converge on it or on a finer level and it was solved by sparse LU).
     """
 
     levels: np.ndarray
@@ -129,8 +129,8 @@ def _solve_cg(a: sparse.csr_matrix, b: np.ndarray, x0: np.ndarray, rtol: float) 
 
     x, info = cg(a, b, x0=x0, rtol=rtol, maxiter=CG_MAX_ITERATIONS, M=preconditioner, callback=callback)
     if info != 0:
-        log.info("scale_space: conjugate gradients did not converge in %d iterations; solving by sparse LU",
-                 CG_MAX_ITERATIONS)
+        log.info("scale_space: conjugate gradients did not converge in %d iterations; solving this level and the "
+                 "coarser ones by sparse LU", CG_MAX_ITERATIONS)
         return splu(a.tocsc()).solve(b), -1
     return x, count[0]
 
@@ -166,13 +166,15 @@ def build_scale_space(stiffness: sparse.spmatrix, mass: sparse.spmatrix, signal:
     m = sparse.csr_matrix(mass)
     step_matrix = _StepMatrix(stiffness, m.diagonal())
     levels, iterations, t_prev = [], [], 0.0
+    cg_failed = False
     for t in times:
         a = step_matrix(t - t_prev)
         b = m @ u
-        if solver == "lu":
-            u, its = splu(a.tocsc()).solve(b), 0
+        if solver == "lu" or cg_failed:  # the levels after one CG cannot solve are coarser steps: LU at once
+            u, its = splu(a.tocsc()).solve(b), (0 if solver == "lu" else -1)
         else:
             u, its = _solve_cg(a, b, u, rtol)
+            cg_failed = its == -1
         levels.append(u)
         iterations.append(its)
         t_prev = t
