@@ -88,6 +88,10 @@ def test_a_user_mesh_as_the_pose_target(user_catalog, tmp_path):
     assert {r["model"] for r in rows} == {"harris3d"} and int(rows[0]["frames"]) == 3
     model = list(csv.DictReader((tmp_path / "model_harris3d.csv").open()))
     assert len(model) >= 4  # the radius follows the probe's size, not the seed's 35 mm
+    with pytest.raises(PrlearnError, match=r"scenario: the approach comes to 2 m of probe's centre, inside its "
+                                           r"bounding sphere \(3.\d+ m\)"):  # ranges set for a 1 m target
+        run_pose(composed("pose", f"catalog.path={user_catalog}", "target.object=probe", "tests=[approach]",
+                          "scenario.end_range_m=2.0"), tmp_path)
     with pytest.raises(PrlearnError, match="catalog.path: .* target.object is null"):
         run_pose(composed("pose", f"catalog.path={user_catalog}"), tmp_path)
     with pytest.raises(PrlearnError, match=r"target.object: unknown object\(s\) \['rover'\]"):

@@ -77,6 +77,13 @@ class ScenarioConfig:
         total = self.manoeuvre_s() if self.duration_s is None else min(self.duration_s, self.manoeuvre_s())
         return np.arange(0.0, total + 1e-9, 1.0 / self.frame_rate_hz)
 
+    def check_clearance(self, bounding_radius_m: float, target: str) -> None:
+        """A one-line error if the camera comes inside the target's bounding sphere (ranges set for another size)."""
+        closest = float(self.range_and_azimuth(self.times())[0].min())
+        require(closest > bounding_radius_m,
+                f"scenario: the {self.test} comes to {closest:.3g} m of {target}'s centre, inside its bounding sphere "
+                f"({bounding_radius_m:.3g} m); set scenario.start_range_m, end_range_m and flyaround_range_m for it")
+
     def range_and_azimuth(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if self.test == "approach":
             return self.start_range_m - self.approach_speed_m_s * t, np.full_like(t, self.approach_azimuth_deg)

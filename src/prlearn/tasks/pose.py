@@ -67,6 +67,8 @@ def run_pose(cfg: dict, out: Path) -> dict:
     tracker = build(TrackerConfig, cfg["tracker"], "tracker")
     features = build(FeatureConfig, cfg["features"], "features")
     target, geometry = _target(cfg["target"], cfg["catalog"]["path"])
+    for scenario in scenarios:
+        scenario.check_clearance(target.bounding_radius_m, target.name)
     models = _models(list(cfg["models"]), target, geometry, cfg["harris"])
     report = run_experiment(target, models, scenarios, camera, out, tracker, features, cfg["render"]["spp"],
                             cfg["render"]["variant"], cfg["progress"])
