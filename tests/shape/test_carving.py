@@ -8,7 +8,7 @@ import trimesh
 
 from prlearn.errors import PrlearnError
 from prlearn.geometry import PinholeCamera, random_rotations
-from prlearn.shape import Views, chamfer_fraction, consistent, sphere_carving, volumetric_iou, voxel_hull
+from prlearn.shape import EmptyHull, Views, chamfer_fraction, consistent, sphere_carving, volumetric_iou, voxel_hull
 
 
 def ideal_views(semi_axes, n: int = 30, size: int = 160, seed: int = 0) -> Views:
@@ -102,7 +102,7 @@ def test_bad_views_are_one_line_errors():
     opposite[1] = False
     opposite[1, 0:2, 0:2] = True  # the two silhouettes share no point
     shifted = np.stack([np.eye(3), np.eye(3)])
-    with pytest.raises(PrlearnError, match="share no point"):
+    with pytest.raises(EmptyHull, match="no voxel centre lies inside every silhouette"):
         voxel_hull(Views(opposite, shifted, t, camera), max_radius=1.0, resolution=16)
 
 
@@ -130,3 +130,25 @@ def test_sfs_script_writes_results_and_figure(tmp_path):
     bad = subprocess.run([sys.executable, str(root / "scripts" / "sfs.py"), "sfs.objects=[tardis]",
                           f"hydra.run.dir={tmp_path}/bad"], capture_output=True, text=True, cwd=tmp_path, env=env)
     assert bad.returncode == 2 and "tardis" in bad.stderr.strip().splitlines()[-1]
+
+
+def test_an_object_too_thin_to_carve_is_a_failed_reconstruction_not_a_stopped_study():
+    """Voyager at 16 px is a 1 px bus and a 2 px dish on a 13 m boom: no point is inside all 30 silhouettes."""
+    from prlearn.catalog import load_catalog, select_objects
+    from prlearn.keypoints.graphs import GraphCatalog, graph_from_mesh
+    from prlearn.shape.recognition import _match_carved
+    from prlearn.shape.silhouettes import silhouette_views
+    from prlearn.shape.study import SfsConfig, run_sfs
+
+    variant = os.environ.get("PRLEARN_TEST_VARIANT", "auto")
+    config = SfsConfig(objects=("voyager",), methods=("voxel",), views=(30,), extent_px=(16.0,), spp=4,
+                       voxel_resolution=32, iou_resolution=32, variant=variant)
+    (row,) = run_sfs(config, progress=False)
+    assert row["iou"] == 0.0 and np.isnan(row["chamfer"])
+    voyager, eros = select_objects(load_catalog(), ["voyager", "eros"], "objects")
+    views = silhouette_views(voyager, 30, 16.0, 0, 4, variant)
+    radius = 1.25 * voyager.bounding_radius_m
+    with pytest.raises(EmptyHull):
+        voxel_hull(views, radius, 32)
+    index = GraphCatalog([graph_from_mesh("eros", eros.mesh.vertices, eros.mesh.faces)])
+    assert _match_carved(views, "voxel", radius, index).name is None

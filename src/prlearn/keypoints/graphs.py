@@ -78,6 +78,11 @@ class GraphMatch:
     rotation: np.ndarray
     translation: np.ndarray
 
+    @classmethod
+    def nothing(cls) -> GraphMatch:
+        """No match, no pairs, the identity pose: the answer where there is nothing to match."""
+        return cls(None, 0.0, np.zeros((0, 2), dtype=int), np.eye(3), np.zeros(3))
+
 
 @dataclass(frozen=True)
 class MatchConfig:
@@ -176,7 +181,7 @@ class GraphCatalog:
 
     def match(self, measured: KeypointGraph) -> GraphMatch:
         """Identify ``measured`` (positions in any frame, metric); an explicit no-match below ``min_score``."""
-        none = GraphMatch(None, 0.0, np.zeros((0, 2), dtype=int), np.eye(3), np.zeros(3))
+        none = GraphMatch.nothing()
         if len(measured.positions) < 3:
             return none
         features, tri = _triangles(measured, self.config.max_points)

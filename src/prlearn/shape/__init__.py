@@ -4,7 +4,7 @@ Seed 000, section 2.2. The carving core (:mod:`prlearn.shape.carving`) takes pla
 poses; :mod:`prlearn.shape.silhouettes` renders them for catalog objects.
 """
 
-from prlearn.shape.carving import Views, consistent, sphere_carving, voxel_hull
+from prlearn.shape.carving import EmptyHull, Views, consistent, sphere_carving, voxel_hull
 from prlearn.shape.metrics import chamfer_fraction, volumetric_iou
 
-__all__ = ["Views", "consistent", "sphere_carving", "voxel_hull", "volumetric_iou", "chamfer_fraction"]
+__all__ = ["EmptyHull", "Views", "consistent", "sphere_carving", "voxel_hull", "volumetric_iou", "chamfer_fraction"]

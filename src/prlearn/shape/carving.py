@@ -37,11 +37,16 @@ import numpy as np
 import trimesh
 from skimage.measure import marching_cubes
 
-from prlearn.errors import require
+from prlearn.errors import PrlearnError, require
 from prlearn.geometry.camera import PinholeCamera
 
 #: Interpolated coverage at and above which a projection counts as inside a silhouette.
 INSIDE_LEVEL = 0.35
+
+
+class EmptyHull(PrlearnError):
+    """No grid point projects inside every silhouette: inconsistent poses, or an object whose every part is
+    thinner than about a pixel in some view (Voyager at 16 px: a 1 px bus, a 2 px dish, a 13 m boom)."""
 
 
 @dataclass(frozen=True)
@@ -118,7 +123,9 @@ def voxel_hull(views: Views, max_radius: float, resolution: int = 64,
     centres = -max_radius + (np.arange(resolution) + 0.5) * (2 * max_radius / resolution)
     grid = np.stack(np.meshgrid(centres, centres, centres, indexing="ij"), axis=-1).reshape(-1, 3)
     occupancy = consistent(grid, views, inside_level).reshape((resolution,) * 3)
-    require(bool(occupancy.any()), "views: the silhouettes share no point (inconsistent poses?)")
+    if not occupancy.any():
+        raise EmptyHull("views: no voxel centre lies inside every silhouette (inconsistent poses, or parts"
+                        f" thinner than a pixel in some view); grid {resolution}^3 over +-{max_radius:.3g} m")
     padded = np.pad(occupancy, 1).astype(float)
     spacing = 2 * max_radius / resolution
     v, f, _, _ = marching_cubes(padded, 0.5, spacing=(spacing,) * 3)

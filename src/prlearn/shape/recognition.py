@@ -36,12 +36,12 @@ from prlearn.catalog import CatalogObject, load_catalog, select_objects
 from prlearn.errors import require
 from prlearn.files import read_csv
 from prlearn.geometry.rotations import random_rotations
-from prlearn.keypoints.graphs import GraphCatalog, KeypointGraph, MatchConfig, graph_from_mesh, graph_size
+from prlearn.keypoints.graphs import GraphCatalog, GraphMatch, KeypointGraph, MatchConfig, graph_from_mesh, graph_size
 from prlearn.keypoints.study import RepeatabilityConfig, study_meshes
 from prlearn.mesh.clean import clean_mesh
 from prlearn.mesh.operators import mean_edge_length, surface_radius
 from prlearn.mesh.remesh import MISSING, hausdorff_distance, isotropic_remesh, remeshing_available
-from prlearn.shape.carving import sphere_carving, voxel_hull
+from prlearn.shape.carving import EmptyHull, sphere_carving, voxel_hull
 from prlearn.shape.silhouettes import silhouette_views
 from prlearn.shape.study import METHODS as SFS_METHODS
 
@@ -146,12 +146,19 @@ def run_recognition(config: RecognitionConfig, progress: bool = True, catalog: l
         for extent in config.sfs_extents_px:
             views = silhouette_views(obj, config.sfs_views, extent, config.seed, variant=config.variant)
             for method in config.sfs_methods:
-                radius = 1.25 * obj.bounding_radius_m
-                carved = sphere_carving(views, radius) if method == "sphere" else voxel_hull(views, radius, 64)[1]
-                cv, cf, _ = clean_mesh(carved.vertices, carved.faces)
-                result = index.match(graph_from_mesh("x", cv, cf))
+                result = _match_carved(views, method, 1.25 * obj.bounding_radius_m, index)
                 rows.append(_row(mesh.name, mesh.kind, f"sfs_{method}", extent, 0, result, mesh.name))
     return rows, graphs
+
+
+def _match_carved(views, method: str, radius: float, index: GraphCatalog) -> GraphMatch:
+    """The catalog's answer for the graph of the surface carved from ``views``; no match where the hull is empty."""
+    try:
+        carved = sphere_carving(views, radius) if method == "sphere" else voxel_hull(views, radius, 64)[1]
+    except EmptyHull:
+        return GraphMatch.nothing()
+    cv, cf, _ = clean_mesh(carved.vertices, carved.faces)
+    return index.match(graph_from_mesh("x", cv, cf))
 
 
 def cnn_accuracy(run_dir: Path, extent_px: float) -> float:

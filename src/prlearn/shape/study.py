@@ -14,7 +14,7 @@ from tqdm import tqdm
 
 from prlearn.catalog import CatalogObject, load_catalog, select_objects
 from prlearn.errors import require
-from prlearn.shape.carving import Views, sphere_carving, voxel_hull
+from prlearn.shape.carving import EmptyHull, Views, sphere_carving, voxel_hull
 from prlearn.shape.metrics import chamfer_fraction, volumetric_iou
 from prlearn.shape.silhouettes import silhouette_views
 
@@ -63,11 +63,19 @@ def run_sfs(config: SfsConfig, progress: bool = True, catalog: list[CatalogObjec
         all_views = silhouette_views(obj, max(config.views), extent, config.seed, config.spp, config.variant)
         for n in config.views:
             for method in config.methods:
-                mesh = reconstruct(_subset(all_views, n), method, 1.25 * obj.bounding_radius_m, config)
+                iou, chamfer = _accuracy(_subset(all_views, n), method, obj, config)
                 rows.append({"object": name, "kind": obj.kind, "method": method, "views": n, "extent_px": extent,
-                             "iou": volumetric_iou(mesh, obj.mesh, config.iou_resolution),
-                             "chamfer": chamfer_fraction(mesh, obj.mesh)})
+                             "iou": iou, "chamfer": chamfer})
     return rows
+
+
+def _accuracy(views: Views, method: str, obj: CatalogObject, config: SfsConfig) -> tuple[float, float]:
+    """IoU and Chamfer fraction of the reconstruction from ``views``; an empty hull is IoU 0, Chamfer NaN."""
+    try:
+        mesh = reconstruct(views, method, 1.25 * obj.bounding_radius_m, config)
+    except EmptyHull:
+        return 0.0, float("nan")
+    return volumetric_iou(mesh, obj.mesh, config.iou_resolution), chamfer_fraction(mesh, obj.mesh)
 
 
 def median_by(rows: list[dict], kind: str, method: str, extent: float) -> tuple[list[int], list[float]]:
