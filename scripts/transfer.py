@@ -2,7 +2,8 @@
 
 Renders the catalog file's meshes of the run's objects like the run's dataset (test only) and
 writes ``accuracy_by_bin.csv``, ``accuracy_by_object.csv``, ``by_object_and_bin.csv`` and
-``report.json`` (with the share of images flagged novel) into the run folder.
+``report.json`` (with the share of images flagged novel) into the run folder; beside each object's
+accuracy, the run's accuracy on its own test images of that object (when it has been evaluated).
 """
 
 from pathlib import Path
@@ -25,7 +26,8 @@ def main(cfg: DictConfig) -> None:
     for row in report["accuracy_by_bin"]:
         print(f"  bin {row['bin']} {row['sensor']}: {row['accuracy']:.3f}")
     for row in report["accuracy_by_object"]:
-        print(f"  {row['object']} {row['sensor']}: {row['accuracy']:.3f}")
+        own = "" if row["own_test_accuracy"] is None else f" (the run's own test images: {row['own_test_accuracy']:.3f})"
+        print(f"  {row['object']} {row['sensor']}: {row['accuracy']:.3f}{own}")
     print(f"results in {out}")
 
 

@@ -217,6 +217,8 @@ def test_transfer_scores_the_run_on_a_user_catalog_of_its_objects(smoke_run):
     own = {r["object"]: r["accuracy"] for r in json.loads((run / "eval" / "report.json").read_text())["accuracy_by_object"]
            if r["sensor"] == "crisp"}
     assert crisp["bennu"] >= own["bennu"] - 0.2  # the same surface, read through the loader: still Bennu
+    assert {r["object"]: r["own_test_accuracy"] for r in report["accuracy_by_object"] if r["sensor"] == "crisp"} == {
+        "bennu": own["bennu"], "eros": own["eros"]}
     assert 0.0 <= report["flagged_novel"] <= 1.0
     with pytest.raises(PrlearnError, match=r"objects: \['didymos'\] of .* among the run's classes"):
         run_transfer({**cfg, "objects": ["didymos"]}, out)

@@ -7,7 +7,7 @@ from pathlib import Path
 from prlearn.catalog import load_catalog
 from prlearn.config import dataset_spec, with_renders
 from prlearn.errors import require
-from prlearn.files import check_name, write_csv, write_json
+from prlearn.files import check_name, read_json, write_csv, write_json
 from prlearn.learn.checkpoints import load_recognizer
 from prlearn.learn.run import load_run_config
 from prlearn.learn.transfer import evaluate_transfer
@@ -25,6 +25,14 @@ def _objects(cfg: dict, classes: tuple[str, ...]) -> list[str]:
     return names
 
 
+def _own_accuracy(run_dir: Path) -> dict[tuple[str, str], float]:
+    """(object, sensor) -> the run's accuracy on its own test images (``RUN/eval/report.json``; empty before
+    ``scripts/evaluate.py`` has run)."""
+    path = run_dir / "eval" / "report.json"
+    rows = read_json(path).get("accuracy_by_object", []) if path.is_file() else []
+    return {(r["object"], r["sensor"]): r["accuracy"] for r in rows}
+
+
 def run_transfer(cfg: dict, out: Path) -> dict:
     """Render the other meshes like the run's dataset (test only), score the run on them; returns the report."""
     check_types(cfg, {"run_dir": str, "objects": list[str], "images_per_object_per_bin": int, "seed": int,
@@ -40,6 +48,9 @@ def run_transfer(cfg: dict, out: Path) -> dict:
                         images_per_object_per_bin=cfg["images_per_object_per_bin"])
     report = evaluate_transfer(Path(cfg["run_dir"]), spec, dataset_spec(run_cfg), tuple(run_cfg["data"]["sensors"]),
                                min_extent_px=cfg["min_extent_px"], progress=cfg["progress"])
+    own = _own_accuracy(Path(cfg["run_dir"]))
+    for row in report["accuracy_by_object"]:  # beside each figure, the same object's own test images
+        row["own_test_accuracy"] = own.get((row["object"], row["sensor"]))
     report = {"run_dir": cfg["run_dir"], "catalog": str(catalog), "dataset": str(spec.path), **report}
     for table in ("accuracy_by_bin", "accuracy_by_object", "by_object_and_bin"):
         write_csv(out / f"{table}.csv", report[table], list(report[table][0]))
