@@ -133,7 +133,8 @@ def test_sfs_script_writes_results_and_figure(tmp_path):
 
 
 def test_an_object_too_thin_to_carve_is_a_failed_reconstruction_not_a_stopped_study():
-    """Voyager at 16 px is a 1 px bus and a 2 px dish on a 13 m boom: no point is inside all 30 silhouettes."""
+    """Voyager at 16 px is a 1 px bus and a 2 px dish on a 13 m boom: no point is inside all 30 silhouettes;
+    at 32 px a few voxels of the bus are, too few for a keypoint graph. Either is no match, not an error."""
     from prlearn.catalog import load_catalog, select_objects
     from prlearn.keypoints.graphs import GraphCatalog, graph_from_mesh
     from prlearn.shape.recognition import _match_carved
@@ -152,3 +153,6 @@ def test_an_object_too_thin_to_carve_is_a_failed_reconstruction_not_a_stopped_st
         voxel_hull(views, radius, 32)
     index = GraphCatalog([graph_from_mesh("eros", eros.mesh.vertices, eros.mesh.faces)])
     assert _match_carved(views, "voxel", radius, index).name is None
+    bus_only = silhouette_views(voyager, 30, 32.0, 0, 4, variant)  # a hull of a few voxels: too coarse for a graph
+    assert 0 < voxel_hull(bus_only, radius, 64)[0].sum() < 100
+    assert _match_carved(bus_only, "voxel", radius, index).name is None

@@ -33,7 +33,7 @@ import numpy as np
 from tqdm import tqdm
 
 from prlearn.catalog import CatalogObject, load_catalog, select_objects
-from prlearn.errors import require
+from prlearn.errors import PrlearnError, require
 from prlearn.files import read_csv
 from prlearn.geometry.rotations import random_rotations
 from prlearn.keypoints.graphs import GraphCatalog, GraphMatch, KeypointGraph, MatchConfig, graph_from_mesh, graph_size
@@ -41,7 +41,7 @@ from prlearn.keypoints.study import RepeatabilityConfig, study_meshes
 from prlearn.mesh.clean import clean_mesh
 from prlearn.mesh.operators import mean_edge_length, surface_radius
 from prlearn.mesh.remesh import MISSING, hausdorff_distance, isotropic_remesh, remeshing_available
-from prlearn.shape.carving import EmptyHull, sphere_carving, voxel_hull
+from prlearn.shape.carving import sphere_carving, voxel_hull
 from prlearn.shape.silhouettes import silhouette_views
 from prlearn.shape.study import METHODS as SFS_METHODS
 
@@ -152,13 +152,19 @@ def run_recognition(config: RecognitionConfig, progress: bool = True, catalog: l
 
 
 def _match_carved(views, method: str, radius: float, index: GraphCatalog) -> GraphMatch:
-    """The catalog's answer for the graph of the surface carved from ``views``; no match where the hull is empty."""
+    """The catalog's answer for the graph of the surface carved from ``views``.
+
+    No match where no graph can be made: an empty hull, or a hull of a few voxels, too coarse
+    for the graph's scale ladder (Voyager at 32 px: its 1.5 m bus is all that survives).
+    """
     try:
         carved = sphere_carving(views, radius) if method == "sphere" else voxel_hull(views, radius, 64)[1]
-    except EmptyHull:
+        cv, cf, _ = clean_mesh(carved.vertices, carved.faces)
+        graph = graph_from_mesh("x", cv, cf)
+    except PrlearnError as exc:
+        log.warning("recognition: no graph from %s carving (%s): no match", method, exc)
         return GraphMatch.nothing()
-    cv, cf, _ = clean_mesh(carved.vertices, carved.faces)
-    return index.match(graph_from_mesh("x", cv, cf))
+    return index.match(graph)
 
 
 def cnn_accuracy(run_dir: Path, extent_px: float) -> float:
