@@ -147,7 +147,10 @@ def test_recognition_script_writes_results_and_summary(tmp_path):
                             text=True, cwd=tmp_path, env=env, timeout=600)
     assert result.returncode == 0, result.stderr[-3000:]
     rows = list(csv.DictReader((tmp_path / "run" / "results.csv").open()))
-    assert {r["case"] for r in rows} == {"rigid", "vertex_noise", "remeshed", "sfs_voxel"} and len(rows) == 2 * 5
+    assert {r["case"] for r in rows} == {"rigid", "vertex_noise", "remeshed", "sfs_voxel", "sfs_voxel_d2"}
+    assert len(rows) == 2 * 6
+    d2 = [r for r in rows if r["case"] == "sfs_voxel_d2"]  # the same carving, identified by its D2 distribution
+    assert all(float(r["d2_distance"]) >= 0 and r["wrong"] == str(r["predicted"] not in ("", r["object"])) for r in d2)
     remeshed = [r for r in rows if r["case"] == "remeshed"]  # another triangulation of the same surface
     assert {float(r["level"]) for r in remeshed} == {1.0, 0.5}
     assert all(int(r["vertices"]) > 0 and float(r["hausdorff"]) < 0.05 for r in remeshed), remeshed

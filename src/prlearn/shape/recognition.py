@@ -15,7 +15,9 @@ Cases (rows of ``results.csv``):
   fraction of its radius), so that the case is checked to be another mesh of the same
   surface. Skipped, with a warning, without pymeshlab;
 - ``sfs_<method>``: the mesh carved from ``sfs_views`` rendered silhouettes at ``level`` px
-  extent (the full classical chain).
+  extent, its keypoint graph matched (the full classical chain);
+- ``sfs_<method>_d2``: the same carved mesh identified by its D2 shape distribution
+  (:mod:`prlearn.shape.identify`; ``d2_distance`` column).
 
 The CNN column of the summary comes from a trained run's ``eval/accuracy_vs_extent.csv``
 (``cnn_run``): its crisp accuracy in the 2-px extent bin just below each silhouette extent.
@@ -30,6 +32,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import trimesh
 from tqdm import tqdm
 
 from prlearn.catalog import CatalogObject, load_catalog, select_objects
@@ -41,14 +44,15 @@ from prlearn.keypoints.study import RepeatabilityConfig, study_meshes
 from prlearn.mesh.clean import clean_mesh
 from prlearn.mesh.operators import mean_edge_length, surface_radius
 from prlearn.mesh.remesh import MISSING, hausdorff_distance, isotropic_remesh, remeshing_available
-from prlearn.shape.carving import sphere_carving, voxel_hull
+from prlearn.shape.carving import EmptyHull, sphere_carving, voxel_hull
+from prlearn.shape.identify import MAX_DISTANCE, ShapeCatalog, ShapeMatch
 from prlearn.shape.silhouettes import silhouette_views
 from prlearn.shape.study import METHODS as SFS_METHODS
 
 log = logging.getLogger(__name__)
 
 RESULT_COLUMNS = ["object", "kind", "case", "level", "trial", "predicted", "recognised", "wrong", "score",
-                  "precision", "vertices", "hausdorff"]
+                  "precision", "vertices", "hausdorff", "d2_distance"]
 
 
 @dataclass(frozen=True)
@@ -63,6 +67,7 @@ class RecognitionConfig:
     sfs_extents_px: tuple[float, ...] = (16.0, 32.0, 48.0)
     sfs_views: int = 30
     sfs_methods: tuple[str, ...] = ("sphere", "voxel")
+    d2_max_distance: float = MAX_DISTANCE  # carved hulls are also identified by D2 (prlearn.shape.identify)
     seed: int = 0
     variant: str = "auto"
     cnn_run: str | None = None  # a trained run folder, for the CNN column (its eval/accuracy_vs_extent.csv)
@@ -75,6 +80,7 @@ class RecognitionConfig:
         require(set(self.sfs_methods) <= set(SFS_METHODS),
                 f"recognition.sfs_methods: must be among {SFS_METHODS}, got {list(self.sfs_methods)}")
         require(all(e > 0 for e in self.sfs_extents_px), "recognition.sfs_extents_px: must be > 0")
+        require(self.d2_max_distance > 0, f"recognition.d2_max_distance: must be > 0, got {self.d2_max_distance}")
         if self.cnn_run is not None:
             path = Path(self.cnn_run) / "eval" / "accuracy_vs_extent.csv"
             require(path.is_file(), f"recognition.cnn_run: {path} is missing; "
@@ -83,10 +89,14 @@ class RecognitionConfig:
 
 def _row(obj, kind, case, level, trial, result, truth, precision=float("nan"), vertices=0,
          hausdorff=float("nan")) -> dict:
+    """One result: ``result`` a GraphMatch (``score``: inliers over the smaller graph) or a ShapeMatch
+    (``d2_distance``: the L1 distance of the descriptors)."""
+    shape = isinstance(result, ShapeMatch)
     return {"object": obj, "kind": kind, "case": case, "level": level, "trial": trial,
             "predicted": result.name or "", "recognised": result.name == truth,
-            "wrong": result.name is not None and result.name != truth, "score": result.score, "precision": precision,
-            "vertices": vertices, "hausdorff": hausdorff}
+            "wrong": result.name is not None and result.name != truth,
+            "score": float("nan") if shape else result.score, "precision": precision,
+            "vertices": vertices, "hausdorff": hausdorff, "d2_distance": result.distance if shape else float("nan")}
 
 
 def _remeshed_rows(mesh, index: GraphCatalog, config: RecognitionConfig, rng) -> list[dict]:
@@ -123,6 +133,7 @@ def run_recognition(config: RecognitionConfig, progress: bool = True, catalog: l
                           list(catalog_objects.values()))
     graphs = [graph_from_mesh(m.name, m.vertices, m.faces) for m in meshes]
     index = GraphCatalog(graphs, MatchConfig())
+    shapes = ShapeCatalog(list(catalog_objects), [o.mesh for o in catalog_objects.values()], config.d2_max_distance)
     rng = np.random.default_rng(config.seed)
     remesh = bool(config.remesh_resolutions) and remeshing_available()
     if config.remesh_resolutions and not remesh:
@@ -146,25 +157,32 @@ def run_recognition(config: RecognitionConfig, progress: bool = True, catalog: l
         for extent in config.sfs_extents_px:
             views = silhouette_views(obj, config.sfs_views, extent, config.seed, variant=config.variant)
             for method in config.sfs_methods:
-                result = _match_carved(views, method, 1.25 * obj.bounding_radius_m, index)
-                rows.append(_row(mesh.name, mesh.kind, f"sfs_{method}", extent, 0, result, mesh.name))
+                graph_result, shape_result = _identify_carved(views, method, 1.25 * obj.bounding_radius_m, index, shapes)
+                rows.append(_row(mesh.name, mesh.kind, f"sfs_{method}", extent, 0, graph_result, mesh.name))
+                rows.append(_row(mesh.name, mesh.kind, f"sfs_{method}_d2", extent, 0, shape_result, mesh.name))
     return rows, graphs
 
 
-def _match_carved(views, method: str, radius: float, index: GraphCatalog) -> GraphMatch:
-    """The catalog's answer for the graph of the surface carved from ``views``.
+def _identify_carved(views, method: str, radius: float, index: GraphCatalog,
+                     shapes: ShapeCatalog) -> tuple[GraphMatch, ShapeMatch]:
+    """The answers of the graph catalog and of the D2 catalog for the surface carved from ``views``.
 
-    No match where no graph can be made: an empty hull, or a hull of a few voxels, too coarse
-    for the graph's scale ladder (Voyager at 32 px: its 1.5 m bus is all that survives).
+    No answer where there is nothing to describe: an empty hull (both), or a hull of a few
+    voxels, too coarse for the graph's scale ladder (Voyager at 32 px: its 1.5 m bus is all
+    that survives; the D2 catalog still answers for it).
     """
     try:
         carved = sphere_carving(views, radius) if method == "sphere" else voxel_hull(views, radius, 64)[1]
-        cv, cf, _ = clean_mesh(carved.vertices, carved.faces)
-        graph = graph_from_mesh("x", cv, cf)
+    except EmptyHull as exc:
+        log.warning("recognition: nothing carved by %s carving (%s): no match", method, exc)
+        return GraphMatch.nothing(), ShapeMatch(None, float("nan"), float("nan"))
+    cv, cf, _ = clean_mesh(carved.vertices, carved.faces)
+    try:
+        graph_result = index.match(graph_from_mesh("x", cv, cf))
     except PrlearnError as exc:
         log.warning("recognition: no graph from %s carving (%s): no match", method, exc)
-        return GraphMatch.nothing()
-    return index.match(graph)
+        graph_result = GraphMatch.nothing()
+    return graph_result, shapes.identify(trimesh.Trimesh(cv, cf, process=False))
 
 
 def cnn_accuracy(run_dir: Path, extent_px: float) -> float:
