@@ -58,10 +58,12 @@ def test_graphs_match_across_an_independent_triangulation(catalog):
     from prlearn.mesh.remesh import hausdorff_distance, isotropic_remesh
 
     _, index = catalog
-    meshes = {m.name: m for m in study_meshes(RepeatabilityConfig(meshes=("galileo", "bennu"), max_edge_fraction=0.06))}
+    names = ("galileo", "bennu", "itokawa")
+    meshes = {m.name: m for m in study_meshes(RepeatabilityConfig(meshes=names, max_edge_fraction=0.06))}
     rng = np.random.default_rng(2)
-    # A spacecraft of sharp-edged parts and a rough asteroid. (Cassini's and Voyager's graphs, their buses coarse
-    # beside 11-13 m booms, do not survive re-meshing: docs/shape.md.)
+    # A spacecraft of sharp-edged parts, a rough asteroid and a smooth elongated one, whose radial extrema are at the
+    # scale of the whole body (a ladder topped at half the radius found none: 3 keypoints in all, too few to match).
+    # Cassini's and Voyager's graphs, their buses coarse beside 11-13 m booms, do not survive re-meshing (docs/shape.md).
     for name, mesh in meshes.items():
         v, f = isotropic_remesh(mesh.vertices, mesh.faces, resolution=0.5)
         assert len(v) < 0.6 * len(mesh.vertices)

@@ -134,10 +134,11 @@ def test_sfs_script_writes_results_and_figure(tmp_path):
 
 def test_an_object_too_thin_to_carve_is_a_failed_reconstruction_not_a_stopped_study():
     """Voyager at 16 px is a 1 px bus and a 2 px dish on a 13 m boom: no point is inside all 30 silhouettes;
-    at 32 px a few voxels of the bus are, too few for a keypoint graph. Either is no match, not an error."""
+    at 32 px a few voxels of the bus are. Neither stops a study: the first is no answer, the second what it gives."""
     from prlearn.catalog import load_catalog, select_objects
     from prlearn.keypoints.graphs import GraphCatalog, graph_from_mesh
-    from prlearn.shape.recognition import _match_carved
+    from prlearn.shape.identify import ShapeCatalog
+    from prlearn.shape.recognition import _identify_carved
     from prlearn.shape.silhouettes import silhouette_views
     from prlearn.shape.study import SfsConfig, run_sfs
 
@@ -146,13 +147,16 @@ def test_an_object_too_thin_to_carve_is_a_failed_reconstruction_not_a_stopped_st
                        voxel_resolution=32, iou_resolution=32, variant=variant)
     (row,) = run_sfs(config, progress=False)
     assert row["iou"] == 0.0 and np.isnan(row["chamfer"])
-    voyager, eros = select_objects(load_catalog(), ["voyager", "eros"], "objects")
+    voyager, eros, dawn = select_objects(load_catalog(), ["voyager", "eros", "dawn"], "objects")
     views = silhouette_views(voyager, 30, 16.0, 0, 4, variant)
     radius = 1.25 * voyager.bounding_radius_m
     with pytest.raises(EmptyHull):
         voxel_hull(views, radius, 32)
     index = GraphCatalog([graph_from_mesh("eros", eros.mesh.vertices, eros.mesh.faces)])
-    assert _match_carved(views, "voxel", radius, index).name is None
-    bus_only = silhouette_views(voyager, 30, 32.0, 0, 4, variant)  # a hull of a few voxels: too coarse for a graph
+    shapes = ShapeCatalog(["eros", "dawn"], [eros.mesh, dawn.mesh])
+    graph_answer, shape_answer = _identify_carved(views, "voxel", radius, index, shapes)
+    assert graph_answer.name is None and shape_answer.name is None and np.isnan(shape_answer.distance)
+    bus_only = silhouette_views(voyager, 30, 32.0, 0, 4, variant)
     assert 0 < voxel_hull(bus_only, radius, 64)[0].sum() < 100
-    assert _match_carved(bus_only, "voxel", radius, index).name is None
+    graph_answer, shape_answer = _identify_carved(bus_only, "voxel", radius, index, shapes)
+    assert graph_answer.name is None and shape_answer.name is None and shape_answer.distance > shapes.max_distance

@@ -49,10 +49,12 @@ log = logging.getLogger(__name__)
 
 #: Vertex signals a keypoint graph can be built on (:func:`graph_signal`).
 GRAPH_SIGNALS = ("radial", "mean_curvature")
-#: The graphs' ladder, 5-50 % of the surface radius: every mesh with edges up to 5 % of the radius resolves all of
-#: it, so two triangulations of one surface at different densities give keypoints on the same levels (from 2 %, the
-#: finest levels exist on the denser mesh only, and at half the density 10 of 14 catalog objects matched, not 13).
-GRAPH_SCALE_SPACE = ScaleSpaceConfig(sigma_min_fraction=0.05)
+#: The graphs' ladder, 5-100 % of the surface radius. Its floor: every mesh with edges up to 5 % of the radius
+#: resolves all of it, so two triangulations of one surface at different densities give keypoints on the same
+#: levels (from 2 %, the finest levels exist on the denser mesh only). Its top: the tips of an elongated body and
+#: the ends of a boom are features at the scale of the whole object, whose DoG grows up to about the radius; a
+#: ladder that stops at half of it has its largest response on the top level, which is no extremum.
+GRAPH_SCALE_SPACE = ScaleSpaceConfig(sigma_min_fraction=0.05, sigma_max_fraction=1.0)
 
 
 @dataclass(frozen=True)
@@ -231,7 +233,7 @@ def graph_from_mesh(name: str, vertices, faces, operator: str = "cotangent", max
     Where the signal has fewer than ``min_points`` extrema (a smooth elongated asteroid has
     few bulges), the strongest mean-curvature keypoints fill the graph up to ``min_points``.
     ``operator``, ``scale_space`` and ``dog`` go to :func:`prlearn.keypoints.detect`; the
-    default ladder (:data:`GRAPH_SCALE_SPACE`) runs from 5 % to 50 % of the surface radius.
+    default ladder (:data:`GRAPH_SCALE_SPACE`) runs from 5 % to 100 % of the surface radius.
     """
     kp = detect(vertices, faces, operator, graph_signal(vertices, faces, signal), scale_space, dog).strongest(max_points)
     positions, scales = kp.positions, kp.scales
