@@ -10,6 +10,8 @@ from prlearn.errors import require
 
 MATERIAL_NAMES = ("mli_foil", "solar_cell", "white_paint", "black_paint", "dish", "metal", "lambert", "regolith",
                   "black")
+#: The material of a user object whose entry names none.
+DEFAULT_MATERIAL = {"satellite": "white_paint", "asteroid": "regolith"}
 
 
 def check_material(material, where: str) -> str:
@@ -17,6 +19,3 @@ def check_material(material, where: str) -> str:
     require(isinstance(material, str) and material in MATERIAL_NAMES,
             f"{where}: unknown {material!r}; known: {list(MATERIAL_NAMES)}")
     return material
-
-#: The material of a user object whose entry names none.
-DEFAULT_MATERIAL = {"satellite": "white_paint", "asteroid": "regolith"}

@@ -50,10 +50,14 @@ class ShapeCatalog:
         self.names, self.max_distance = list(names), float(max_distance)
         self.descriptors = np.stack([d2_descriptor(m) for m in meshes])
 
+    def distances(self, mesh: trimesh.Trimesh) -> np.ndarray:
+        """D2 distance [len(names)] from ``mesh`` to each catalog mesh, in the order of ``names``."""
+        require(len(mesh.faces) > 0, "identify: the mesh has no faces")
+        return l1_distances(d2_descriptor(mesh)[None], self.descriptors)[0]
+
     def identify(self, mesh: trimesh.Trimesh) -> ShapeMatch:
         """The nearest catalog object to ``mesh`` by D2 distance, or no match beyond ``max_distance``."""
-        require(len(mesh.faces) > 0, "identify: the mesh has no faces")
-        distances = l1_distances(d2_descriptor(mesh)[None], self.descriptors)[0]
+        distances = self.distances(mesh)
         first, second = np.argsort(distances)[:2]
         best = float(distances[first])
         name = self.names[first] if best <= self.max_distance else None

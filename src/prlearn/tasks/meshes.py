@@ -12,17 +12,16 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-import numpy as np
 from tqdm import tqdm
 
 from prlearn.catalog import CatalogObject, load_catalog, select_objects
-from prlearn.catalog.descriptor import d2_descriptor, l1_distances
 from prlearn.catalog.user_mesh import span
 from prlearn.errors import PrlearnError
 from prlearn.files import write_csv, write_json
 from prlearn.keypoints.graphs import graph_from_mesh
 from prlearn.keypoints.harris import harris3d, harris_radius
 from prlearn.schema import check_types
+from prlearn.shape.identify import ShapeCatalog
 
 COLUMNS = ["object", "kind", "vertices", "faces", "span_m", "bounding_radius_m", "two_sided", "materials",
            "harris3d_radius_m", "harris3d_keypoints", "graph_points", "keypoints_s", "nearest_builtin", "d2_nearest",
@@ -48,17 +47,17 @@ def _keypoints(obj: CatalogObject) -> dict:
 def mesh_rows(objects: list[CatalogObject], keypoints: bool = True, progress: bool = True) -> list[dict]:
     """One report row (``COLUMNS``) per object."""
     builtins = load_catalog()
-    reference = np.stack([d2_descriptor(o.mesh) for o in builtins])
+    reference = ShapeCatalog([o.name for o in builtins], [o.mesh for o in builtins])
     rows = []
     for obj in tqdm(objects, desc="meshes", disable=not progress):
-        distances = l1_distances(d2_descriptor(obj.mesh)[None], reference)[0]
-        same = [d for o, d in zip(builtins, distances) if o.name == obj.name]
+        distances = reference.distances(obj.mesh)
+        same = [d for name, d in zip(reference.names, distances) if name == obj.name]
         rows.append({"object": obj.name, "kind": obj.kind, "vertices": len(obj.mesh.vertices),
                      "faces": len(obj.mesh.faces), "span_m": span(obj.mesh.vertices),
                      "bounding_radius_m": obj.bounding_radius_m, "two_sided": obj.two_sided,
                      "materials": " ".join(obj.material_names),
                      **(_keypoints(obj) if keypoints else {}),
-                     "nearest_builtin": builtins[int(distances.argmin())].name, "d2_nearest": float(distances.min()),
+                     "nearest_builtin": reference.names[int(distances.argmin())], "d2_nearest": float(distances.min()),
                      "d2_same_name": float(same[0]) if same else float("nan")})
     return rows
 
