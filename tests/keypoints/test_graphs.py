@@ -107,8 +107,36 @@ def test_fewer_than_three_points_and_random_points_are_no_match(catalog):
         size = graph_size(graph)
         noise = KeypointGraph("noise", rng.uniform(-1.5 * size, 1.5 * size, (25, 3)),
                               rng.uniform(graph.scales.min(), graph.scales.max(), 25))
-        result = index.match(noise)
-        assert result.name is None or result.score < 0.5
+        assert index.match(noise).name is None
+
+
+def test_a_large_graph_is_recognised_from_a_bare_majority_of_its_keypoints(catalog):
+    """55 % of FUSE's 38 keypoints found and as many spurious ones: a score of 0.55, far above any other graph's
+    (another triangulation of a boxy spacecraft keeps about that share; docs/shape.md)."""
+    graphs, index = catalog
+    fuse = next(g for g in graphs if g.name == "fuse")
+    rng = np.random.default_rng(6)
+    keep = rng.permutation(len(fuse.positions))[: round(0.55 * len(fuse.positions))]
+    size = graph_size(fuse)
+    spurious = len(fuse.positions) - len(keep)
+    measured = KeypointGraph("measured", np.vstack([fuse.positions[keep], rng.uniform(-1.5 * size, 1.5 * size, (spurious, 3))]),
+                             np.concatenate([fuse.scales[keep], rng.uniform(fuse.scales.min(), fuse.scales.max(), spurious)]))
+    result = index.match(measured)
+    assert result.name == "fuse" and 0.5 <= result.score < 0.65, (result.name, result.score)
+    assert result.runner_up < result.score / 1.5
+
+
+def test_a_measurement_two_catalog_graphs_explain_equally_is_no_match(catalog):
+    """Lowe's ratio test: a twin of Bennu's graph in the catalog makes Bennu's own keypoints ambiguous."""
+    graphs, _ = catalog
+    bennu = next(g for g in graphs if g.name == "bennu")
+    rng = np.random.default_rng(7)
+    twin = KeypointGraph("twin", bennu.positions + rng.normal(0, 0.002 * graph_size(bennu), bennu.positions.shape),
+                         bennu.scales)
+    measured, *_ = moved(bennu, rng)
+    assert GraphCatalog(graphs, MatchConfig()).match(measured).name == "bennu"
+    ambiguous = GraphCatalog([*graphs, twin], MatchConfig()).match(measured)
+    assert ambiguous.name is None and ambiguous.runner_up > 0.8 * ambiguous.score > 0.5, ambiguous
 
 
 def test_graph_catalog_files_round_trip(tmp_path, catalog):

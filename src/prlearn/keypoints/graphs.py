@@ -19,10 +19,13 @@ measured set against a catalog follows star-tracker and LIDAR-reflector identifi
    (within ``scale_tol`` x s), paired one-to-one by the assignment of least total distance,
    wins, and its motion is fitted again on all its inlier pairs.
 
-The score is that inlier count over min(measured, catalog) size. Below ``min_score``, with
-fewer than ``min_inliers`` consistent pairs (three pairs always fit a rigid motion exactly,
-so a tiny measured set would otherwise score 1), or with fewer than 3 measured points, the
-answer is an explicit "no match". Triangles make
+The score is that inlier count over min(measured, catalog) size. The best graph is the
+answer only when it is also distinct from the next-best graph, as in Lowe's ratio test
+(Lowe 2004, "Distinctive image features from scale-invariant keypoints", section 7.1): its
+score must be at least ``min_ratio`` x the best score of any other candidate graph. Below
+``min_score``, below that ratio, with fewer than ``min_inliers`` consistent pairs (three
+pairs always fit a rigid motion exactly, so a tiny measured set would otherwise score 1),
+or with fewer than 3 measured points, the answer is an explicit "no match". Triangles make
 the vote robust to missing and spurious keypoints; the rigid check then rejects the chance
 triangle matches that voting alone would count. This is the same two-stage design as
 star-tracker lost-in-space algorithms.
@@ -71,7 +74,8 @@ class GraphMatch:
     """The answer of :func:`match`: object name (None: no match), score, correspondences and the rigid pose.
 
     ``pairs`` [M, 2] holds (measured index, catalog index). The pose maps catalog points
-    into the measured frame: measured ~ rotation @ catalog + translation.
+    into the measured frame: measured ~ rotation @ catalog + translation. ``runner_up`` is
+    the best score of any other candidate graph (0 where there was none).
     """
 
     name: str | None
@@ -79,6 +83,7 @@ class GraphMatch:
     pairs: np.ndarray
     rotation: np.ndarray
     translation: np.ndarray
+    runner_up: float = 0.0
 
     @classmethod
     def nothing(cls) -> GraphMatch:
@@ -95,7 +100,8 @@ class MatchConfig:
     max_points: int = 50
     candidates: int = 3
     hypotheses: int = 300
-    min_score: float = 0.65
+    min_score: float = 0.5
+    min_ratio: float = 1.5  # best score over the runner-up graph's (Lowe's ratio test)
     min_inliers: int = 6
 
 
@@ -172,20 +178,19 @@ class GraphCatalog:
         pairs = np.column_stack([rows[keep], cols[keep]])
         return len(pairs) / min(len(measured.positions), len(self.graphs[g].positions)), pairs
 
-    def _refine(self, measured: KeypointGraph, best: GraphMatch) -> GraphMatch:
-        """The winning pose fitted again on all its inlier pairs (Kabsch), kept where it scores no lower."""
-        if best.name is None or len(best.pairs) < 3:
+    def _refine(self, measured: KeypointGraph, g: int, best: GraphMatch) -> GraphMatch:
+        """Graph ``g``'s best pose fitted again on all its inlier pairs (Kabsch), kept where it scores no lower."""
+        if len(best.pairs) < 3:
             return best
-        g = next(k for k, graph in enumerate(self.graphs) if graph.name == best.name)
         r, t = kabsch(self.graphs[g].positions[best.pairs[:, 1]], measured.positions[best.pairs[:, 0]])
         score, pairs = self._score(measured, g, r, t)
         return GraphMatch(best.name, score, pairs, r, t) if score >= best.score else best
 
     def match(self, measured: KeypointGraph) -> GraphMatch:
-        """Identify ``measured`` (positions in any frame, metric); an explicit no-match below ``min_score``."""
-        none = GraphMatch.nothing()
+        """Identify ``measured`` (positions in any frame, metric); an explicit no-match below ``min_score``, below
+        ``min_ratio`` x the runner-up's score, or with fewer than ``min_inliers`` pairs."""
         if len(measured.positions) < 3:
-            return none
+            return GraphMatch.nothing()
         features, tri = _triangles(measured, self.config.max_points)
         hits = []
         for g, tree in enumerate(self.trees):
@@ -193,18 +198,25 @@ class GraphCatalog:
             query = np.repeat(np.arange(len(found)), [len(h) for h in found])
             hits.append((query, np.concatenate([np.asarray(h, dtype=int) for h in found]) if len(query) else query))
         votes = np.array([len(q) for q, _ in hits])
-        best = none
         rng = np.random.default_rng(0)
-        for g in np.argsort(-votes)[: self.config.candidates]:
-            query, catalog = hits[g]
-            for k in rng.permutation(len(query))[: self.config.hypotheses]:
-                r, t = kabsch(self.graphs[g].positions[self.vertices[g][catalog[k]]], measured.positions[tri[query[k]]])
-                score, pairs = self._score(measured, g, r, t)
-                if score > best.score:
-                    best = GraphMatch(self.graphs[g].name, score, pairs, r, t)
-        best = self._refine(measured, best)
-        if best.score < self.config.min_score or len(np.unique(best.pairs[:, 0])) < self.config.min_inliers:
-            return GraphMatch(None, best.score, best.pairs, best.rotation, best.translation)
+        per_graph = [self._refine(measured, g, self._best_pose(measured, g, *hits[g], tri, rng))
+                     for g in np.argsort(-votes)[: self.config.candidates]]
+        per_graph.sort(key=lambda m: -m.score)
+        best, runner_up = per_graph[0], per_graph[1].score if len(per_graph) > 1 else 0.0
+        accepted = (best.score >= self.config.min_score and best.score >= self.config.min_ratio * runner_up
+                    and len(np.unique(best.pairs[:, 0])) >= self.config.min_inliers)
+        return GraphMatch(best.name if accepted else None, best.score, best.pairs, best.rotation, best.translation,
+                          runner_up)
+
+    def _best_pose(self, measured: KeypointGraph, g: int, query: np.ndarray, catalog: np.ndarray, tri: np.ndarray,
+                   rng) -> GraphMatch:
+        """The best of up to ``hypotheses`` triangle-pair poses of catalog graph ``g`` (Kabsch on the 3 pairs)."""
+        best = GraphMatch(self.graphs[g].name, 0.0, np.zeros((0, 2), dtype=int), np.eye(3), np.zeros(3))
+        for k in rng.permutation(len(query))[: self.config.hypotheses]:
+            r, t = kabsch(self.graphs[g].positions[self.vertices[g][catalog[k]]], measured.positions[tri[query[k]]])
+            score, pairs = self._score(measured, g, r, t)
+            if score > best.score:
+                best = GraphMatch(self.graphs[g].name, score, pairs, r, t)
         return best
 
 

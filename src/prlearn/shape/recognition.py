@@ -52,7 +52,7 @@ from prlearn.shape.study import METHODS as SFS_METHODS
 log = logging.getLogger(__name__)
 
 RESULT_COLUMNS = ["object", "kind", "case", "level", "trial", "predicted", "recognised", "wrong", "score",
-                  "precision", "vertices", "hausdorff", "d2_distance"]
+                  "runner_up", "precision", "vertices", "hausdorff", "d2_distance"]
 
 
 @dataclass(frozen=True)
@@ -89,13 +89,14 @@ class RecognitionConfig:
 
 def _row(obj, kind, case, level, trial, result, truth, precision=float("nan"), vertices=0,
          hausdorff=float("nan")) -> dict:
-    """One result: ``result`` a GraphMatch (``score``: inliers over the smaller graph) or a ShapeMatch
-    (``d2_distance``: the L1 distance of the descriptors)."""
+    """One result: ``result`` a GraphMatch (``score``: inliers over the smaller graph; ``runner_up``: the best
+    other graph's score) or a ShapeMatch (``d2_distance``: the L1 distance of the descriptors)."""
     shape = isinstance(result, ShapeMatch)
     return {"object": obj, "kind": kind, "case": case, "level": level, "trial": trial,
             "predicted": result.name or "", "recognised": result.name == truth,
             "wrong": result.name is not None and result.name != truth,
-            "score": float("nan") if shape else result.score, "precision": precision,
+            "score": float("nan") if shape else result.score,
+            "runner_up": float("nan") if shape else result.runner_up, "precision": precision,
             "vertices": vertices, "hausdorff": hausdorff, "d2_distance": result.distance if shape else float("nan")}
 
 
