@@ -72,7 +72,7 @@ def test_repeatability_study_on_a_user_mesh(user_catalog, tmp_path):
 def test_graph_recognition_of_user_meshes(user_catalog, tmp_path):
     cfg = composed("recognition", f"catalog.path={user_catalog}", "recognition.objects=[rock,probe]",
                    "recognition.trials=1", "recognition.remesh_resolutions=[]", "recognition.vertex_levels=[0.01]",
-                   "recognition.sfs_extents_px=[]", "progress=false")
+                   "recognition.sfs_extents_px=[]", "recognition.novel=false", "progress=false")
     run_graph_recognition(cfg, tmp_path)
     rows = list(csv.DictReader((tmp_path / "results.csv").open()))
     rigid = {r["object"]: r["predicted"] for r in rows if r["case"] == "rigid"}

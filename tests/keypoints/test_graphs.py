@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from prlearn.catalog import BUILTIN_NAMES
+from prlearn.catalog import BUILTIN_NAMES, NOVEL_NAMES
 from prlearn.errors import PrlearnError
 from prlearn.geometry import random_rotations
 from prlearn.keypoints.graphs import GraphCatalog, KeypointGraph, MatchConfig, graph_from_mesh, graph_size, kabsch
@@ -177,8 +177,12 @@ def test_recognition_script_writes_results_and_summary(tmp_path):
                             text=True, cwd=tmp_path, env=env, timeout=600)
     assert result.returncode == 0, result.stderr[-3000:]
     rows = list(csv.DictReader((tmp_path / "run" / "results.csv").open()))
-    assert {r["case"] for r in rows} == {"rigid", "vertex_noise", "remeshed", "sfs_voxel", "sfs_voxel_d2"}
-    assert len(rows) == 2 * 6
+    assert {r["case"] for r in rows} == {"rigid", "vertex_noise", "remeshed", "sfs_voxel", "sfs_voxel_d2", "novel"}
+    novel = [r for r in rows if r["case"] == "novel"]  # 8 held-out objects, as built and re-meshed: in no catalog
+    assert len(novel) == 16 and {r["object"] for r in novel} == set(NOVEL_NAMES)
+    assert all(r["predicted"] == "" and r["recognised"] == "True" and r["wrong"] == "False" for r in novel), novel
+    assert all(r["candidate"] in ("", "bennu", "fuse") and 0 <= float(r["runner_up"]) <= 1 for r in novel)
+    assert len(rows) == 2 * 6 + 16
     d2 = [r for r in rows if r["case"] == "sfs_voxel_d2"]  # the same carving, identified by its D2 distribution
     assert all(float(r["d2_distance"]) >= 0 and r["wrong"] == str(r["predicted"] not in ("", r["object"])) for r in d2)
     remeshed = [r for r in rows if r["case"] == "remeshed"]  # another triangulation of the same surface

@@ -74,8 +74,9 @@ class GraphMatch:
     """The answer of :func:`match`: object name (None: no match), score, correspondences and the rigid pose.
 
     ``pairs`` [M, 2] holds (measured index, catalog index). The pose maps catalog points
-    into the measured frame: measured ~ rotation @ catalog + translation. ``runner_up`` is
-    the best score of any other candidate graph (0 where there was none).
+    into the measured frame: measured ~ rotation @ catalog + translation. ``candidate`` is the
+    best-scoring graph whether accepted or not (``name`` when accepted), ``runner_up`` the
+    best score of any other candidate graph (0 where there was none).
     """
 
     name: str | None
@@ -84,6 +85,7 @@ class GraphMatch:
     rotation: np.ndarray
     translation: np.ndarray
     runner_up: float = 0.0
+    candidate: str | None = None
 
     @classmethod
     def nothing(cls) -> GraphMatch:
@@ -206,7 +208,7 @@ class GraphCatalog:
         accepted = (best.score >= self.config.min_score and best.score >= self.config.min_ratio * runner_up
                     and len(np.unique(best.pairs[:, 0])) >= self.config.min_inliers)
         return GraphMatch(best.name if accepted else None, best.score, best.pairs, best.rotation, best.translation,
-                          runner_up)
+                          runner_up, best.name)
 
     def _best_pose(self, measured: KeypointGraph, g: int, query: np.ndarray, catalog: np.ndarray, tri: np.ndarray,
                    rng) -> GraphMatch:

@@ -17,7 +17,14 @@ Cases (rows of ``results.csv``):
 - ``sfs_<method>``: the mesh carved from ``sfs_views`` rendered silhouettes at ``level`` px
   extent, its keypoint graph matched (the full classical chain);
 - ``sfs_<method>_d2``: the same carved mesh identified by its D2 shape distribution
-  (:mod:`prlearn.shape.identify`; ``d2_distance`` column).
+  (:mod:`prlearn.shape.identify`; ``d2_distance`` column);
+- ``novel``: the held-out objects of :mod:`prlearn.catalog.novel`, in no catalog, as built
+  (``level`` 0) and re-meshed at 100 % (``level`` 1, with pymeshlab), under a random rigid
+  motion: the right answer is no match (``recognised``), any name is ``wrong``.
+
+``candidate`` is the best-scoring catalog graph whether accepted or not, ``runner_up`` the
+best other graph's score: with ``score`` they show how far each answer is from the
+acceptance rule (:class:`prlearn.keypoints.graphs.MatchConfig`).
 
 The CNN column of the summary comes from a trained run's ``eval/accuracy_vs_extent.csv``
 (``cnn_run``): its crisp accuracy in the 2-px extent bin just below each silhouette extent.
@@ -51,7 +58,7 @@ from prlearn.shape.study import METHODS as SFS_METHODS
 
 log = logging.getLogger(__name__)
 
-RESULT_COLUMNS = ["object", "kind", "case", "level", "trial", "predicted", "recognised", "wrong", "score",
+RESULT_COLUMNS = ["object", "kind", "case", "level", "trial", "predicted", "recognised", "wrong", "candidate", "score",
                   "runner_up", "precision", "vertices", "hausdorff", "d2_distance"]
 
 
@@ -68,6 +75,7 @@ class RecognitionConfig:
     sfs_views: int = 30
     sfs_methods: tuple[str, ...] = ("sphere", "voxel")
     d2_max_distance: float = MAX_DISTANCE  # carved hulls are also identified by D2 (prlearn.shape.identify)
+    novel: bool = True  # the held-out objects (prlearn.catalog.novel) must give no match
     seed: int = 0
     variant: str = "auto"
     cnn_run: str | None = None  # a trained run folder, for the CNN column (its eval/accuracy_vs_extent.csv)
@@ -90,11 +98,13 @@ class RecognitionConfig:
 def _row(obj, kind, case, level, trial, result, truth, precision=float("nan"), vertices=0,
          hausdorff=float("nan")) -> dict:
     """One result: ``result`` a GraphMatch (``score``: inliers over the smaller graph; ``runner_up``: the best
-    other graph's score) or a ShapeMatch (``d2_distance``: the L1 distance of the descriptors)."""
+    other graph's score) or a ShapeMatch (``d2_distance``: the L1 distance of the descriptors); ``truth`` None
+    for an object in no catalog (the right answer is no match)."""
     shape = isinstance(result, ShapeMatch)
     return {"object": obj, "kind": kind, "case": case, "level": level, "trial": trial,
             "predicted": result.name or "", "recognised": result.name == truth,
             "wrong": result.name is not None and result.name != truth,
+            "candidate": "" if shape else result.candidate or "",
             "score": float("nan") if shape else result.score,
             "runner_up": float("nan") if shape else result.runner_up, "precision": precision,
             "vertices": vertices, "hausdorff": hausdorff, "d2_distance": result.distance if shape else float("nan")}
@@ -110,6 +120,25 @@ def _remeshed_rows(mesh, index: GraphCatalog, config: RecognitionConfig, rng) ->
         result = index.match(graph_from_mesh("x", v @ random_rotations(rng, 1)[0].T + rng.normal(size=3) * radius, f))
         rows.append(_row(mesh.name, mesh.kind, "remeshed", resolution, 0, result, mesh.name, vertices=len(v),
                          hausdorff=distance))
+    return rows
+
+
+def _novel_rows(index: GraphCatalog, config: RecognitionConfig, remesh: bool, rng) -> list[dict]:
+    """The held-out objects, in no catalog, as built and (with pymeshlab) re-meshed: each must be no match."""
+    objects = load_catalog("novel")
+    meshes = study_meshes(RepeatabilityConfig(meshes=tuple(o.name for o in objects), max_edge_fraction=config.edge_fraction),
+                          objects)
+    rows = []
+    for mesh in meshes:
+        radius = surface_radius(mesh.vertices, mesh.faces)
+        versions = [(0.0, mesh.vertices, mesh.faces, 0)]
+        if remesh:
+            v, f = isotropic_remesh(mesh.vertices, mesh.faces, 1.0)
+            versions.append((1.0, v, f, len(v)))
+        for level, v, f, vertices in versions:
+            moved = v @ random_rotations(rng, 1)[0].T + rng.normal(size=3) * radius
+            rows.append(_row(mesh.name, mesh.kind, "novel", level, 0, index.match(graph_from_mesh("x", moved, f)), None,
+                             vertices=vertices))
     return rows
 
 
@@ -161,6 +190,8 @@ def run_recognition(config: RecognitionConfig, progress: bool = True, catalog: l
                 graph_result, shape_result = _identify_carved(views, method, 1.25 * obj.bounding_radius_m, index, shapes)
                 rows.append(_row(mesh.name, mesh.kind, f"sfs_{method}", extent, 0, graph_result, mesh.name))
                 rows.append(_row(mesh.name, mesh.kind, f"sfs_{method}_d2", extent, 0, shape_result, mesh.name))
+    if config.novel:
+        rows += _novel_rows(index, config, remesh, rng)
     return rows, graphs
 
 
