@@ -75,7 +75,8 @@ class GraphMatch:
 
     ``pairs`` [M, 2] holds (measured index, catalog index). The pose maps catalog points
     into the measured frame: measured ~ rotation @ catalog + translation. ``candidate`` is the
-    best-scoring graph whether accepted or not (``name`` when accepted), ``runner_up`` the
+    best-scoring graph whether accepted or not (``name`` when accepted; None when no graph has
+    a consistent pair), ``runner_up`` the
     best score of any other candidate graph (0 where there was none).
     """
 
@@ -208,7 +209,7 @@ class GraphCatalog:
         accepted = (best.score >= self.config.min_score and best.score >= self.config.min_ratio * runner_up
                     and len(np.unique(best.pairs[:, 0])) >= self.config.min_inliers)
         return GraphMatch(best.name if accepted else None, best.score, best.pairs, best.rotation, best.translation,
-                          runner_up, best.name)
+                          runner_up, best.name if best.score > 0 else None)
 
     def _best_pose(self, measured: KeypointGraph, g: int, query: np.ndarray, catalog: np.ndarray, tri: np.ndarray,
                    rng) -> GraphMatch:
