@@ -3,10 +3,13 @@
 Renders ``--frames`` frames of Test I (the approach from 10 m, ``--width`` px, the pose
 experiment's sensor), then tracks them with each model (manual, and Harris3D when
 ``--harris`` is given: Harris3D on the 42k-vertex mesh adds to the set-up time) twice: with the default region of
-interest around the predicted target, and with ``tracker.roi_margin`` null (the whole frame).
-Rendering is excluded. Prints one JSON line: per model and setting, the median milliseconds
-of each step (features, matching, PnP, re-acquisition), their sum and the frames per second
-it allows, lost frames, and the region's speed-up over the whole frame.
+interest around the predicted target and the render-and-compare check
+(:mod:`prlearn.pose.appearance`), with the check off (``tracker.min_appearance`` null), and
+with ``tracker.roi_margin`` null (the whole frame). Rendering the frames is excluded; the
+check's own renders are its step. Prints one JSON line: per model and setting, the median
+milliseconds of each step (features, matching, PnP, appearance check, re-acquisition), their
+sum and the frames per second it allows, lost frames, the region's speed-up over the whole
+frame and the check's share of the time.
 
     python scripts/bench_pose.py [--width 1024] [--frames 30] [--harris]
 """
@@ -25,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from prlearn.files import read_png
+from prlearn.pose.appearance import AppearanceCheck
 from prlearn.pose.keyfeatures import harris_model, manual_model
 from prlearn.pose.scenario import CameraConfig, ScenarioConfig, ground_truth, render_sequence
 from prlearn.pose.target import deos_like_target
@@ -32,13 +36,13 @@ from prlearn.pose.tracker import Tracker, TrackerConfig, Visibility, perturbed
 from prlearn.render.scene import object_scene
 from prlearn.render.variant import use_variant
 
-STEPS = ("features_s", "matching_s", "pnp_s", "reacquire_s")
+STEPS = ("features_s", "matching_s", "pnp_s", "appearance_s", "reacquire_s")
 
 
-def timings(model, camera, visibility, truth, images, config: TrackerConfig) -> dict:
-    tracker = Tracker(model, camera, visibility, config)
+def timings(model, camera, visibility, truth, images, config: TrackerConfig, appearance: AppearanceCheck) -> dict:
+    tracker = Tracker(model, camera, visibility, config, appearance=appearance)
     tracker.start(*perturbed(truth.r_cam_obj[0], truth.t_cam[0], config, np.random.default_rng(0)))
-    results = [tracker.step(image) for image in images]
+    results = [tracker.step(image, sun) for image, sun in zip(images, truth.sun_cam)]
     steady = results[1:]  # frame 0 searches the whole frame by design
     per_step = {s.removesuffix("_s") + "_ms": round(1000 * float(np.median([r.times[s] for r in steady])), 2)
                 for s in STEPS}
@@ -65,13 +69,17 @@ def main() -> None:
         rows = render_sequence(target, camera, truth, Path(tmp), 4, variant, progress=False)
         images = [read_png(Path(tmp) / r["file"]) for r in rows]
     visibility = Visibility(object_scene(target), TrackerConfig().occlusion_tolerance_m)
+    appearance = AppearanceCheck(target, camera, variant)
     report = {}
     for model in models:
-        roi = timings(model, camera, visibility, truth, images, TrackerConfig())
-        whole = timings(model, camera, visibility, truth, images, replace(TrackerConfig(), roi_margin=None))
-        report[model.name] = {"roi": roi, "whole_frame": whole,
+        roi = timings(model, camera, visibility, truth, images, TrackerConfig(), appearance)
+        unchecked = timings(model, camera, visibility, truth, images, replace(TrackerConfig(), min_appearance=None),
+                            appearance)
+        whole = timings(model, camera, visibility, truth, images, replace(TrackerConfig(), roi_margin=None), appearance)
+        report[model.name] = {"roi": roi, "roi_no_appearance_check": unchecked, "whole_frame": whole,
                               "features_speedup": round(whole["features_ms"] / roi["features_ms"], 1),
-                              "total_speedup": round(whole["total_ms"] / roi["total_ms"], 1)}
+                              "total_speedup": round(whole["total_ms"] / roi["total_ms"], 1),
+                              "appearance_share": round(roi["appearance_ms"] / roi["total_ms"], 3)}
     print(json.dumps({"benchmark": "pose", "width_px": args.width, "frames": args.frames, "variant": variant,
                       "models": report,
                       "machine": {"cpus": os.cpu_count(), "platform": platform.platform(),

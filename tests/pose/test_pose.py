@@ -163,6 +163,14 @@ def approach_frames(small_scene, tmp_path_factory):
     return [read_png(folder / r["file"]) for r in rows]
 
 
+@pytest.fixture(scope="module")
+def appearance(small_scene):
+    from prlearn.pose.appearance import AppearanceCheck
+
+    target, _, camera, _, _, variant = small_scene
+    return AppearanceCheck(target, camera, variant)
+
+
 def _angle(r_a, r_b) -> float:
     return float(np.degrees(np.arccos(np.clip((np.trace(r_a @ r_b.T) - 1) / 2, -1, 1))))
 
@@ -215,20 +223,23 @@ def test_the_prior_never_counts_as_motion(small_scene, approach_frames):
     np.testing.assert_array_equal(t_pred, first.t_cam)
 
 
-def test_truth_free_tracking_of_a_short_approach_stays_accurate(small_scene, approach_frames):
+def test_truth_free_tracking_of_a_short_approach_stays_accurate(small_scene, approach_frames, appearance):
     from prlearn.pose.tracker import Tracker, perturbed
 
     _, model, camera, visibility, truth, _ = small_scene
-    tracker = Tracker(model, camera, visibility)
+    tracker = Tracker(model, camera, visibility, appearance=appearance)
     tracker.start(*perturbed(truth.r_cam_obj[0], truth.t_cam[0], TrackerConfig(), np.random.default_rng(0)))
-    results = [tracker.step(image) for image in approach_frames]
+    results = [tracker.step(image, sun) for image, sun in zip(approach_frames, truth.sun_cam)]
+    scores = [r.appearance for r in results if not r.lost]
+    assert np.median(scores) > 0.95 and min(scores) >= TrackerConfig().min_appearance  # estimates render like frames
     tracked = [k for k, r in enumerate(results) if not r.lost]
     assert len(tracked) >= len(results) - 1
     angles = [_angle(results[k].r_cam_obj, truth.r_cam_obj[k]) for k in tracked]
     ranges = [abs(np.linalg.norm(results[k].t_cam) - np.linalg.norm(truth.t_cam[k])) / np.linalg.norm(truth.t_cam[k])
               for k in tracked]
-    # measured 0.85 deg and 1.4 % (512 px: 4 x coarser than the seed's camera; 1 % of range is 2 px of disparity here)
-    assert np.median(angles) < 2.0 and np.median(ranges) < 0.03
+    # measured 0.9 deg and 0.45 % with the range refined by render-and-compare (1.4 % without: 512 px is 4 x coarser
+    # than the seed's camera, and 1 % of range is 2 px of disparity here)
+    assert np.median(angles) < 2.0 and np.median(ranges) < 0.01
 
 
 def test_reacquisition_recovers_from_a_corrupted_pose_within_a_few_frames(small_scene, approach_frames):
@@ -305,10 +316,10 @@ def test_reacquisition_takes_a_solution_near_the_prediction_before_a_turned_one_
     r0 = np.eye(3)
     t0 = np.array([0.0, 0.0, 5.0])
     tracker, _ = _stub_tracker(small_scene, lambda r, t: (r, t, 30 if _angle(r, r0) > 90 else 10))
-    r, t, inliers = tracker.reacquire(np.zeros((0, 2)), r0, t0, {"matching_s": 0.0, "pnp_s": 0.0})
+    (r, t, inliers), _ = tracker.reacquire(np.zeros((0, 2)), r0, t0, {"matching_s": 0.0, "pnp_s": 0.0})
     assert _angle(r, r0) < 10 and inliers == 10  # not the half-turned solution with 30 inliers
     tracker, _ = _stub_tracker(small_scene, lambda r, t: (r, t, int(_angle(r, r0))) if _angle(r, r0) > 90 else None)
-    r, _, _ = tracker.reacquire(np.zeros((0, 2)), r0, t0, {"matching_s": 0.0, "pnp_s": 0.0})
+    (r, _, _), _ = tracker.reacquire(np.zeros((0, 2)), r0, t0, {"matching_s": 0.0, "pnp_s": 0.0})
     assert _angle(r, rotation_about_axis(t0, np.pi) @ r0) < 10  # the other rolls when nothing is near
 
 
@@ -318,7 +329,7 @@ def test_a_reacquired_jump_restarts_the_motion_model_at_rest(small_scene):
 
     flipped = rotation_about_axis(np.array([0.0, 0.0, 1.0]), np.pi)
     tracker, truth = _stub_tracker(small_scene, lambda r, t: None)  # the prediction finds nothing ...
-    tracker.reacquire = lambda points, r, t, times: (flipped @ r, t, 12)  # ... re-acquisition a turned pose
+    tracker.reacquire = lambda points, r, t, times, view: ((flipped @ r, t, 12), float("nan"))  # ... a turned pose
     r0, t0 = truth.r_cam_obj[0], truth.t_cam[0]
     tracker.motion.update(Estimate(0, r0, t0))
     tracker.motion.update(Estimate(1, r0, t0 + [0.0, 0.0, 0.1]))
@@ -327,3 +338,90 @@ def test_a_reacquired_jump_restarts_the_motion_model_at_rest(small_scene):
     result = tracker.step(blank)
     assert result.reacquired and not result.lost
     assert not tracker.motion.translation_per_frame.any() and not tracker.motion.rotation_per_frame.any()
+
+
+def test_the_target_rendered_at_the_true_pose_matches_the_frame_best(small_scene, approach_frames, appearance):
+    """Render-and-compare: the truth scores near 1, a pose turned about the line of sight clearly less."""
+    from prlearn.geometry.rotations import rotation_about_axis
+
+    *_, truth, _ = small_scene
+    r, t, sun = truth.r_cam_obj[3], truth.t_cam[3], truth.sun_cam[3]
+    sight = t / np.linalg.norm(t)
+    turned = [(rotation_about_axis(sight, np.radians(deg)) @ r, t) for deg in (0.0, 5.0, 10.0)]
+    scores = appearance.scores(appearance.frame(approach_frames[3]), turned + [(r, t * 1.1)], sun)
+    assert scores[0] > 0.95 and scores[0] > scores[1] + 0.03 > scores[2] + 0.06, scores
+    assert scores[3] < scores[0] - 0.1, scores  # 10 % too far: the rendered target is too small
+    blank = np.full_like(approach_frames[3], 100)
+    assert appearance.scores(appearance.frame(blank), turned[:1], sun)[0] == 0.0  # nothing to correlate with
+
+
+def test_reacquisition_with_the_appearance_check_takes_the_pose_that_renders_like_the_frame(
+        small_scene, approach_frames, appearance):
+    """Every hypothesis "solves" to itself; the wrong ones have more inliers, the true one renders like the frame."""
+    from prlearn.geometry.rotations import rotation_about_axis
+    from prlearn.pose.tracker import Tracker
+
+    _, model, camera, visibility, truth, _ = small_scene
+    r_true, t_true, sun = truth.r_cam_obj[2], truth.t_cam[2], truth.sun_cam[2]
+    r_pred = rotation_about_axis(np.array([1.0, 0.0, 0.0]), np.radians(6.0)) @ r_true  # a 6 deg tilt recovers it
+    times = {"matching_s": 0.0, "pnp_s": 0.0, "appearance_s": 0.0}
+    for check in (None, appearance):
+        tracker = Tracker(model, camera, visibility, appearance=check)
+        tracker.refine = lambda points, pose, gate, times: ((*pose, 10 if _angle(pose[0], r_true) < 0.1 else 30), 20)
+        view = tracker.view(approach_frames[2], sun, times)
+        (r, _, inliers), score = tracker.reacquire(np.zeros((0, 2)), r_pred, t_true, times, view)
+        if check is None:
+            assert inliers == 30 and _angle(r, r_true) > 5 and np.isnan(score)  # most inliers: a wrong pose
+        else:
+            assert inliers == 10 and _angle(r, r_true) < 0.1 and score > 0.95  # best render: the true one
+
+
+def test_a_solution_that_does_not_render_like_the_frame_is_rejected(small_scene, approach_frames, appearance):
+    """The prediction "solves" to a pose 30 deg off about the line of sight (the tracker started there, so no jump);
+    re-acquisition finds nothing better, so the frame is lost rather than tracked wrong; without the check the wrong
+    pose is taken."""
+    from prlearn.geometry.rotations import rotation_about_axis
+    from prlearn.pose.tracker import Tracker
+
+    _, model, camera, visibility, truth, _ = small_scene
+    r_true, t_true, sun = truth.r_cam_obj[1], truth.t_cam[1], truth.sun_cam[1]
+    sight = t_true / np.linalg.norm(t_true)
+    wrong = rotation_about_axis(sight, np.radians(30.0)) @ r_true
+    for check, lost in ((appearance, True), (None, False)):
+        tracker = Tracker(model, camera, visibility, TrackerConfig(reacquire_rolls=1, reacquire_tilt_deg=0.0),
+                          appearance=check)
+        tracker.refine = lambda points, pose, gate, times: ((wrong, t_true, 30), 30)
+        tracker.start(wrong, t_true)
+        result = tracker.step(approach_frames[1], sun)
+        assert result.lost == lost, result
+
+
+def test_the_range_is_refined_to_the_one_that_renders_like_the_frame(small_scene, approach_frames, appearance):
+    """A solution 1.5 % too far (the PnP's weak axis) is brought back along its line of sight."""
+    from prlearn.pose.tracker import Tracker
+
+    _, model, camera, visibility, truth, _ = small_scene
+    r, t, sun = truth.r_cam_obj[4], truth.t_cam[4], truth.sun_cam[4]
+    tracker = Tracker(model, camera, visibility, appearance=appearance)
+    times = {"appearance_s": 0.0}
+    view = tracker.view(approach_frames[4], sun, times)
+    (r_new, t_new, inliers), score = tracker.refine_range(view, (r, t * 1.015, 12), times)
+    assert inliers == 12 and np.array_equal(r_new, r)
+    assert abs(np.linalg.norm(t_new) / np.linalg.norm(t) - 1) < 0.004 and score > 0.95
+    np.testing.assert_allclose(t_new / np.linalg.norm(t_new), t / np.linalg.norm(t), atol=1e-12)  # the same bearing
+    assert times["appearance_s"] > 0
+
+
+def test_the_comparison_frame_is_a_whole_number_of_blocks_and_its_ncc_ignores_gain():
+    from prlearn.geometry.camera import PinholeCamera
+    from prlearn.pose.appearance import block_factor, block_mean, ncc
+
+    assert block_factor(PinholeCamera(1024, 1024), 128) == 8
+    assert block_factor(PinholeCamera(1000, 1000), 128) == 5  # 7 does not divide 1000: the render would be shifted
+    assert block_factor(PinholeCamera(100, 100), 128) == 1
+    image = np.arange(64.0).reshape(8, 8)
+    np.testing.assert_allclose(block_mean(image, 4), [[13.5, 17.5], [45.5, 49.5]])
+    rng = np.random.default_rng(0)
+    a = rng.random(50)
+    assert ncc(a, 3.0 * a + 7.0) == pytest.approx(1.0) and ncc(a, -a) == pytest.approx(-1.0)
+    assert ncc(a, np.ones(50)) == 0.0

@@ -58,5 +58,6 @@ def summarise(rows: list[dict]) -> dict:
             "features_ms": 1e3 * float(np.mean([r["features_s"] for r in rows])),
             "matching_ms": 1e3 * float(np.mean([r["matching_s"] for r in rows])),
             "pnp_ms": 1e3 * float(np.mean([r["pnp_s"] for r in rows])),
+            "appearance_ms": 1e3 * float(np.mean([r["appearance_s"] for r in rows])),
             "reacquire_ms": 1e3 * float(np.mean([r["reacquire_s"] for r in rows])),
             "angle_position_correlation": lag0, "angle_position_correlation_max_lag": best}

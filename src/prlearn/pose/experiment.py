@@ -11,6 +11,7 @@ from tqdm import tqdm
 from prlearn.files import atomic_write_text, read_csv, read_png, write_csv, write_json
 from prlearn.geometry.camera import PinholeCamera
 from prlearn.geometry.rotations import quat_to_matrix
+from prlearn.pose.appearance import AppearanceCheck
 from prlearn.pose.evaluation import frame_errors, summarise
 from prlearn.pose.features import FeatureConfig
 from prlearn.pose.keyfeatures import KeyFeatureModel
@@ -21,10 +22,10 @@ from prlearn.render.variant import use_variant
 from prlearn.viz.pose import plot_errors
 
 FRAME_COLUMNS = ["model", "test", "frame", "time_s", "range_m", "azimuth_deg", "err_x", "err_y", "err_z", "angle_deg",
-                 "range_err", "within_1pct", "matches", "inliers", "lost", "reacquired", "truth_reset", "features_s",
-                 "matching_s", "pnp_s", "reacquire_s"]
+                 "range_err", "within_1pct", "matches", "inliers", "appearance", "lost", "reacquired", "truth_reset",
+                 "features_s", "matching_s", "pnp_s", "appearance_s", "reacquire_s"]
 SUMMARY_COLUMNS = ["model", "test", "frames", "lost", "reacquired", "truth_resets", "within_1pct", "median_angle_deg",
-                   "median_position_m", "features_ms", "matching_ms", "pnp_ms", "reacquire_ms",
+                   "median_position_m", "features_ms", "matching_ms", "pnp_ms", "appearance_ms", "reacquire_ms",
                    "angle_position_correlation", "angle_position_correlation_max_lag"]
 
 
@@ -41,7 +42,8 @@ def ensure_frames(target, camera: PinholeCamera, scenario: ScenarioConfig, folde
 
 
 def track(model: KeyFeatureModel, frames: list[dict], folder: Path, camera: PinholeCamera, visibility: Visibility,
-          scenario: ScenarioConfig, tracker: TrackerConfig, features: FeatureConfig, progress: bool) -> list[dict]:
+          scenario: ScenarioConfig, tracker: TrackerConfig, features: FeatureConfig, progress: bool,
+          appearance: AppearanceCheck | None = None) -> list[dict]:
     """Per-frame result rows of one model on one rendered sequence.
 
     The truth reaches the tracker once, as frame 0's prior (perturbed by ``init_rotation_deg``
@@ -49,7 +51,7 @@ def track(model: KeyFeatureModel, frames: list[dict], folder: Path, camera: Pinh
     perturbed truth after every lost frame, and each such use is a row's ``truth_reset``.
     """
     azimuth = scenario.range_and_azimuth(np.array([float(f["time_s"]) for f in frames]))[1]
-    tr = Tracker(model, camera, visibility, tracker, features)
+    tr = Tracker(model, camera, visibility, tracker, features, appearance)
     rng = np.random.default_rng(tracker.seed)
     rows, lost = [], False
     for f, az in tqdm(list(zip(frames, azimuth)), desc=f"track {model.name} {scenario.test}", disable=not progress):
@@ -58,13 +60,14 @@ def track(model: KeyFeatureModel, frames: list[dict], folder: Path, camera: Pinh
         reset = bool(rows) and lost and tracker.truth_resets
         if not rows or reset:
             tr.start(*perturbed(r_true, t_true, tracker, rng))
-        result = tr.step(read_png(folder / f["file"]))
+        sun_cam = np.array([float(f[k]) for k in ("sun_x", "sun_y", "sun_z")])  # known in flight: attitude + ephemeris
+        result = tr.step(read_png(folder / f["file"]), sun_cam)
         lost = result.lost
         rows.append({"model": model.name, "test": scenario.test, "frame": int(f["frame"]),
                      "time_s": float(f["time_s"]), "range_m": float(f["range_m"]), "azimuth_deg": float(az),
                      **frame_errors(result.r_cam_obj, result.t_cam, r_true, t_true), "matches": result.matches,
-                     "inliers": result.inliers, "lost": result.lost, "reacquired": result.reacquired,
-                     "truth_reset": reset, **result.times})
+                     "inliers": result.inliers, "appearance": result.appearance, "lost": result.lost,
+                     "reacquired": result.reacquired, "truth_reset": reset, **result.times})
     return rows
 
 
@@ -88,13 +91,14 @@ def run_experiment(target, models: list[KeyFeatureModel], scenarios: list[Scenar
                    progress: bool = True) -> dict:
     """Render, track and evaluate; writes frames.csv, summary.csv, summary.md, plots and report.json into ``out``."""
     variant = use_variant(variant)
+    appearance = AppearanceCheck(target, camera, variant) if tracker.min_appearance is not None else None
     all_rows, summary = [], []
     for scenario in scenarios:
         folder = out / scenario.test
         frames = ensure_frames(target, camera, scenario, folder, spp, variant, progress)
         visibility = Visibility(object_scene(target), tracker.occlusion_tolerance_m)
         for model in models:
-            rows = track(model, frames, folder, camera, visibility, scenario, tracker, features, progress)
+            rows = track(model, frames, folder, camera, visibility, scenario, tracker, features, progress, appearance)
             all_rows += rows
             summary.append({"model": model.name, "test": scenario.test, **summarise(rows)})
             x_key, x_label = ("range_m", "range (m)") if scenario.test == "approach" else ("time_s", "time (s)")

@@ -17,8 +17,12 @@ A solution that jumps from the prediction by more than ``max_jump_deg`` or
 prediction gives no acceptable solution (fewer than ``min_matches`` pairs, fewer than
 ``min_inliers`` inliers, a failed solve, a jump), the tracker re-acquires from what it
 knows: roll hypotheses about the line of sight and small tilts around the prediction, with
-a widened gate, scored by inlier count. A frame that fails that too is *lost*: it has no
-pose (nothing is fabricated), and the next is predicted by coasting on the motion model.
+a widened gate. Given the sun's direction (``step(image, sun_cam)``), every solution is also
+checked against the image by rendering (:mod:`prlearn.pose.appearance`): re-acquisition
+takes the candidate that renders most like the frame (else the most inliers), and a
+solution whose score is below ``min_appearance`` counts as failed, like a jump. A frame
+that fails that too is *lost*: it has no pose (nothing is fabricated), and the next is
+predicted by coasting on the motion model.
 While the track holds, features are detected only in a box around the predicted target
 (``roi_margin``); the first frame and a lost frame's successor search the whole frame.
 The truth is never seen by the tracker; the experiment gives it frame 0's perturbed truth
@@ -40,6 +44,7 @@ from scipy.spatial.transform import Rotation
 from prlearn.errors import require
 from prlearn.geometry.camera import PinholeCamera
 from prlearn.geometry.rotations import rotation_about_axis
+from prlearn.pose.appearance import AppearanceCheck
 from prlearn.pose.features import FeatureConfig, Roi, image_points
 from prlearn.pose.keyfeatures import KeyFeatureModel
 
@@ -68,6 +73,11 @@ class TrackerConfig:
     reacquire_tilt_deg: float = 6.0  # ... each also tilted by +-this about the camera's x and y axes
     truth_resets: bool = False  # diagnostic only (seed 001's protocol): a lost frame's successor starts from the
     # perturbed truth instead of re-acquiring; counted in summary.csv, never the default
+    min_appearance: float | None = 0.5  # a solution's render-and-compare score (NCC with the frame,
+    # prlearn.pose.appearance) must reach this, else it is a wrong solution; null: no check
+    range_search: float | None = 0.02  # with the check: the range refined by render-and-compare within +-this
+    # fraction (Tracker.refine_range); null: the PnP range as solved
+    range_steps: int = 3  # candidates on each side of the solved range
 
     def __post_init__(self) -> None:
         require(self.reacquire_gate_factor >= 1, f"tracker.reacquire_gate_factor: must be >= 1, got {self.reacquire_gate_factor}")
@@ -77,6 +87,11 @@ class TrackerConfig:
         require(0 <= self.velocity_smoothing <= 1,
                 f"tracker.velocity_smoothing: must be in [0, 1], got {self.velocity_smoothing}")
         require(self.reacquire_tilt_deg >= 0, f"tracker.reacquire_tilt_deg: must be >= 0, got {self.reacquire_tilt_deg}")
+        require(self.min_appearance is None or -1 <= self.min_appearance <= 1,
+                f"tracker.min_appearance: must be in [-1, 1] or null, got {self.min_appearance}")
+        require(self.range_search is None or 0 < self.range_search < 0.5,
+                f"tracker.range_search: must be in (0, 0.5) or null, got {self.range_search}")
+        require(self.range_steps >= 1, f"tracker.range_steps: must be >= 1, got {self.range_steps}")
 
 
 @dataclass
@@ -84,7 +99,8 @@ class FrameResult:
     """One frame's estimate (None when lost), match counts, how it was found and step timings (seconds).
 
     ``reacquired``: the pose was found by re-acquisition (:meth:`Tracker.reacquire`), the
-    motion model's prediction having failed.
+    motion model's prediction having failed. ``appearance``: the render-and-compare score of
+    the estimate (:mod:`prlearn.pose.appearance`; NaN: lost, or no check).
     """
 
     r_cam_obj: np.ndarray | None
@@ -94,6 +110,7 @@ class FrameResult:
     lost: bool
     reacquired: bool
     times: dict
+    appearance: float = float("nan")
 
 
 class Visibility:
@@ -218,8 +235,9 @@ class Tracker:
     """
 
     def __init__(self, model: KeyFeatureModel, camera: PinholeCamera, visibility: Visibility,
-                 config: TrackerConfig = TrackerConfig(), features: FeatureConfig = FeatureConfig()):
-        self.model, self.camera, self.visibility = model, camera, visibility
+                 config: TrackerConfig = TrackerConfig(), features: FeatureConfig = FeatureConfig(),
+                 appearance: AppearanceCheck | None = None):
+        self.model, self.camera, self.visibility, self.appearance = model, camera, visibility, appearance
         self.config, self.features = config, features
         self.motion = MotionModel(config.velocity_smoothing)  # holds solved poses only
         self.prior: tuple[np.ndarray, np.ndarray] | None = None
@@ -294,42 +312,106 @@ class Tracker:
         return (jump <= scale * self.config.max_jump_deg
                 and np.linalg.norm(t - t_ref) <= scale * self.config.max_jump_fraction * np.linalg.norm(t_ref))
 
-    def reacquire(self, points: np.ndarray, r_pred: np.ndarray, t_pred: np.ndarray, times: dict):
+    def reacquire(self, points: np.ndarray, r_pred: np.ndarray, t_pred: np.ndarray, times: dict, view=None):
         """After a failed prediction: the best solution over hypotheses about the prediction, with the gate widened
         (:class:`TrackerConfig`), nearest first. The tilts about the prediction itself are tried first, and the
-        other roll angles about the line of sight only if none of them gives a solution: a near-symmetric
-        target gives turned solutions with as many inliers, and a track that was right a frame ago is more likely
-        near its prediction than half a turn away. Within a ring, the most inliers win; the winner must lie within
-        the jump limits of its own hypothesis. Returns (R, t, inliers) or None."""
+        other roll angles about the line of sight only if none of them gives an accepted solution: a
+        near-symmetric target gives turned solutions with as many inliers, and a track that was right a frame ago
+        is more likely near its prediction than half a turn away. A solution must lie within the jump limits of
+        its own hypothesis; within a ring, the best render-and-compare score wins where there is a check
+        (``view``: :meth:`view`; then :meth:`verify`'d), else the most inliers. Returns ((R, t, inliers), score)
+        or None."""
         c = self.config
         hypotheses = roll_tilt_hypotheses(r_pred, t_pred, c.reacquire_rolls, c.reacquire_tilt_deg)
         per_roll = len(hypotheses) // c.reacquire_rolls  # roll 0 (the prediction's own) comes first
         for ring in (hypotheses[:per_roll], hypotheses[per_roll:]):
-            best = None
+            found = []
             for r_hyp in ring:
                 solved, _ = self.refine(points, (r_hyp, t_pred), c.gate_px * c.reacquire_gate_factor, times)
-                if solved is not None and self.plausible(*solved[:2], r_hyp, t_pred, c.reacquire_gate_factor) \
-                        and (best is None or solved[2] > best[2]):
-                    best = solved
-            if best is not None:
-                return best
+                if solved is not None and self.plausible(*solved[:2], r_hyp, t_pred, c.reacquire_gate_factor):
+                    found.append(solved)
+            if not found:
+                continue
+            if view is None:
+                return found[int(np.argmax([x[2] for x in found]))], float("nan")
+            solved, score = self.verify(view, found[int(np.argmax(self.score(view, found, times)))], times)
+            if self.accepts(score):
+                return solved, score
         return None
 
-    def step(self, image: np.ndarray) -> FrameResult:
-        """Track the next frame from the image alone (and the tracker's own history)."""
-        times = {"matching_s": 0.0, "pnp_s": 0.0, "reacquire_s": 0.0}
+    def view(self, image: np.ndarray, sun_cam: np.ndarray | None, times: dict):
+        """The frame prepared for the render-and-compare check, and the sun (None: no check)."""
+        if self.appearance is None or self.config.min_appearance is None or sun_cam is None:
+            return None
+        start = time.perf_counter()
+        frame = self.appearance.frame(image)
+        times["appearance_s"] += time.perf_counter() - start
+        return frame, sun_cam
+
+    def score(self, view, solutions: list, times: dict) -> np.ndarray:
+        """Render-and-compare scores of solutions ((R, t, inliers)) in one batch (NaN each: no check)."""
+        if view is None:
+            return np.full(len(solutions), np.nan)
+        start = time.perf_counter()
+        scores = self.appearance.scores(view[0], [s[:2] for s in solutions], view[1])
+        times["appearance_s"] += time.perf_counter() - start
+        return scores
+
+    def verify(self, view, solved, times: dict) -> tuple[tuple, float]:
+        """A solution checked against the frame: its range refined (:meth:`refine_range`, with ``range_search``)
+        and its render-and-compare score; ``(solved, NaN)`` with no check."""
+        if view is None:
+            return solved, float("nan")
+        if self.config.range_search is not None:
+            return self.refine_range(view, solved, times)
+        return solved, float(self.score(view, [solved], times)[0])
+
+    def refine_range(self, view, solved, times: dict) -> tuple[tuple, float]:
+        """The solution moved along its line of sight to the range whose render matches the frame best.
+
+        PnP on a target a few hundred pixels wide fixes the bearing and attitude well and the range
+        least (its error is a scale of the projected points). The target is rendered at t (1 + k d),
+        k = -n..n, d = ``range_search`` / n, in one batch, and the best NCC's range is refined by a
+        parabola through it and its neighbours. Returns ((R, t, inliers), score).
+        """
+        r, t, inliers = solved
+        c = self.config
+        factors = 1.0 + (c.range_search / c.range_steps) * np.arange(-c.range_steps, c.range_steps + 1)
+        scores = self.score(view, [(r, t * f) for f in factors], times)
+        k = int(np.argmax(scores))
+        factor = factors[k]
+        if 0 < k < len(factors) - 1:
+            left, centre, right = scores[k - 1:k + 2]
+            curvature = left - 2 * centre + right
+            if curvature < 0:
+                factor += 0.5 * (left - right) / curvature * (factors[1] - factors[0])
+        return (r, t * factor, inliers), float(scores[k])
+
+    def accepts(self, score: float) -> bool:
+        """Whether a solution passes the render-and-compare check (always, with no check)."""
+        return bool(score >= self.config.min_appearance) if np.isfinite(score) else True
+
+    def step(self, image: np.ndarray, sun_cam: np.ndarray | None = None) -> FrameResult:
+        """Track the next frame from the image alone (and the tracker's own history); ``sun_cam`` (unit vector
+        toward the sun, camera frame) enables the render-and-compare check."""
+        times = {"matching_s": 0.0, "pnp_s": 0.0, "reacquire_s": 0.0, "appearance_s": 0.0}
         r_pred, t_pred = self.predict()
         start = time.perf_counter()
         points = image_points(image, self.features, self.region(r_pred, t_pred))
         times["features_s"] = time.perf_counter() - start
+        view = self.view(image, sun_cam, times)
         solved, matches = self.refine(points, (r_pred, t_pred), self.config.gate_px, times)
         if solved is not None and not self.plausible(*solved[:2], r_pred, t_pred):
             solved = None
+        score = float("nan")
+        if solved is not None:
+            solved, score = self.verify(view, solved, times)
         reacquired = False
-        if solved is None:
+        if solved is None or not self.accepts(score):
             start = time.perf_counter()
-            solved = self.reacquire(points, r_pred, t_pred, times)
+            found = self.reacquire(points, r_pred, t_pred, times, view)
             times["reacquire_s"] = time.perf_counter() - start
+            solved, score = found if found is not None else (None, float("nan"))
             reacquired = solved is not None
         frame, self.frame = self.frame, self.frame + 1
         self.searching = solved is None
@@ -339,4 +421,4 @@ class Tracker:
         if reacquired and not self.plausible(r, t, r_pred, t_pred):
             self.motion = MotionModel(self.config.velocity_smoothing)  # a jump is a new start, not motion
         self.motion.update(Estimate(frame, r, t))
-        return FrameResult(r, t, matches, inliers, False, reacquired, times)
+        return FrameResult(r, t, matches, inliers, False, reacquired, times, score)
