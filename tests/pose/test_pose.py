@@ -348,11 +348,11 @@ def test_the_target_rendered_at_the_true_pose_matches_the_frame_best(small_scene
     r, t, sun = truth.r_cam_obj[3], truth.t_cam[3], truth.sun_cam[3]
     sight = t / np.linalg.norm(t)
     turned = [(rotation_about_axis(sight, np.radians(deg)) @ r, t) for deg in (0.0, 5.0, 10.0)]
-    scores = appearance.scores(appearance.frame(approach_frames[3]), turned + [(r, t * 1.1)], sun)
+    scores = appearance.scores(appearance.frame(approach_frames[3], np.linalg.norm(t)), turned + [(r, t * 1.1)], sun)
     assert scores[0] > 0.95 and scores[0] > scores[1] + 0.03 > scores[2] + 0.06, scores
     assert scores[3] < scores[0] - 0.1, scores  # 10 % too far: the rendered target is too small
     blank = np.full_like(approach_frames[3], 100)
-    assert appearance.scores(appearance.frame(blank), turned[:1], sun)[0] == 0.0  # nothing to correlate with
+    assert appearance.scores(appearance.frame(blank, np.linalg.norm(t)), turned[:1], sun)[0] == 0.0  # nothing to match
 
 
 def test_reacquisition_with_the_appearance_check_takes_the_pose_that_renders_like_the_frame(
@@ -368,7 +368,7 @@ def test_reacquisition_with_the_appearance_check_takes_the_pose_that_renders_lik
     for check in (None, appearance):
         tracker = Tracker(model, camera, visibility, appearance=check)
         tracker.refine = lambda points, pose, gate, times: ((*pose, 10 if _angle(pose[0], r_true) < 0.1 else 30), 20)
-        view = tracker.view(approach_frames[2], sun, times)
+        view = tracker.view(approach_frames[2], sun, times, np.linalg.norm(t_true))
         (r, _, inliers), score = tracker.reacquire(np.zeros((0, 2)), r_pred, t_true, times, view)
         if check is None:
             assert inliers == 30 and _angle(r, r_true) > 5 and np.isnan(score)  # most inliers: a wrong pose
@@ -404,7 +404,7 @@ def test_the_range_is_refined_to_the_one_that_renders_like_the_frame(small_scene
     r, t, sun = truth.r_cam_obj[4], truth.t_cam[4], truth.sun_cam[4]
     tracker = Tracker(model, camera, visibility, appearance=appearance)
     times = {"appearance_s": 0.0}
-    view = tracker.view(approach_frames[4], sun, times)
+    view = tracker.view(approach_frames[4], sun, times, np.linalg.norm(t))
     (r_new, t_new, inliers), score = tracker.refine_range(view, (r, t * 1.015, 12), times)
     assert inliers == 12 and np.array_equal(r_new, r)
     assert abs(np.linalg.norm(t_new) / np.linalg.norm(t) - 1) < 0.004 and score > 0.95
@@ -412,15 +412,17 @@ def test_the_range_is_refined_to_the_one_that_renders_like_the_frame(small_scene
     assert times["appearance_s"] > 0
 
 
-def test_the_comparison_frame_is_a_whole_number_of_blocks_and_its_ncc_ignores_gain():
+def test_the_comparison_frame_keeps_the_principal_point_and_its_ncc_ignores_gain():
     from prlearn.geometry.camera import PinholeCamera
     from prlearn.pose.appearance import block_factor, block_mean, ncc
 
-    assert block_factor(PinholeCamera(1024, 1024), 128) == 8
-    assert block_factor(PinholeCamera(1000, 1000), 128) == 5  # 7 does not divide 1000: the render would be shifted
-    assert block_factor(PinholeCamera(100, 100), 128) == 1
-    image = np.arange(64.0).reshape(8, 8)
-    np.testing.assert_allclose(block_mean(image, 4), [[13.5, 17.5], [45.5, 49.5]])
+    camera = PinholeCamera(1024, 1024)
+    assert block_factor(camera, 400.0, 50.0) == 8  # the target brought to about 50 px
+    assert block_factor(camera, 150.0, 50.0) == 2  # not 3: 1024 = 3 x 341 + 1 cannot be split evenly between edges
+    assert block_factor(camera, 250.0, 50.0) == 5  # 1024 = 5 x 204 + 4: two pixels dropped at each edge
+    assert block_factor(camera, 20.0, 50.0) == 1
+    image = np.arange(100.0).reshape(10, 10)
+    np.testing.assert_allclose(block_mean(image, 4), [[27.5, 31.5], [67.5, 71.5]])  # rows and columns 1-8
     rng = np.random.default_rng(0)
     a = rng.random(50)
     assert ncc(a, 3.0 * a + 7.0) == pytest.approx(1.0) and ncc(a, -a) == pytest.approx(-1.0)

@@ -77,7 +77,7 @@ class TrackerConfig:
     # prlearn.pose.appearance) must reach this, else it is a wrong solution; null: no check
     range_search: float | None = 0.02  # with the check: the range refined by render-and-compare within +-this
     # fraction (Tracker.refine_range); null: the PnP range as solved
-    range_steps: int = 3  # candidates on each side of the solved range
+    range_steps: int = 4  # candidates on each side of the solved range
 
     def __post_init__(self) -> None:
         require(self.reacquire_gate_factor >= 1, f"tracker.reacquire_gate_factor: must be >= 1, got {self.reacquire_gate_factor}")
@@ -339,12 +339,13 @@ class Tracker:
                 return solved, score
         return None
 
-    def view(self, image: np.ndarray, sun_cam: np.ndarray | None, times: dict):
-        """The frame prepared for the render-and-compare check, and the sun (None: no check)."""
+    def view(self, image: np.ndarray, sun_cam: np.ndarray | None, times: dict, range_m: float):
+        """The frame prepared for the render-and-compare check of a target near ``range_m``, and the sun (None: no
+        check)."""
         if self.appearance is None or self.config.min_appearance is None or sun_cam is None:
             return None
         start = time.perf_counter()
-        frame = self.appearance.frame(image)
+        frame = self.appearance.frame(image, range_m)
         times["appearance_s"] += time.perf_counter() - start
         return frame, sun_cam
 
@@ -399,7 +400,7 @@ class Tracker:
         start = time.perf_counter()
         points = image_points(image, self.features, self.region(r_pred, t_pred))
         times["features_s"] = time.perf_counter() - start
-        view = self.view(image, sun_cam, times)
+        view = self.view(image, sun_cam, times, float(np.linalg.norm(t_pred)))
         solved, matches = self.refine(points, (r_pred, t_pred), self.config.gate_px, times)
         if solved is not None and not self.plausible(*solved[:2], r_pred, t_pred):
             solved = None
