@@ -73,7 +73,7 @@ class TrackerConfig:
     reacquire_tilt_deg: float = 6.0  # ... each also tilted by +-this about the camera's x and y axes
     truth_resets: bool = False  # diagnostic only (seed 001's protocol): a lost frame's successor starts from the
     # perturbed truth instead of re-acquiring; counted in summary.csv, never the default
-    min_appearance: float | None = 0.5  # a solution's render-and-compare score (NCC with the frame,
+    min_appearance: float | None = 0.8  # a solution's render-and-compare score (NCC with the frame,
     # prlearn.pose.appearance) must reach this, else it is a wrong solution; null: no check
     range_search: float | None = 0.02  # with the check: the range refined by render-and-compare within +-this
     # fraction (Tracker.refine_range); null: the PnP range as solved
