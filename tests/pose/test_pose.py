@@ -298,6 +298,8 @@ def test_pose_bad_config_is_one_line(tmp_path):
     with pytest.raises(PrlearnError, match="sift") as info:
         run_pose(composed("pose", "models=[sift]", "tests=[approach]", "camera.render_width=256"), tmp_path)
     assert "\n" not in str(info.value)
+    with pytest.raises(PrlearnError, match="^appearance.spp: must be >= 1"):
+        run_pose(composed("pose", "appearance.spp=0", "tests=[approach]", "camera.render_width=256"), tmp_path)
 
 
 def _stub_tracker(small_scene, solutions):

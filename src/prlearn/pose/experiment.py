@@ -11,7 +11,7 @@ from tqdm import tqdm
 from prlearn.files import atomic_write_text, read_csv, read_png, write_csv, write_json
 from prlearn.geometry.camera import PinholeCamera
 from prlearn.geometry.rotations import quat_to_matrix
-from prlearn.pose.appearance import AppearanceCheck
+from prlearn.pose.appearance import AppearanceCheck, AppearanceConfig
 from prlearn.pose.evaluation import frame_errors, summarise
 from prlearn.pose.features import FeatureConfig
 from prlearn.pose.keyfeatures import KeyFeatureModel
@@ -88,10 +88,11 @@ def markdown_table(summary: list[dict]) -> str:
 
 def run_experiment(target, models: list[KeyFeatureModel], scenarios: list[ScenarioConfig], camera: PinholeCamera,
                    out: Path, tracker: TrackerConfig, features: FeatureConfig, spp: int = 4, variant: str = "auto",
-                   progress: bool = True) -> dict:
+                   progress: bool = True, appearance_config: AppearanceConfig = AppearanceConfig()) -> dict:
     """Render, track and evaluate; writes frames.csv, summary.csv, summary.md, plots and report.json into ``out``."""
     variant = use_variant(variant)
-    appearance = AppearanceCheck(target, camera, variant) if tracker.min_appearance is not None else None
+    appearance = (AppearanceCheck(target, camera, variant, appearance_config) if tracker.min_appearance is not None
+                  else None)
     all_rows, summary = [], []
     for scenario in scenarios:
         folder = out / scenario.test

@@ -7,6 +7,7 @@ from pathlib import Path
 from prlearn.catalog import CatalogObject, load_catalog, select_objects
 from prlearn.errors import require
 from prlearn.keypoints.harris import harris_radius
+from prlearn.pose.appearance import AppearanceConfig
 from prlearn.pose.experiment import run_experiment
 from prlearn.pose.features import FeatureConfig
 from prlearn.pose.keyfeatures import MODELS, SEED_HARRIS_RADIUS_M, KeyFeatureModel, build_models
@@ -66,14 +67,16 @@ def run_pose(cfg: dict, out: Path) -> dict:
     scenarios = [build(ScenarioConfig, {**cfg["scenario"], "test": t}, "scenario") for t in tests]
     tracker = build(TrackerConfig, cfg["tracker"], "tracker")
     features = build(FeatureConfig, cfg["features"], "features")
+    appearance = build(AppearanceConfig, cfg["appearance"], "appearance")
     target, geometry = _target(cfg["target"], cfg["catalog"]["path"])
     for scenario in scenarios:
         scenario.check_clearance(target.bounding_radius_m, target.name)
     models = _models(list(cfg["models"]), target, geometry, cfg["harris"])
     report = run_experiment(target, models, scenarios, camera, out, tracker, features, cfg["render"]["spp"],
-                            cfg["render"]["variant"], cfg["progress"])
+                            cfg["render"]["variant"], cfg["progress"], appearance)
     return report
 
 
 register_defaults("pose", {"camera": defaults_of(CameraConfig()), "scenario": defaults_of(ScenarioConfig(), drop=("test",)),
-                          "tracker": defaults_of(TrackerConfig()), "features": defaults_of(FeatureConfig())})
+                          "tracker": defaults_of(TrackerConfig()), "features": defaults_of(FeatureConfig()),
+                          "appearance": defaults_of(AppearanceConfig())})
