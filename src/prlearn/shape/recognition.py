@@ -110,6 +110,11 @@ def _row(obj, kind, case, level, trial, result, truth, precision=float("nan"), v
             "vertices": vertices, "hausdorff": hausdorff, "d2_distance": result.distance if shape else float("nan")}
 
 
+def _moved(vertices: np.ndarray, radius: float, rng) -> np.ndarray:
+    """Vertices under a random rigid motion: a Haar-random rotation and a shift of about ``radius``."""
+    return vertices @ random_rotations(rng, 1)[0].T + rng.normal(size=3) * radius
+
+
 def _remeshed_rows(mesh, index: GraphCatalog, config: RecognitionConfig, rng) -> list[dict]:
     """The re-meshed case at each of ``remesh_resolutions``: another triangulation, moved rigidly, matched."""
     rows = []
@@ -117,7 +122,7 @@ def _remeshed_rows(mesh, index: GraphCatalog, config: RecognitionConfig, rng) ->
     for resolution in config.remesh_resolutions:
         v, f = isotropic_remesh(mesh.vertices, mesh.faces, resolution)
         distance = hausdorff_distance((mesh.vertices, mesh.faces), (v, f)) / radius
-        result = index.match(graph_from_mesh("x", v @ random_rotations(rng, 1)[0].T + rng.normal(size=3) * radius, f))
+        result = index.match(graph_from_mesh("x", _moved(v, radius, rng), f))
         rows.append(_row(mesh.name, mesh.kind, "remeshed", resolution, 0, result, mesh.name, vertices=len(v),
                          hausdorff=distance))
     return rows
@@ -136,9 +141,8 @@ def _novel_rows(index: GraphCatalog, config: RecognitionConfig, remesh: bool, rn
             v, f = isotropic_remesh(mesh.vertices, mesh.faces, 1.0)
             versions.append((1.0, v, f, len(v)))
         for level, v, f, vertices in versions:
-            moved = v @ random_rotations(rng, 1)[0].T + rng.normal(size=3) * radius
-            rows.append(_row(mesh.name, mesh.kind, "novel", level, 0, index.match(graph_from_mesh("x", moved, f)), None,
-                             vertices=vertices))
+            result = index.match(graph_from_mesh("x", _moved(v, radius, rng), f))
+            rows.append(_row(mesh.name, mesh.kind, "novel", level, 0, result, None, vertices=vertices))
     return rows
 
 
