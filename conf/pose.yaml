@@ -5,7 +5,7 @@ defaults:
   - paths: default
   - hydra: default
   - catalog: builtin   # catalog.path=FILE: a user catalog YAML (prlearn.catalog.user_mesh)
-  - pose_defaults       # camera, scenario, tracker, features, appearance: the dataclass defaults (prlearn.tasks.pose)
+  - pose_defaults       # camera, scenario, tracker, features, appearance, detectability: the dataclass defaults (prlearn.tasks.pose)
   - _self_
 
 target:

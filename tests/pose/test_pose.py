@@ -2,6 +2,7 @@
 
 import csv
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -290,6 +291,9 @@ def test_pose_script_runs_both_tests_end_to_end(tmp_path):
     for name in ("summary.md", "errors_manual_approach.png", "errors_harris3d_flyaround.png", "model_manual.csv"):
         assert (run / name).stat().st_size > 50
     assert "| model |" in result.stdout and "PnP" in result.stdout
+    kept, total = map(int, re.search(r"harris3d keeps (\d+) of (\d+) points", result.stdout).groups())
+    assert 4 <= kept < total  # detectability.models: the Harris3D points the detector finds on renders of the target
+    assert sum(1 for _ in (run / "model_harris3d.csv").open()) - 1 == kept
 
 
 def test_pose_bad_config_is_one_line(tmp_path):

@@ -125,12 +125,15 @@ def ground_truth(config: ScenarioConfig) -> Sequence:
                     np.einsum("nij,j->ni", r_cam_world, sun))
 
 
+#: The tracking camera's sensor: a crisp optic, the defaults' noise and exposure.
+FRAME_SENSOR = SensorModel("crisp", psf_sigma_px=0.7)
+
 POSE_COLUMNS = ["frame", "time_s", "range_m", "t_x", "t_y", "t_z", "q_w", "q_x", "q_y", "q_z", "sun_x", "sun_y",
                 "sun_z", "file"]
 
 
 def render_sequence(target: CatalogObject, camera: PinholeCamera, sequence: Sequence, out: Path, spp: int = 4,
-                    variant: str = "auto", sensor: SensorModel = SensorModel("crisp", psf_sigma_px=0.7),
+                    variant: str = "auto", sensor: SensorModel = FRAME_SENSOR,
                     seed: int = 0, batch: int = 4, progress: bool = True) -> list[dict]:
     """Render the frames to ``out/frames/*.png`` (16-bit, sensor model applied) and ``out/poses.csv``."""
     variant = use_variant(variant)

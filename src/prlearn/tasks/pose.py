@@ -2,21 +2,26 @@
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 from prlearn.catalog import CatalogObject, load_catalog, select_objects
 from prlearn.errors import require
 from prlearn.keypoints.harris import harris_radius
 from prlearn.pose.appearance import AppearanceConfig
+from prlearn.pose.detectability import DetectabilityConfig, detectable_model, detection_rates
 from prlearn.pose.experiment import run_experiment
 from prlearn.pose.features import FeatureConfig
 from prlearn.pose.keyfeatures import MODELS, SEED_HARRIS_RADIUS_M, KeyFeatureModel, build_models
-from prlearn.pose.scenario import TESTS, CameraConfig, ScenarioConfig
+from prlearn.pose.scenario import FRAME_SENSOR, TESTS, CameraConfig, ScenarioConfig
 from prlearn.pose.target import TargetGeometry, catalog_target, deos_like_target
-from prlearn.pose.tracker import TrackerConfig
-from prlearn.render.variant import resolve_variant
+from prlearn.pose.tracker import TrackerConfig, Visibility
+from prlearn.render.scene import object_scene
+from prlearn.render.variant import resolve_variant, use_variant
 from prlearn.schema import build, check_types, defaults_of
 from prlearn.tasks import register_defaults
+
+log = logging.getLogger(__name__)
 
 
 def _models(names: list, target, geometry, harris: dict) -> list[KeyFeatureModel]:
@@ -28,6 +33,28 @@ def _models(names: list, target, geometry, harris: dict) -> list[KeyFeatureModel
         radius = SEED_HARRIS_RADIUS_M if geometry is not None else harris_radius(v, f, None, harris["radius_fraction"])
     models = build_models(builtin, v, f, geometry, radius, harris["threshold"]) if builtin else []
     return models + [KeyFeatureModel.load(Path(file)) for file in files]
+
+
+def _detectable(models: list[KeyFeatureModel], target, camera, scenarios, tracker: TrackerConfig,
+                features: FeatureConfig, config: DetectabilityConfig, cfg: dict) -> list[KeyFeatureModel]:
+    """The models named in ``detectability.models`` reduced to the points the detector finds on renders of the target
+    over the scenarios' ranges (:mod:`prlearn.pose.detectability`); the others as they are."""
+    if config.min_rate is None or not set(config.models) & {m.name for m in models}:
+        return models
+    ranges = [r for s in scenarios for r in s.range_and_azimuth(s.times())[0]]
+    variant = use_variant(cfg["render"]["variant"])
+    visibility = Visibility(object_scene(target), tracker.occlusion_tolerance_m)
+    out = []
+    for model in models:
+        if model.name in config.models:
+            seen, rates = detection_rates(model.points, target, camera, visibility, FRAME_SENSOR, features, config,
+                                          (min(ranges), max(ranges)), cfg["render"]["spp"],
+                                          variant, cfg["progress"])
+            model = detectable_model(model, rates, config.min_rate)
+            log.info("detectability: %s keeps %d of %d points (detected in >= %.0f %% of the views that see them)",
+                     model.name, len(model.points), len(rates), 100 * config.min_rate)
+        out.append(model)
+    return out
 
 
 def _target(t: dict, catalog_path: str | None) -> tuple[CatalogObject, TargetGeometry | None]:
@@ -72,6 +99,8 @@ def run_pose(cfg: dict, out: Path) -> dict:
     for scenario in scenarios:
         scenario.check_clearance(target.bounding_radius_m, target.name)
     models = _models(list(cfg["models"]), target, geometry, cfg["harris"])
+    detectability = build(DetectabilityConfig, cfg["detectability"], "detectability")
+    models = _detectable(models, target, camera, scenarios, tracker, features, detectability, cfg)
     report = run_experiment(target, models, scenarios, camera, out, tracker, features, cfg["render"]["spp"],
                             cfg["render"]["variant"], cfg["progress"], appearance)
     return report
@@ -79,4 +108,5 @@ def run_pose(cfg: dict, out: Path) -> dict:
 
 register_defaults("pose", {"camera": defaults_of(CameraConfig()), "scenario": defaults_of(ScenarioConfig(), drop=("test",)),
                           "tracker": defaults_of(TrackerConfig()), "features": defaults_of(FeatureConfig()),
-                          "appearance": defaults_of(AppearanceConfig())})
+                          "appearance": defaults_of(AppearanceConfig()),
+                          "detectability": defaults_of(DetectabilityConfig())})

@@ -1,0 +1,128 @@
+"""Which key-feature model points the image detector finds: measured on renders of the target mesh itself.
+
+Harris3D responds to mesh curvature everywhere, while the tracker's detector
+(:mod:`prlearn.pose.features`: segment ends and corners) fires on the outline and on sharp
+edges: on the seed's target four of five visible Harris3D points have no image point within
+2 px (`docs/pose.md`), and each such point is one more chance of a wrong pair. Following the
+view-synthesis selection of stable keypoints (Lepetit and Fua, "Keypoint recognition using
+randomized trees", IEEE PAMI 28(9), 2006: keep the points detected most often over synthetic
+views), every model point's *detection rate* is measured on ``views`` renders of the target
+with the tracker's camera, sensor and detector:
+
+- the target's attitude uniform on SO(3), its centre on the optical axis at a range drawn
+  uniformly in the given interval (the mission's planned ranges, not any test's poses);
+- the sun at a phase angle uniform in [0, ``max_phase_deg``] (angle between the directions
+  from the target to the sun and to the camera), at a uniform azimuth about the line of sight;
+- a point counts in a view where it projects inside the frame and is not hidden by the mesh
+  (:class:`prlearn.pose.tracker.Visibility`), and is detected there when an image point lies
+  within ``radius_px`` of its projection.
+
+:func:`detectable_model` keeps the points detected in at least ``min_rate`` of the views that
+see them. Only the mesh, the camera and the detector are used: what a user has when building
+a model.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+from tqdm import tqdm
+
+from prlearn.catalog import CatalogObject
+from prlearn.errors import require
+from prlearn.geometry.camera import PinholeCamera
+from prlearn.geometry.rotations import random_rotations
+from prlearn.pose.features import FeatureConfig, image_points
+from prlearn.pose.keyfeatures import KeyFeatureModel
+from prlearn.render.dataset import make_renderer
+from prlearn.render.sensor import SensorModel
+from prlearn.render.views import ViewBatch
+
+
+@dataclass(frozen=True)
+class DetectabilityConfig:
+    """The synthetic views of the detection-rate measurement and the rate a kept point needs."""
+
+    models: tuple[str, ...] = ("harris3d",)  # the key-feature models (by name) reduced to their detectable points
+    min_rate: float | None = 0.3  # keep points detected in at least this share of the views that see them; null: all
+    views: int = 64
+    radius_px: float = 2.0  # an image point this close (rendered pixels) to the projection detects the point
+    max_phase_deg: float = 90.0
+    seed: int = 0
+    batch: int = 8  # views rendered per batch
+
+    def __post_init__(self) -> None:
+        require(self.min_rate is None or 0 < self.min_rate <= 1,
+                f"detectability.min_rate: must be in (0, 1] or null, got {self.min_rate}")
+        require(self.views >= 1, f"detectability.views: must be >= 1, got {self.views}")
+        require(self.radius_px > 0, f"detectability.radius_px: must be > 0, got {self.radius_px}")
+        require(0 <= self.max_phase_deg < 180,
+                f"detectability.max_phase_deg: must be in [0, 180), got {self.max_phase_deg}")
+        require(self.batch >= 1, f"detectability.batch: must be >= 1, got {self.batch}")
+
+
+def synthetic_views(config: DetectabilityConfig, ranges_m: tuple[float, float]) -> ViewBatch:
+    """The measurement's views (module docstring): random attitudes, ranges and sun directions, camera frame."""
+    near, far = ranges_m
+    require(0 < near <= far, f"detectability: ranges must satisfy 0 < near <= far, got {ranges_m}")
+    rng = np.random.default_rng(config.seed)
+    n = config.views
+    r_cam_obj = random_rotations(rng, n)
+    t_cam = np.zeros((n, 3))
+    t_cam[:, 2] = rng.uniform(near, far, n)
+    phase = np.radians(rng.uniform(0.0, config.max_phase_deg, n))
+    azimuth = rng.uniform(0.0, 2 * np.pi, n)
+    # toward the camera is -z in the camera frame; the sun is turned from it by the phase angle
+    sun = np.stack([np.sin(phase) * np.cos(azimuth), np.sin(phase) * np.sin(azimuth), -np.cos(phase)], axis=1)
+    return ViewBatch(r_cam_obj, t_cam, sun, np.arange(n))
+
+
+def detection_rates(points: np.ndarray, target: CatalogObject, camera: PinholeCamera, visibility, sensor: SensorModel,
+                    features: FeatureConfig, config: DetectabilityConfig, ranges_m: tuple[float, float],
+                    spp: int = 4, variant: str = "llvm_ad_rgb", progress: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Per model point [K]: the views that see it, and the share of those in which it was detected (NaN: never
+    seen). ``visibility`` is a :class:`prlearn.pose.tracker.Visibility` of the target's scene."""
+    views = synthetic_views(config, ranges_m)
+    render = make_renderer(target, camera, spp, variant)
+    seen, found = np.zeros(len(points), dtype=int), np.zeros(len(points), dtype=int)
+    for start in tqdm(range(0, config.views, config.batch), desc="detectability", disable=not progress):
+        idx = np.arange(start, min(start + config.batch, config.views))
+        images = sensor.apply(render(views[idx]).radiance, [np.random.default_rng([config.seed, int(i)]) for i in idx])
+        for i, image in zip(idx, images):
+            sees, detected = _detected_in_view(points, image, views.r_cam_obj[i], views.pos_cam[i], camera, visibility,
+                                               features, config.radius_px)
+            seen += sees
+            found += detected
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return seen, np.where(seen > 0, found / np.maximum(seen, 1), np.nan)
+
+
+def _detected_in_view(points, image, r_cam_obj, t_cam, camera: PinholeCamera, visibility, features, radius_px):
+    """Boolean [K] pairs: the point is seen in this view; it is seen and an image point lies within ``radius_px``."""
+    p = points @ r_cam_obj.T + t_cam
+    uv = camera.project(p)
+    sees = (p[:, 2] > 0) & (uv[:, 0] >= 0) & (uv[:, 1] >= 0) & (uv[:, 0] <= camera.width - 1) \
+        & (uv[:, 1] <= camera.height - 1)
+    if sees.any():
+        sees[sees] = visibility(points[sees], r_cam_obj, t_cam)
+    if not sees.any():
+        return sees, sees
+    low, high = np.floor(uv[sees].min(axis=0)), np.ceil(uv[sees].max(axis=0))
+    grow = 0.5 * (high - low).max() + 4 * radius_px  # the detector sees the target's outline around the points
+    u0, v0 = np.clip(low - grow, 0, [camera.width, camera.height]).astype(int)
+    u1, v1 = np.clip(high + grow, 0, [camera.width, camera.height]).astype(int)
+    detected = image_points(image, features, (int(u0), int(v0), int(u1), int(v1)))
+    if not len(detected):
+        return sees, np.zeros_like(sees)
+    distance, _ = cKDTree(detected).query(uv)
+    return sees, sees & (distance <= radius_px)
+
+
+def detectable_model(model: KeyFeatureModel, rates: np.ndarray, min_rate: float) -> KeyFeatureModel:
+    """The model's points detected in at least ``min_rate`` of the views that see them (same name)."""
+    keep = np.nan_to_num(rates, nan=0.0) >= min_rate
+    require(keep.sum() >= 4, f"detectability.min_rate: only {int(keep.sum())} of the {len(rates)} points of model "
+            f"{model.name!r} are detected in >= {min_rate:.0%} of the views (PnP needs 4); lower it, or set it null")
+    return KeyFeatureModel(model.name, model.points[keep])

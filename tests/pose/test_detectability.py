@@ -1,0 +1,53 @@
+"""Detectability of key-feature model points: the synthetic views, the rates on a rendered target, the pruning."""
+
+import numpy as np
+import pytest
+
+from prlearn.errors import PrlearnError
+from prlearn.pose.detectability import DetectabilityConfig, detectable_model, detection_rates, synthetic_views
+from prlearn.pose.features import FeatureConfig
+from prlearn.pose.keyfeatures import KeyFeatureModel
+from prlearn.pose.scenario import FRAME_SENSOR
+from prlearn.pose.target import HEX_RADIUS
+from tests.pose.test_pose import small_scene  # noqa: F401  (the module-scoped fixture)
+
+
+def test_synthetic_views_keep_their_ranges_and_phase_angles_and_repeat_by_seed():
+    config = DetectabilityConfig(views=200, max_phase_deg=60.0, seed=3)
+    views = synthetic_views(config, (4.0, 10.0))
+    np.testing.assert_allclose(views.pos_cam[:, :2], 0.0)  # on the optical axis
+    assert views.pos_cam[:, 2].min() >= 4.0 and views.pos_cam[:, 2].max() <= 10.0
+    phase = np.degrees(np.arccos(-views.sun_cam[:, 2]))  # toward the camera is -z
+    assert phase.max() <= 60.0 + 1e-9 and phase.max() > 50.0
+    np.testing.assert_allclose(np.linalg.norm(views.sun_cam, axis=1), 1.0)
+    np.testing.assert_allclose(synthetic_views(config, (4.0, 10.0)).r_cam_obj, views.r_cam_obj)
+    assert not np.allclose(synthetic_views(DetectabilityConfig(views=200, seed=4), (4.0, 10.0)).r_cam_obj,
+                           views.r_cam_obj)
+    with pytest.raises(PrlearnError, match="near <= far"):
+        synthetic_views(config, (10.0, 4.0))
+
+
+def test_corners_are_detected_far_more_often_than_the_middle_of_flat_sides(small_scene):  # noqa: F811
+    target, manual, camera, visibility, _, variant = small_scene
+    sides = np.radians(30.0 + 60.0 * np.arange(6))  # the centres of the hexagon's six flat sides, mid-length
+    flat = np.stack([HEX_RADIUS * np.cos(np.pi / 6) * np.cos(sides), HEX_RADIUS * np.cos(np.pi / 6) * np.sin(sides),
+                     np.zeros(6)], axis=1)
+    corners = manual.points[:12]  # the hexagon's corners, front and back
+    points = np.vstack([corners, flat])
+    seen, rates = detection_rates(points, target, camera, visibility, FRAME_SENSOR, FeatureConfig(),
+                                  DetectabilityConfig(views=24), (4.0, 6.0), 2, variant)
+    assert (seen > 0).all() and (seen <= 24).all()
+    assert np.median(rates[:12]) >= 0.3
+    assert rates[12:].max() <= 0.05  # measured: 0 on every side, 0.28-0.56 at the corners
+    kept = detectable_model(KeyFeatureModel("test", points), rates, 0.3)
+    assert len(kept.points) >= 8 and not np.isin(flat, kept.points).all(axis=1).any()
+
+
+def test_pruning_to_fewer_than_four_points_is_a_one_line_error():
+    model = KeyFeatureModel("h", np.eye(5, 3))
+    with pytest.raises(PrlearnError, match="^detectability.min_rate: only 2 of the 5 points") as info:
+        detectable_model(model, np.array([0.9, 0.8, 0.1, np.nan, 0.0]), 0.5)
+    assert "\n" not in str(info.value)
+    assert len(detectable_model(model, np.array([0.9, 0.8, 0.7, np.nan, 0.6]), 0.5).points) == 4
+    with pytest.raises(PrlearnError, match="detectability.min_rate"):
+        DetectabilityConfig(min_rate=0.0)
