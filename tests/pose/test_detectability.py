@@ -35,7 +35,7 @@ def test_corners_are_detected_far_more_often_than_the_middle_of_flat_sides(small
     corners = manual.points[:12]  # the hexagon's corners, front and back
     points = np.vstack([corners, flat])
     seen, rates = detection_rates(points, target, camera, visibility, FRAME_SENSOR, FeatureConfig(),
-                                  DetectabilityConfig(views=24), (4.0, 6.0), 2, variant)
+                                  DetectabilityConfig(views=24), (4.0, 6.0), 12.0, 2, variant)
     assert (seen > 0).all() and (seen <= 24).all()
     assert np.median(rates[:12]) >= 0.3
     assert rates[12:].max() <= 0.05  # measured: 0 on every side, 0.28-0.56 at the corners
@@ -51,3 +51,8 @@ def test_pruning_to_fewer_than_four_points_is_a_one_line_error():
     assert len(detectable_model(model, np.array([0.9, 0.8, 0.7, np.nan, 0.6]), 0.5).points) == 4
     with pytest.raises(PrlearnError, match="detectability.min_rate"):
         DetectabilityConfig(min_rate=0.0)
+
+
+def test_the_detection_radius_follows_the_tracker_gate_unless_given():
+    assert DetectabilityConfig().radius(12.0) == 2.0 and DetectabilityConfig().radius(24.0) == 4.0
+    assert DetectabilityConfig(radius_px=3.0).radius(24.0) == 3.0

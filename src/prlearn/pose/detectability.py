@@ -15,7 +15,7 @@ with the tracker's camera, sensor and detector:
   from the target to the sun and to the camera), at a uniform azimuth about the line of sight;
 - a point counts in a view where it projects inside the frame and is not hidden by the mesh
   (:class:`prlearn.pose.tracker.Visibility`), and is detected there when an image point lies
-  within ``radius_px`` of its projection.
+  within ``radius_px`` of its projection (by default a sixth of the tracker's matching gate).
 
 :func:`detectable_model` keeps the points detected in at least ``min_rate`` of the views that
 see them. Only the mesh, the camera and the detector are used: what a user has when building
@@ -48,7 +48,8 @@ class DetectabilityConfig:
     models: tuple[str, ...] = ("harris3d",)  # the key-feature models (by name) reduced to their detectable points
     min_rate: float | None = 0.3  # keep points detected in at least this share of the views that see them; null: all
     views: int = 64
-    radius_px: float = 2.0  # an image point this close (rendered pixels) to the projection detects the point
+    radius_px: float | None = None  # an image point this close (rendered pixels) to the projection detects the
+    # point; null: a sixth of the tracker's gate (2 px at the default 12 px), so it scales with the render width
     max_phase_deg: float = 90.0
     seed: int = 0
     batch: int = 8  # views rendered per batch
@@ -57,10 +58,15 @@ class DetectabilityConfig:
         require(self.min_rate is None or 0 < self.min_rate <= 1,
                 f"detectability.min_rate: must be in (0, 1] or null, got {self.min_rate}")
         require(self.views >= 1, f"detectability.views: must be >= 1, got {self.views}")
-        require(self.radius_px > 0, f"detectability.radius_px: must be > 0, got {self.radius_px}")
+        require(self.radius_px is None or self.radius_px > 0,
+                f"detectability.radius_px: must be > 0 or null, got {self.radius_px}")
         require(0 <= self.max_phase_deg < 180,
                 f"detectability.max_phase_deg: must be in [0, 180), got {self.max_phase_deg}")
         require(self.batch >= 1, f"detectability.batch: must be >= 1, got {self.batch}")
+
+    def radius(self, gate_px: float) -> float:
+        """The detection radius in rendered pixels for a tracker matching within ``gate_px``."""
+        return self.radius_px if self.radius_px is not None else gate_px / 6.0
 
 
 def synthetic_views(config: DetectabilityConfig, ranges_m: tuple[float, float]) -> ViewBatch:
@@ -81,7 +87,8 @@ def synthetic_views(config: DetectabilityConfig, ranges_m: tuple[float, float]) 
 
 def detection_rates(points: np.ndarray, target: CatalogObject, camera: PinholeCamera, visibility, sensor: SensorModel,
                     features: FeatureConfig, config: DetectabilityConfig, ranges_m: tuple[float, float],
-                    spp: int = 4, variant: str = "llvm_ad_rgb", progress: bool = False) -> tuple[np.ndarray, np.ndarray]:
+                    gate_px: float = 12.0, spp: int = 4, variant: str = "llvm_ad_rgb",
+                    progress: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Per model point [K]: the views that see it, and the share of those in which it was detected (NaN: never
     seen). ``visibility`` is a :class:`prlearn.pose.tracker.Visibility` of the target's scene."""
     views = synthetic_views(config, ranges_m)
@@ -92,7 +99,7 @@ def detection_rates(points: np.ndarray, target: CatalogObject, camera: PinholeCa
         images = sensor.apply(render(views[idx]).radiance, [np.random.default_rng([config.seed, int(i)]) for i in idx])
         for i, image in zip(idx, images):
             sees, detected = _detected_in_view(points, image, views.r_cam_obj[i], views.pos_cam[i], camera, visibility,
-                                               features, config.radius_px)
+                                               features, config.radius(gate_px))
             seen += sees
             found += detected
     with np.errstate(invalid="ignore", divide="ignore"):

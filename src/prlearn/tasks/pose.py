@@ -48,7 +48,7 @@ def _detectable(models: list[KeyFeatureModel], target, camera, scenarios, tracke
     for model in models:
         if model.name in config.models:
             seen, rates = detection_rates(model.points, target, camera, visibility, FRAME_SENSOR, features, config,
-                                          (min(ranges), max(ranges)), cfg["render"]["spp"],
+                                          (min(ranges), max(ranges)), tracker.gate_px, cfg["render"]["spp"],
                                           variant, cfg["progress"])
             model = detectable_model(model, rates, config.min_rate)
             log.info("detectability: %s keeps %d of %d points (detected in >= %.0f %% of the views that see them)",
