@@ -433,3 +433,20 @@ def test_the_comparison_frame_keeps_the_principal_point_and_its_ncc_ignores_gain
     a = rng.random(50)
     assert ncc(a, 3.0 * a + 7.0) == pytest.approx(1.0) and ncc(a, -a) == pytest.approx(-1.0)
     assert ncc(a, np.ones(50)) == 0.0
+
+
+def test_the_summary_counts_lost_frames_outside_and_takes_medians_over_tracked_frames_only():
+    from prlearn.pose.evaluation import frame_errors, summarise
+
+    eye = np.eye(3)
+    times = {"features_s": 0.0, "matching_s": 0.0, "pnp_s": 0.0, "appearance_s": 0.0, "reacquire_s": 0.0}
+    rows = []
+    for range_m, estimate in ((10.0, np.array([0.0, 0.05, 10.0])), (4.0, np.array([0.0, 0.0, 4.2])), (5.0, None)):
+        errors = frame_errors(None if estimate is None else eye, estimate, eye, np.array([0.0, 0.0, range_m]))
+        rows.append({**errors, "range_m": range_m, "lost": estimate is None, "reacquired": False,
+                     "truth_reset": False, **times})
+    s = summarise(rows)
+    assert (s["frames"], s["lost"]) == (3, 1)
+    assert s["within_1pct"] == pytest.approx(100 / 3)  # the 10 m range is right; 5 % off at 4 m, and lost, are not
+    assert s["median_position_m"] == pytest.approx((0.05 + 0.2) / 2)
+    assert s["median_position_pct"] == pytest.approx((0.5 + 5.0) / 2)

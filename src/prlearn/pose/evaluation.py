@@ -44,17 +44,19 @@ def peak_correlation(angle: np.ndarray, position: np.ndarray, max_lag: int = 5) 
 
 def summarise(rows: list[dict]) -> dict:
     """frames, lost, reacquired, truth_resets (uses of the truth after frame 0), within_1pct (%), median angle and
-    position error, mean step times, correlation."""
+    position error (m, and % of the range), mean step times, correlation; medians over tracked frames."""
     angle = np.array([r["angle_deg"] for r in rows])
     position = np.linalg.norm(np.array([[r["err_x"], r["err_y"], r["err_z"]] for r in rows]), axis=1)
     lag0, best = peak_correlation(angle, position)
     tracked = np.isfinite(angle)
+    relative = 100.0 * position / np.array([r["range_m"] for r in rows], dtype=float)
     return {"frames": len(rows), "lost": int(sum(r["lost"] for r in rows)),
             "reacquired": int(sum(r["reacquired"] for r in rows)),
             "truth_resets": int(sum(r["truth_reset"] for r in rows)),
             "within_1pct": 100.0 * float(np.mean([r["within_1pct"] for r in rows])),
             "median_angle_deg": float(np.median(angle[tracked])) if tracked.any() else float("nan"),
             "median_position_m": float(np.median(position[tracked])) if tracked.any() else float("nan"),
+            "median_position_pct": float(np.median(relative[tracked])) if tracked.any() else float("nan"),
             "features_ms": 1e3 * float(np.mean([r["features_s"] for r in rows])),
             "matching_ms": 1e3 * float(np.mean([r["matching_s"] for r in rows])),
             "pnp_ms": 1e3 * float(np.mean([r["pnp_s"] for r in rows])),
