@@ -26,7 +26,7 @@ FRAME_COLUMNS = ["model", "test", "frame", "time_s", "range_m", "azimuth_deg", "
                  "features_s", "matching_s", "pnp_s", "appearance_s", "reacquire_s"]
 SUMMARY_COLUMNS = ["model", "test", "frames", "lost", "reacquired", "truth_resets", "within_1pct", "median_angle_deg",
                    "median_position_m", "median_position_pct", "features_ms", "matching_ms", "pnp_ms", "appearance_ms",
-                   "reacquire_ms",                   "angle_position_correlation", "angle_position_correlation_max_lag"]
+                   "reacquire_ms", "angle_position_correlation", "angle_position_correlation_max_lag"]
 
 
 def ensure_frames(target, camera: PinholeCamera, scenario: ScenarioConfig, folder: Path, spp: int, variant: str,
