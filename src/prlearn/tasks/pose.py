@@ -35,13 +35,14 @@ def _models(names: list, target, geometry, harris: dict) -> list[KeyFeatureModel
     return models + [KeyFeatureModel.load(Path(file)) for file in files]
 
 
-def _detectable(models: list[KeyFeatureModel], target, camera, scenarios, tracker: TrackerConfig,
+def _detectable(models: list[KeyFeatureModel], target, camera, mission: list[ScenarioConfig], tracker: TrackerConfig,
                 features: FeatureConfig, config: DetectabilityConfig, cfg: dict) -> list[KeyFeatureModel]:
     """The models named in ``detectability.models`` reduced to the points the detector finds on renders of the target
-    over the scenarios' ranges (:mod:`prlearn.pose.detectability`); the others as they are."""
+    over the ranges of the ``mission`` (both tests, whichever are tracked: a model is built once for the mission,
+    :mod:`prlearn.pose.detectability`); the others as they are."""
     if config.min_rate is None or not set(config.models) & {m.name for m in models}:
         return models
-    ranges = [r for s in scenarios for r in s.range_and_azimuth(s.times())[0]]
+    ranges = [r for s in mission for r in s.range_and_azimuth(s.times())[0]]
     variant = use_variant(cfg["render"]["variant"])
     visibility = Visibility(object_scene(target), tracker.occlusion_tolerance_m)
     out = []
@@ -100,7 +101,8 @@ def run_pose(cfg: dict, out: Path) -> dict:
         scenario.check_clearance(target.bounding_radius_m, target.name)
     models = _models(list(cfg["models"]), target, geometry, cfg["harris"])
     detectability = build(DetectabilityConfig, cfg["detectability"], "detectability")
-    models = _detectable(models, target, camera, scenarios, tracker, features, detectability, cfg)
+    mission = [build(ScenarioConfig, {**cfg["scenario"], "test": t}, "scenario") for t in TESTS]
+    models = _detectable(models, target, camera, mission, tracker, features, detectability, cfg)
     report = run_experiment(target, models, scenarios, camera, out, tracker, features, cfg["render"]["spp"],
                             cfg["render"]["variant"], cfg["progress"], appearance)
     return report
