@@ -2,7 +2,8 @@
 
 Renders ``--frames`` frames of Test I (the approach from 10 m, ``--width`` px, the pose
 experiment's sensor), then tracks them with each model (manual, and Harris3D when
-``--harris`` is given: Harris3D on the 42k-vertex mesh adds to the set-up time) twice: with the default region of
+``--harris`` is given: Harris3D on the 42k-vertex mesh, reduced to its detectable points as ``scripts/pose.py``
+does by default, adds to the set-up time) three times: with the default region of
 interest around the predicted target and the render-and-compare check
 (:mod:`prlearn.pose.appearance`), with the check off (``tracker.min_appearance`` null), and
 with ``tracker.roi_margin`` null (the whole frame). Rendering the frames is excluded; the
@@ -29,8 +30,10 @@ import numpy as np
 
 from prlearn.files import read_png
 from prlearn.pose.appearance import AppearanceCheck
+from prlearn.pose.detectability import DetectabilityConfig, detectable_model, detection_rates
+from prlearn.pose.features import FeatureConfig
 from prlearn.pose.keyfeatures import harris_model, manual_model
-from prlearn.pose.scenario import CameraConfig, ScenarioConfig, ground_truth, render_sequence
+from prlearn.pose.scenario import FRAME_SENSOR, TESTS, CameraConfig, ScenarioConfig, ground_truth, range_span, render_sequence
 from prlearn.pose.target import deos_like_target
 from prlearn.pose.tracker import Tracker, TrackerConfig, Visibility, perturbed
 from prlearn.render.scene import object_scene
@@ -62,13 +65,16 @@ def main() -> None:
     target, geometry = deos_like_target(0.025)
     camera = CameraConfig(render_width=args.width).camera()
     truth = ground_truth(ScenarioConfig("approach", duration_s=args.frames - 1.0))
+    visibility = Visibility(object_scene(target), TrackerConfig().occlusion_tolerance_m)
     models = [manual_model(geometry)]
-    if args.harris:
-        models.append(harris_model(target.mesh.vertices, target.mesh.faces))
+    if args.harris:  # the pose experiment's default model: the points detected on renders over both tests' ranges
+        harris, config = harris_model(target.mesh.vertices, target.mesh.faces), DetectabilityConfig()
+        _, rates = detection_rates(harris.points, target, camera, visibility, FRAME_SENSOR, FeatureConfig(), config,
+                                   range_span([ScenarioConfig(t) for t in TESTS]), TrackerConfig().gate_px, 4, variant)
+        models.append(detectable_model(harris, rates, config.min_rate))
     with tempfile.TemporaryDirectory() as tmp:
         rows = render_sequence(target, camera, truth, Path(tmp), 4, variant, progress=False)
         images = [read_png(Path(tmp) / r["file"]) for r in rows]
-    visibility = Visibility(object_scene(target), TrackerConfig().occlusion_tolerance_m)
     appearance = AppearanceCheck(target, camera, variant)
     report = {}
     for model in models:
@@ -81,7 +87,7 @@ def main() -> None:
                               "total_speedup": round(whole["total_ms"] / roi["total_ms"], 1),
                               "appearance_share": round(roi["appearance_ms"] / roi["total_ms"], 3)}
     print(json.dumps({"benchmark": "pose", "width_px": args.width, "frames": args.frames, "variant": variant,
-                      "models": report,
+                      "models": report, "points": {m.name: len(m.points) for m in models},
                       "machine": {"cpus": os.cpu_count(), "platform": platform.platform(),
                                   "python": sys.version.split()[0]}}))
 

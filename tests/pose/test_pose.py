@@ -13,7 +13,7 @@ import pytest
 from prlearn.errors import PrlearnError
 from prlearn.pose.features import image_points
 from prlearn.pose.keyfeatures import KeyFeatureModel, manual_model
-from prlearn.pose.scenario import CameraConfig, ScenarioConfig, ground_truth
+from prlearn.pose.scenario import CameraConfig, ScenarioConfig, ground_truth, range_span
 from prlearn.pose.target import deos_like_target
 from prlearn.pose.tracker import TrackerConfig, project, solve_pose
 from prlearn.tasks.pose import run_pose
@@ -37,6 +37,7 @@ def test_scenarios_follow_the_seeds_motions():
     fly = ScenarioConfig("flyaround", frame_rate_hz=1.0)
     _, azimuth = fly.range_and_azimuth(fly.times())
     assert (azimuth[0], azimuth.min(), azimuth[-1]) == pytest.approx((86.0, 50.0, 77.0))
+    assert range_span([ScenarioConfig("approach"), fly]) == pytest.approx((4.0, 10.0))
     truth = ground_truth(fly)
     np.testing.assert_allclose(np.linalg.norm(truth.t_cam, axis=1), 5.9)
     np.testing.assert_allclose(truth.t_cam[:, :2], 0.0, atol=1e-12)  # the camera looks at the target

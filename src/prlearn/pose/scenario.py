@@ -92,6 +92,12 @@ class ScenarioConfig:
         return np.full_like(t, self.flyaround_range_m), np.interp(t, knots, path)
 
 
+def range_span(scenarios: list[ScenarioConfig]) -> tuple[float, float]:
+    """The nearest and farthest range (m) of the target over every frame of ``scenarios``."""
+    ranges = np.concatenate([s.range_and_azimuth(s.times())[0] for s in scenarios])
+    return float(ranges.min()), float(ranges.max())
+
+
 @dataclass(frozen=True)
 class Sequence:
     """Ground truth per frame: times [N], R_cam_obj [N, 3, 3], target origin in the camera frame [N, 3], sun [N, 3]."""

@@ -13,7 +13,7 @@ from prlearn.pose.detectability import DetectabilityConfig, detectable_model, de
 from prlearn.pose.experiment import run_experiment
 from prlearn.pose.features import FeatureConfig
 from prlearn.pose.keyfeatures import MODELS, SEED_HARRIS_RADIUS_M, KeyFeatureModel, build_models
-from prlearn.pose.scenario import FRAME_SENSOR, TESTS, CameraConfig, ScenarioConfig
+from prlearn.pose.scenario import FRAME_SENSOR, TESTS, CameraConfig, ScenarioConfig, range_span
 from prlearn.pose.target import TargetGeometry, catalog_target, deos_like_target
 from prlearn.pose.tracker import TrackerConfig, Visibility
 from prlearn.render.scene import object_scene
@@ -42,14 +42,13 @@ def _detectable(models: list[KeyFeatureModel], target, camera, mission: list[Sce
     :mod:`prlearn.pose.detectability`); the others as they are."""
     if config.min_rate is None or not set(config.models) & {m.name for m in models}:
         return models
-    ranges = [r for s in mission for r in s.range_and_azimuth(s.times())[0]]
     variant = use_variant(cfg["render"]["variant"])
     visibility = Visibility(object_scene(target), tracker.occlusion_tolerance_m)
     out = []
     for model in models:
         if model.name in config.models:
-            seen, rates = detection_rates(model.points, target, camera, visibility, FRAME_SENSOR, features, config,
-                                          (min(ranges), max(ranges)), tracker.gate_px, cfg["render"]["spp"],
+            _, rates = detection_rates(model.points, target, camera, visibility, FRAME_SENSOR, features, config,
+                                          range_span(mission), tracker.gate_px, cfg["render"]["spp"],
                                           variant, cfg["progress"])
             model = detectable_model(model, rates, config.min_rate)
             log.info("detectability: %s keeps %d of %d points (detected in >= %.0f %% of the views that see them)",
