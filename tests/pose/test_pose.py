@@ -451,3 +451,32 @@ def test_the_summary_counts_lost_frames_outside_and_takes_medians_over_tracked_f
     assert s["within_1pct"] == pytest.approx(100 / 3)  # the 10 m range is right; 5 % off at 4 m, and lost, are not
     assert s["median_position_m"] == pytest.approx((0.05 + 0.2) / 2)
     assert s["median_position_pct"] == pytest.approx((0.5 + 5.0) / 2)
+
+
+def test_pose_smoothing_moves_the_prediction_part_of_the_way_to_a_tracked_solution_only(small_scene):
+    from dataclasses import replace
+
+    from prlearn.geometry.rotations import rotation_about_axis
+    from prlearn.pose.tracker import Estimate
+
+    target, model, camera, visibility, truth, _ = small_scene
+    r0, t0 = truth.r_cam_obj[0], truth.t_cam[0]
+    turn = rotation_about_axis(np.array([0.0, 1.0, 0.0]), np.radians(4.0))
+    blank = np.full((camera.height, camera.width), 100, dtype=np.uint16)
+    for alpha in (1.0, 0.25):
+        tracker, _ = _stub_tracker(small_scene, lambda r, t: (turn @ r, t + [0.0, 0.0, 0.08], 12))  # 4 deg, 8 cm off
+        tracker.config = replace(tracker.config, pose_smoothing=alpha)
+        tracker.motion.update(Estimate(0, r0, t0))
+        tracker.frame = 1  # predicts r0, t0 (no motion measured yet)
+        result = tracker.step(blank)
+        assert not result.reacquired
+        assert _angle(result.r_cam_obj, r0) == pytest.approx(4.0 * alpha, abs=1e-6)
+        np.testing.assert_allclose(result.t_cam - t0, [0.0, 0.0, 0.08 * alpha], atol=1e-12)
+        assert tracker.motion.last.r_cam_obj is result.r_cam_obj  # the filtered pose is the track's state
+    tracker, _ = _stub_tracker(small_scene, lambda r, t: (turn @ r, t, 12))
+    tracker.config = replace(tracker.config, pose_smoothing=0.25)
+    tracker.motion.update(Estimate(0, r0, t0))
+    tracker.frame = 3  # two frames coasted: the solution is taken as solved
+    assert _angle(tracker.step(blank).r_cam_obj, r0) == pytest.approx(4.0, abs=1e-6)
+    with pytest.raises(PrlearnError, match="^tracker.pose_smoothing"):
+        TrackerConfig(pose_smoothing=0.0)

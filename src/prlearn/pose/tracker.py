@@ -68,6 +68,8 @@ class TrackerConfig:
     roi_margin: float | None = 0.5  # features only in the predicted target's box grown by this fraction of its size
     # on every side (plus the re-acquisition gate); null: the whole frame. A lost frame's successor searches it all.
     velocity_smoothing: float = 0.1  # the motion model's velocity average (MotionModel; 1 = last two estimates only)
+    pose_smoothing: float = 1.0  # a tracked frame's estimate: the prediction moved this share of the way to the
+    # solution (an alpha-beta filter's alpha, Tracker.filtered); 1 = the solution as solved
     reacquire_gate_factor: float = 2.5  # re-acquisition after a lost frame: the gate widened by this ...
     reacquire_rolls: int = 12  # ... over this many roll hypotheses about the line of sight (360 deg / n apart) ...
     reacquire_tilt_deg: float = 6.0  # ... each also tilted by +-this about the camera's x and y axes
@@ -86,6 +88,7 @@ class TrackerConfig:
                 f"tracker.roi_margin: must be >= 0 or null, got {self.roi_margin}")
         require(0 <= self.velocity_smoothing <= 1,
                 f"tracker.velocity_smoothing: must be in [0, 1], got {self.velocity_smoothing}")
+        require(0 < self.pose_smoothing <= 1, f"tracker.pose_smoothing: must be in (0, 1], got {self.pose_smoothing}")
         require(self.reacquire_tilt_deg >= 0, f"tracker.reacquire_tilt_deg: must be >= 0, got {self.reacquire_tilt_deg}")
         require(self.min_appearance is None or -1 <= self.min_appearance <= 1,
                 f"tracker.min_appearance: must be in [-1, 1] or null, got {self.min_appearance}")
@@ -392,6 +395,18 @@ class Tracker:
         """Whether a solution passes the render-and-compare check (always, with no check)."""
         return bool(score >= self.config.min_appearance) if np.isfinite(score) else True
 
+    def filtered(self, r: np.ndarray, t: np.ndarray, r_pred: np.ndarray, t_pred: np.ndarray):
+        """The prediction moved ``pose_smoothing`` (alpha) of the way to the solution: R = exp(alpha log(R_s R_p^T)) R_p,
+        t = t_p + alpha (t_s - t_p), camera frame; the alpha of an alpha-beta filter (Kalata, "The tracking index",
+        IEEE TAES 20(2), 1984), whose beta is the motion model's velocity smoothing times alpha (:class:`MotionModel`).
+        Applied to frames tracked from a prediction one frame old only: a re-acquired or coasted pose is taken as
+        solved."""
+        alpha = self.config.pose_smoothing
+        if alpha == 1:
+            return r, t
+        turn = Rotation.from_rotvec(alpha * Rotation.from_matrix(r @ r_pred.T).as_rotvec()).as_matrix()
+        return turn @ r_pred, t_pred + alpha * (t - t_pred)
+
     def step(self, image: np.ndarray, sun_cam: np.ndarray | None = None) -> FrameResult:
         """Track the next frame from the image alone (and the tracker's own history); ``sun_cam`` (unit vector
         toward the sun, camera frame) enables the render-and-compare check."""
@@ -421,5 +436,7 @@ class Tracker:
         r, t, inliers = solved
         if reacquired and not self.plausible(r, t, r_pred, t_pred):
             self.motion = MotionModel(self.config.velocity_smoothing)  # a jump is a new start, not motion
+        elif not reacquired and self.motion.last is not None and self.motion.last.frame == frame - 1:
+            r, t = self.filtered(r, t, r_pred, t_pred)
         self.motion.update(Estimate(frame, r, t))
         return FrameResult(r, t, matches, inliers, False, reacquired, times, score)
