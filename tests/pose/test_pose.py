@@ -269,7 +269,7 @@ def _pose_script(tmp_path, *overrides):
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}
     variant = os.environ.get("PRLEARN_TEST_VARIANT")
     args = ["camera.render_width=256", "scenario.duration_s=3", "scenario.frame_rate_hz=1", "models=[manual,harris3d]",
-            "tracker.gate_px=6", "render.spp=2", "progress=false", f"hydra.run.dir={tmp_path}/run",
+            "tracker.gate_px=6", "detectability.radius_px=2", "render.spp=2", "progress=false", f"hydra.run.dir={tmp_path}/run",
             *([f"render.variant={variant}"] if variant else []), *overrides]
     return subprocess.run([sys.executable, str(ROOT / "scripts" / "pose.py"), *args], capture_output=True, text=True,
                           cwd=tmp_path, env=env, timeout=600)
@@ -467,7 +467,7 @@ def test_pose_smoothing_moves_the_prediction_part_of_the_way_to_a_tracked_soluti
         tracker, _ = _stub_tracker(small_scene, lambda r, t: (turn @ r, t + [0.0, 0.0, 0.08], 12))  # 4 deg, 8 cm off
         tracker.config = replace(tracker.config, pose_smoothing=alpha)
         tracker.motion.update(Estimate(0, r0, t0))
-        tracker.frame = 1  # predicts r0, t0 (no motion measured yet)
+        tracker.frame, tracker.held = 1, 1  # the track holds; it predicts r0, t0 (no motion measured yet)
         result = tracker.step(blank)
         assert not result.reacquired
         assert _angle(result.r_cam_obj, r0) == pytest.approx(4.0 * alpha, abs=1e-6)
@@ -476,7 +476,10 @@ def test_pose_smoothing_moves_the_prediction_part_of_the_way_to_a_tracked_soluti
     tracker, _ = _stub_tracker(small_scene, lambda r, t: (turn @ r, t, 12))
     tracker.config = replace(tracker.config, pose_smoothing=0.25)
     tracker.motion.update(Estimate(0, r0, t0))
-    tracker.frame = 3  # two frames coasted: the solution is taken as solved
+    tracker.frame = 3  # two frames lost (the track does not hold): the solution is taken as solved ...
     assert _angle(tracker.step(blank).r_cam_obj, r0) == pytest.approx(4.0, abs=1e-6)
+    assert tracker.held == 1
+    r_pred, _ = tracker.predict()
+    assert _angle(tracker.step(blank).r_cam_obj, r_pred) == pytest.approx(1.0, abs=1e-6)  # ... the next filtered
     with pytest.raises(PrlearnError, match="^tracker.pose_smoothing"):
         TrackerConfig(pose_smoothing=0.0)

@@ -131,5 +131,6 @@ def detectable_model(model: KeyFeatureModel, rates: np.ndarray, min_rate: float)
     """The model's points detected in at least ``min_rate`` of the views that see them (same name)."""
     keep = np.nan_to_num(rates, nan=0.0) >= min_rate
     require(keep.sum() >= 4, f"detectability.min_rate: only {int(keep.sum())} of the {len(rates)} points of model "
-            f"{model.name!r} are detected in >= {min_rate:.0%} of the views (PnP needs 4); lower it, or set it null")
+            f"{model.name!r} are detected in >= {min_rate:.0%} of the views (PnP needs 4); lower it, raise "
+            "detectability.radius_px (its default scales with tracker.gate_px), or set it null")
     return KeyFeatureModel(model.name, model.points[keep])

@@ -68,7 +68,7 @@ class TrackerConfig:
     roi_margin: float | None = 0.5  # features only in the predicted target's box grown by this fraction of its size
     # on every side (plus the re-acquisition gate); null: the whole frame. A lost frame's successor searches it all.
     velocity_smoothing: float = 0.1  # the motion model's velocity average (MotionModel; 1 = last two estimates only)
-    pose_smoothing: float = 1.0  # a tracked frame's estimate: the prediction moved this share of the way to the
+    pose_smoothing: float = 0.5  # a tracked frame's estimate: the prediction moved this share of the way to the
     # solution (an alpha-beta filter's alpha, Tracker.filtered); 1 = the solution as solved
     reacquire_gate_factor: float = 2.5  # re-acquisition after a lost frame: the gate widened by this ...
     reacquire_rolls: int = 12  # ... over this many roll hypotheses about the line of sight (360 deg / n apart) ...
@@ -246,11 +246,12 @@ class Tracker:
         self.prior: tuple[np.ndarray, np.ndarray] | None = None
         self.frame = 0  # the index of the next frame
         self.searching = True  # the next frame's features come from the whole frame (start, or after a lost frame)
+        self.held = 0  # consecutive frames tracked from the prediction (not re-acquired, not lost)
 
     def start(self, r_cam_obj: np.ndarray, t_cam: np.ndarray) -> None:
         """Begin (or begin again) from a prior pose of the next frame, with no motion history."""
         self.prior, self.motion = (r_cam_obj, t_cam), MotionModel(self.config.velocity_smoothing)
-        self.searching = True
+        self.searching, self.held = True, 0
 
     def predict(self) -> tuple[np.ndarray, np.ndarray]:
         """The pose expected at the next frame: the motion model's, or the prior before any estimate."""
@@ -399,8 +400,9 @@ class Tracker:
         """The prediction moved ``pose_smoothing`` (alpha) of the way to the solution: R = exp(alpha log(R_s R_p^T)) R_p,
         t = t_p + alpha (t_s - t_p), camera frame; the alpha of an alpha-beta filter (Kalata, "The tracking index",
         IEEE TAES 20(2), 1984), whose beta is the motion model's velocity smoothing times alpha (:class:`MotionModel`).
-        Applied to frames tracked from a prediction one frame old only: a re-acquired or coasted pose is taken as
-        solved."""
+        Applied only while the track holds (the previous frame too was tracked from its prediction): the first
+        frame after a start, a re-acquisition or a lost frame, and a re-acquired frame, are taken as solved, since
+        their predictions come from a prior or a pose that had just failed."""
         alpha = self.config.pose_smoothing
         if alpha == 1:
             return r, t
@@ -432,11 +434,13 @@ class Tracker:
         frame, self.frame = self.frame, self.frame + 1
         self.searching = solved is None
         if solved is None:
+            self.held = 0
             return FrameResult(None, None, matches, 0, True, False, times)
         r, t, inliers = solved
         if reacquired and not self.plausible(r, t, r_pred, t_pred):
             self.motion = MotionModel(self.config.velocity_smoothing)  # a jump is a new start, not motion
-        elif not reacquired and self.motion.last is not None and self.motion.last.frame == frame - 1:
+        elif not reacquired and self.held:
             r, t = self.filtered(r, t, r_pred, t_pred)
+        self.held = 0 if reacquired else self.held + 1
         self.motion.update(Estimate(frame, r, t))
         return FrameResult(r, t, matches, inliers, False, reacquired, times, score)
