@@ -10,7 +10,8 @@ RANSAC rejects outliers, and a Levenberg-Marquardt refinement (``solvePnPRefineL
 inliers always follows. Each frame matches and solves ``passes`` times, the later passes
 from the previous solution with the gate halved each time. A constant-velocity model of
 the tracker's own estimates, its velocity smoothed over them (:class:`MotionModel`), predicts
-the next pose.
+the next pose, and while the track holds, a frame's estimate is the prediction moved
+``pose_smoothing`` of the way to its solution (:meth:`Tracker.filtered`: an alpha-beta filter).
 
 A solution that jumps from the prediction by more than ``max_jump_deg`` or
 ``max_jump_fraction`` of the range is a wrong local minimum, not motion. When the
