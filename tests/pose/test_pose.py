@@ -303,6 +303,9 @@ def test_pose_bad_config_is_one_line(tmp_path):
     with pytest.raises(PrlearnError, match="sift") as info:
         run_pose(composed("pose", "models=[sift]", "tests=[approach]", "camera.render_width=256"), tmp_path)
     assert "\n" not in str(info.value)
+    with pytest.raises(PrlearnError, match=r"^detectability.models: \['harris3D'\] are not key-feature models"):
+        run_pose(composed("pose", "detectability.models=[harris3D]", "tests=[approach]", "camera.render_width=256"),
+                 tmp_path)
     with pytest.raises(PrlearnError, match="^appearance.spp: must be >= 1"):
         run_pose(composed("pose", "appearance.spp=0", "tests=[approach]", "camera.render_width=256"), tmp_path)
 

@@ -95,11 +95,14 @@ def run_pose(cfg: dict, out: Path) -> dict:
     tracker = build(TrackerConfig, cfg["tracker"], "tracker")
     features = build(FeatureConfig, cfg["features"], "features")
     appearance = build(AppearanceConfig, cfg["appearance"], "appearance")
+    detectability = build(DetectabilityConfig, cfg["detectability"], "detectability")
+    known = set(MODELS) | {Path(m).stem for m in cfg["models"]}
+    unknown = sorted(set(detectability.models) - known)
+    require(not unknown, f"detectability.models: {unknown} are not key-feature models; known: {sorted(known)}")
     target, geometry = _target(cfg["target"], cfg["catalog"]["path"])
     for scenario in scenarios:
         scenario.check_clearance(target.bounding_radius_m, target.name)
     models = _models(list(cfg["models"]), target, geometry, cfg["harris"])
-    detectability = build(DetectabilityConfig, cfg["detectability"], "detectability")
     mission = [build(ScenarioConfig, {**cfg["scenario"], "test": t}, "scenario") for t in TESTS]
     models = _detectable(models, target, camera, mission, tracker, features, detectability, cfg)
     report = run_experiment(target, models, scenarios, camera, out, tracker, features, cfg["render"]["spp"],
