@@ -30,7 +30,7 @@ import numpy as np
 
 from prlearn.files import read_png
 from prlearn.pose.appearance import AppearanceCheck
-from prlearn.pose.detectability import DetectabilityConfig, detectable_model, detection_rates
+from prlearn.pose.detectability import DetectabilityConfig, detectable_model, detections
 from prlearn.pose.features import FeatureConfig
 from prlearn.pose.keyfeatures import harris_model, manual_model
 from prlearn.pose.scenario import FRAME_SENSOR, TESTS, CameraConfig, ScenarioConfig, ground_truth, range_span, render_sequence
@@ -69,9 +69,9 @@ def main() -> None:
     models = [manual_model(geometry)]
     if args.harris:  # the pose experiment's default model: the points detected on renders over both tests' ranges
         harris, config = harris_model(target.mesh.vertices, target.mesh.faces), DetectabilityConfig()
-        _, rates = detection_rates(harris.points, target, camera, visibility, FRAME_SENSOR, FeatureConfig(), config,
-                                   range_span([ScenarioConfig(t) for t in TESTS]), TrackerConfig().gate_px, 4, variant)
-        models.append(detectable_model(harris, rates, config.min_rate))
+        found = detections(harris.points, target, camera, visibility, FRAME_SENSOR, FeatureConfig(), config,
+                           range_span([ScenarioConfig(t) for t in TESTS]), TrackerConfig().gate_px, 4, variant)
+        models.append(detectable_model(harris, found.rates, config.min_rate))
     with tempfile.TemporaryDirectory() as tmp:
         rows = render_sequence(target, camera, truth, Path(tmp), 4, variant, progress=False)
         images = [read_png(Path(tmp) / r["file"]) for r in rows]

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from prlearn.errors import PrlearnError
-from prlearn.pose.detectability import DetectabilityConfig, detectable_model, detection_rates, synthetic_views
+from prlearn.pose.detectability import DetectabilityConfig, Detections, detectable_model, detections, synthetic_views
 from prlearn.pose.features import FeatureConfig
 from prlearn.pose.keyfeatures import KeyFeatureModel
 from prlearn.pose.scenario import FRAME_SENSOR
@@ -34,9 +34,11 @@ def test_corners_are_detected_far_more_often_than_the_middle_of_flat_sides(small
                      np.zeros(6)], axis=1)
     corners = manual.points[:12]  # the hexagon's corners, front and back
     points = np.vstack([corners, flat])
-    seen, rates = detection_rates(points, target, camera, visibility, FRAME_SENSOR, FeatureConfig(),
-                                  DetectabilityConfig(views=24), (4.0, 6.0), 12.0, 2, variant)
-    assert (seen > 0).all() and (seen <= 24).all()
+    found = detections(points, target, camera, visibility, FRAME_SENSOR, FeatureConfig(),
+                       DetectabilityConfig(views=24), (4.0, 6.0), 12.0, 2, variant)
+    rates = found.rates
+    assert found.seen.shape == (24, 18) and (found.seen.sum(axis=0) > 0).all()
+    assert not (found.found & ~found.seen).any()  # found only where seen
     assert np.median(rates[:12]) >= 0.3
     assert rates[12:].max() <= 0.05  # measured: 0 on every side, 0.28-0.56 at the corners
     kept = detectable_model(KeyFeatureModel("test", points), rates, 0.3)
@@ -56,3 +58,12 @@ def test_pruning_to_fewer_than_four_points_is_a_one_line_error():
 def test_the_detection_radius_follows_the_tracker_gate_unless_given():
     assert DetectabilityConfig().radius(12.0) == 2.0 and DetectabilityConfig().radius(24.0) == 4.0
     assert DetectabilityConfig(radius_px=3.0).radius(24.0) == 3.0
+
+
+def test_rates_and_points_found_per_view_from_the_views_detections():
+    seen = np.array([[1, 1, 0], [1, 1, 0], [1, 0, 0], [1, 1, 0]], dtype=bool)
+    found = np.array([[1, 0, 0], [1, 1, 0], [0, 0, 0], [1, 0, 0]], dtype=bool)
+    d = Detections(seen, found)
+    np.testing.assert_allclose(d.rates, [0.75, 1 / 3, np.nan])
+    np.testing.assert_array_equal(d.found_per_view(np.array([True, True, False])), [1, 2, 0, 1])
+    np.testing.assert_array_equal(d.found_per_view(np.array([False, True, False])), [0, 1, 0, 0])

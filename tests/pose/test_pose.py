@@ -486,3 +486,13 @@ def test_pose_smoothing_moves_the_prediction_part_of_the_way_to_a_tracked_soluti
     assert _angle(tracker.step(blank).r_cam_obj, r_pred) == pytest.approx(1.0, abs=1e-6)  # ... the next filtered
     with pytest.raises(PrlearnError, match="^tracker.pose_smoothing"):
         TrackerConfig(pose_smoothing=0.0)
+
+
+def test_a_reduced_model_that_leaves_too_few_points_per_view_is_warned_about(tmp_path, caplog):
+    import logging
+
+    caplog.set_level(logging.INFO, logger="prlearn.tasks.pose")
+    run_pose(composed("pose", "camera.render_width=256", "scenario.duration_s=1", "tests=[approach]",
+                      "models=[harris3d]", "tracker.gate_px=6", "detectability.radius_px=2", "detectability.views=16",
+                      "detectability.min_rate=0.6", "render.spp=2", "progress=false"), tmp_path)
+    assert any(r.levelname == "WARNING" and "fewer than tracker.min_matches" in r.getMessage() for r in caplog.records)

@@ -19,7 +19,10 @@ with the tracker's camera, sensor and detector:
 
 :func:`detectable_model` keeps the points detected in at least ``min_rate`` of the views that
 see them. Only the mesh, the camera and the detector are used: what a user has when building
-a model.
+a model. The views also tell how many of the kept points a view finds
+(:meth:`Detections.found_per_view`): a model that leaves fewer than the tracker's
+``min_matches`` in most views cannot be tracked (on the mock-up at 1024 px a rate of 0.3 keeps
+40 points and tracks; 0.4 keeps 24 and loses most frames: `docs/pose.md`).
 """
 
 from __future__ import annotations
@@ -85,25 +88,42 @@ def synthetic_views(config: DetectabilityConfig, ranges_m: tuple[float, float]) 
     return ViewBatch(r_cam_obj, t_cam, sun, np.arange(n))
 
 
-def detection_rates(points: np.ndarray, target: CatalogObject, camera: PinholeCamera, visibility, sensor: SensorModel,
-                    features: FeatureConfig, config: DetectabilityConfig, ranges_m: tuple[float, float],
-                    gate_px: float = 12.0, spp: int = 4, variant: str = "llvm_ad_rgb",
-                    progress: bool = False) -> tuple[np.ndarray, np.ndarray]:
-    """Per model point [K]: the views that see it, and the share of those in which it was detected (NaN: never
-    seen). ``visibility`` is a :class:`prlearn.pose.tracker.Visibility` of the target's scene."""
+@dataclass(frozen=True)
+class Detections:
+    """Per synthetic view and model point [V, K]: the view sees the point (``seen``); it also finds it (``found``)."""
+
+    seen: np.ndarray
+    found: np.ndarray
+
+    @property
+    def rates(self) -> np.ndarray:
+        """Per point [K]: the share of the views that see it in which it is found (NaN: never seen)."""
+        seen = self.seen.sum(axis=0)
+        return np.where(seen > 0, self.found.sum(axis=0) / np.maximum(seen, 1), np.nan)
+
+    def found_per_view(self, keep: np.ndarray) -> np.ndarray:
+        """Per view [V]: how many of the points ``keep`` (boolean [K]) it finds."""
+        return self.found[:, keep].sum(axis=1)
+
+
+def detections(points: np.ndarray, target: CatalogObject, camera: PinholeCamera, visibility, sensor: SensorModel,
+               features: FeatureConfig, config: DetectabilityConfig, ranges_m: tuple[float, float],
+               gate_px: float = 12.0, spp: int = 4, variant: str = "llvm_ad_rgb", progress: bool = False) -> Detections:
+    """Which model points [K] each synthetic view sees and finds. ``visibility`` is a
+    :class:`prlearn.pose.tracker.Visibility` of the target's scene; ``gate_px`` the tracker's matching gate
+    (:meth:`DetectabilityConfig.radius`)."""
     views = synthetic_views(config, ranges_m)
     render = make_renderer(target, camera, spp, variant)
-    seen, found = np.zeros(len(points), dtype=int), np.zeros(len(points), dtype=int)
+    seen, found = [], []
     for start in tqdm(range(0, config.views, config.batch), desc="detectability", disable=not progress):
         idx = np.arange(start, min(start + config.batch, config.views))
         images = sensor.apply(render(views[idx]).radiance, [np.random.default_rng([config.seed, int(i)]) for i in idx])
         for i, image in zip(idx, images):
             sees, detected = _detected_in_view(points, image, views.r_cam_obj[i], views.pos_cam[i], camera, visibility,
                                                features, config.radius(gate_px))
-            seen += sees
-            found += detected
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return seen, np.where(seen > 0, found / np.maximum(seen, 1), np.nan)
+            seen.append(sees)
+            found.append(detected)
+    return Detections(np.array(seen), np.array(found))
 
 
 def _detected_in_view(points, image, r_cam_obj, t_cam, camera: PinholeCamera, visibility, features, radius_px):
@@ -127,9 +147,14 @@ def _detected_in_view(points, image, r_cam_obj, t_cam, camera: PinholeCamera, vi
     return sees, sees & (distance <= radius_px)
 
 
+def detectable(rates: np.ndarray, min_rate: float) -> np.ndarray:
+    """Boolean [K]: the points found in at least ``min_rate`` of the views that see them."""
+    return np.nan_to_num(rates, nan=0.0) >= min_rate
+
+
 def detectable_model(model: KeyFeatureModel, rates: np.ndarray, min_rate: float) -> KeyFeatureModel:
-    """The model's points detected in at least ``min_rate`` of the views that see them (same name)."""
-    keep = np.nan_to_num(rates, nan=0.0) >= min_rate
+    """The model's points found in at least ``min_rate`` of the views that see them (same name)."""
+    keep = detectable(rates, min_rate)
     require(keep.sum() >= 4, f"detectability.min_rate: only {int(keep.sum())} of the {len(rates)} points of model "
             f"{model.name!r} are detected in >= {min_rate:.0%} of the views (PnP needs 4); lower it, raise "
             "detectability.radius_px (its default scales with tracker.gate_px), or set it null")

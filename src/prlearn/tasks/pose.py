@@ -5,11 +5,13 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
+import numpy as np
+
 from prlearn.catalog import CatalogObject, load_catalog, select_objects
 from prlearn.errors import require
 from prlearn.keypoints.harris import harris_radius
 from prlearn.pose.appearance import AppearanceConfig
-from prlearn.pose.detectability import DetectabilityConfig, detectable_model, detection_rates
+from prlearn.pose.detectability import DetectabilityConfig, detectable, detectable_model, detections
 from prlearn.pose.experiment import run_experiment
 from prlearn.pose.features import FeatureConfig
 from prlearn.pose.keyfeatures import MODELS, SEED_HARRIS_RADIUS_M, KeyFeatureModel, build_models
@@ -47,12 +49,18 @@ def _detectable(models: list[KeyFeatureModel], target, camera, mission: list[Sce
     out = []
     for model in models:
         if model.name in config.models:
-            _, rates = detection_rates(model.points, target, camera, visibility, FRAME_SENSOR, features, config,
-                                          range_span(mission), tracker.gate_px, cfg["render"]["spp"],
-                                          variant, cfg["progress"])
-            model = detectable_model(model, rates, config.min_rate)
-            log.info("detectability: %s keeps %d of %d points (detected in >= %.0f %% of the views that see them)",
-                     model.name, len(model.points), len(rates), 100 * config.min_rate)
+            found = detections(model.points, target, camera, visibility, FRAME_SENSOR, features, config,
+                               range_span(mission), tracker.gate_px, cfg["render"]["spp"], variant, cfg["progress"])
+            reduced = detectable_model(model, found.rates, config.min_rate)
+            per_view = float(np.median(found.found_per_view(detectable(found.rates, config.min_rate))))
+            log.info("detectability: %s keeps %d of %d points (found in >= %.0f %% of the views that see them; "
+                     "a median %.0f found per view)", model.name, len(reduced.points), len(model.points),
+                     100 * config.min_rate, per_view)
+            if per_view < tracker.min_matches:
+                log.warning("detectability: the %d points kept of %s leave a median %.0f found per view, fewer than "
+                            "tracker.min_matches (%d): lower detectability.min_rate", len(reduced.points), model.name,
+                            per_view, tracker.min_matches)
+            model = reduced
         out.append(model)
     return out
 
