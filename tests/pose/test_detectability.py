@@ -41,6 +41,8 @@ def test_corners_are_detected_far_more_often_than_the_middle_of_flat_sides(small
     assert not (found.found & ~found.seen).any()  # found only where seen
     assert np.median(rates[:12]) >= 0.3
     assert rates[12:].max() <= 0.05  # measured: 0 on every side, 0.28-0.56 at the corners
+    moved = np.linalg.norm(found.where_found(points)[:12] - corners, axis=1)  # where the detector fires: the corners
+    assert moved.max() < 0.02  # measured: 3-12 mm (a pixel is 7-11 mm at 4-6 m here)
     kept = detectable_model(KeyFeatureModel("test", points), rates, 0.3)
     assert len(kept.points) >= 8 and not np.isin(flat, kept.points).all(axis=1).any()
 
@@ -63,7 +65,12 @@ def test_the_detection_radius_follows_the_tracker_gate_unless_given():
 def test_rates_and_points_found_per_view_from_the_views_detections():
     seen = np.array([[1, 1, 0], [1, 1, 0], [1, 0, 0], [1, 1, 0]], dtype=bool)
     found = np.array([[1, 0, 0], [1, 1, 0], [0, 0, 0], [1, 0, 0]], dtype=bool)
-    d = Detections(seen, found)
+    hits = np.full((4, 3, 3), np.nan)
+    hits[found] = np.arange(12.0).reshape(4, 3)[: found.sum()]
+    d = Detections(seen, found, hits)
     np.testing.assert_allclose(d.rates, [0.75, 1 / 3, np.nan])
     np.testing.assert_array_equal(d.found_per_view(np.array([True, True, False])), [1, 2, 0, 1])
     np.testing.assert_array_equal(d.found_per_view(np.array([False, True, False])), [0, 1, 0, 0])
+    points = np.full((3, 3), -1.0)
+    moved = d.where_found(points)  # point 0 found in views 0, 1, 3 (hits rows 0, 1, 3); point 1 in view 1 (row 2)
+    np.testing.assert_allclose(moved, [np.median([[0, 1, 2], [3, 4, 5], [9, 10, 11]], axis=0), [6, 7, 8], [-1, -1, -1]])

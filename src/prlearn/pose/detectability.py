@@ -27,6 +27,7 @@ a model. The views also tell how many of the kept points a view finds
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -54,6 +55,7 @@ class DetectabilityConfig:
     radius_px: float | None = None  # an image point this close (rendered pixels) to the projection detects the
     # point; null: a sixth of the tracker's gate (2 px at the default 12 px), so it scales with the render width
     max_phase_deg: float = 90.0
+    relocate: bool = False  # move each kept point to where the detector finds it on the surface (median over views)
     seed: int = 0
     batch: int = 8  # views rendered per batch
 
@@ -94,6 +96,9 @@ class Detections:
 
     seen: np.ndarray
     found: np.ndarray
+    #: [V, K, 3]: where a found point's image point lies on the target: the object-frame point hit by the ray
+    #: through the image point nearest its projection (NaN: not found, or the ray misses)
+    hits: np.ndarray
 
     @property
     def rates(self) -> np.ndarray:
@@ -105,6 +110,15 @@ class Detections:
         """Per view [V]: how many of the points ``keep`` (boolean [K]) it finds."""
         return self.found[:, keep].sum(axis=1)
 
+    def where_found(self, points: np.ndarray) -> np.ndarray:
+        """Each point [K, 3] moved to the median (per axis, over the views that find it) of the surface points its
+        image points lie on: the 3D feature the detector fires on, rather than the mesh point that predicted it;
+        a point never found, or whose rays all miss, stays where it is."""
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # a point never found: an all-NaN column, kept below
+            median = np.nanmedian(self.hits, axis=0)
+        return np.where(np.isfinite(median), median, points)
+
 
 def detections(points: np.ndarray, target: CatalogObject, camera: PinholeCamera, visibility, sensor: SensorModel,
                features: FeatureConfig, config: DetectabilityConfig, ranges_m: tuple[float, float],
@@ -114,20 +128,23 @@ def detections(points: np.ndarray, target: CatalogObject, camera: PinholeCamera,
     (:meth:`DetectabilityConfig.radius`)."""
     views = synthetic_views(config, ranges_m)
     render = make_renderer(target, camera, spp, variant)
-    seen, found = [], []
+    seen, found, hits = [], [], []
     for start in tqdm(range(0, config.views, config.batch), desc="detectability", disable=not progress):
         idx = np.arange(start, min(start + config.batch, config.views))
         images = sensor.apply(render(views[idx]).radiance, [np.random.default_rng([config.seed, int(i)]) for i in idx])
         for i, image in zip(idx, images):
-            sees, detected = _detected_in_view(points, image, views.r_cam_obj[i], views.pos_cam[i], camera, visibility,
-                                               features, config.radius(gate_px))
+            sees, detected, hit = _detected_in_view(points, image, views.r_cam_obj[i], views.pos_cam[i], camera,
+                                                    visibility, features, config.radius(gate_px))
             seen.append(sees)
             found.append(detected)
-    return Detections(np.array(seen), np.array(found))
+            hits.append(hit)
+    return Detections(np.array(seen), np.array(found), np.array(hits))
 
 
 def _detected_in_view(points, image, r_cam_obj, t_cam, camera: PinholeCamera, visibility, features, radius_px):
-    """Boolean [K] pairs: the point is seen in this view; it is seen and an image point lies within ``radius_px``."""
+    """Boolean [K] pairs: the point is seen in this view; it is seen and an image point lies within ``radius_px``;
+    and [K, 3] the surface point under that image point (NaN where not found)."""
+    hits = np.full(points.shape, np.nan)
     p = points @ r_cam_obj.T + t_cam
     uv = camera.project(p)
     sees = (p[:, 2] > 0) & (uv[:, 0] >= 0) & (uv[:, 1] >= 0) & (uv[:, 0] <= camera.width - 1) \
@@ -135,16 +152,20 @@ def _detected_in_view(points, image, r_cam_obj, t_cam, camera: PinholeCamera, vi
     if sees.any():
         sees[sees] = visibility(points[sees], r_cam_obj, t_cam)
     if not sees.any():
-        return sees, sees
+        return sees, sees, hits
     low, high = np.floor(uv[sees].min(axis=0)), np.ceil(uv[sees].max(axis=0))
     grow = 0.5 * (high - low).max() + 4 * radius_px  # the detector sees the target's outline around the points
     u0, v0 = np.clip(low - grow, 0, [camera.width, camera.height]).astype(int)
     u1, v1 = np.clip(high + grow, 0, [camera.width, camera.height]).astype(int)
     detected = image_points(image, features, (int(u0), int(v0), int(u1), int(v1)))
     if not len(detected):
-        return sees, np.zeros_like(sees)
-    distance, _ = cKDTree(detected).query(uv)
-    return sees, sees & (distance <= radius_px)
+        return sees, np.zeros_like(sees), hits
+    distance, nearest = cKDTree(detected).query(uv)
+    found = sees & (distance <= radius_px)
+    if found.any():
+        uv_found = detected[nearest[found]]
+        hits[found] = visibility.surface_points(camera.pixel_rays(uv_found[:, 0], uv_found[:, 1]), r_cam_obj, t_cam)
+    return sees, found, hits
 
 
 def detectable(rates: np.ndarray, min_rate: float) -> np.ndarray:

@@ -127,15 +127,24 @@ class Visibility:
         origin = -r_cam_obj.T @ t_cam
         d = points - origin
         dist = np.linalg.norm(d, axis=1)
-        d = d / dist[:, None]
+        return self._hit_distance(origin, d / dist[:, None]) >= dist - self.tolerance
+
+    def surface_points(self, rays_cam: np.ndarray, r_cam_obj: np.ndarray, t_cam: np.ndarray) -> np.ndarray:
+        """Object-frame points [N, 3] where camera-frame unit rays [N, 3] from the camera first meet the target
+        (NaN rows: a miss)."""
+        origin = -r_cam_obj.T @ t_cam
+        d = rays_cam @ r_cam_obj  # object frame: R^T d for each row
+        t = self._hit_distance(origin, d)
+        return np.where(np.isfinite(t)[:, None], origin + t[:, None] * d, np.nan)
+
+    def _hit_distance(self, origin: np.ndarray, directions: np.ndarray) -> np.ndarray:
+        """Distance [N] along object-frame unit ``directions`` from ``origin`` to the first hit (inf: a miss)."""
         if mi.variant().startswith("scalar"):
-            hits = np.array([self.scene.ray_intersect(mi.Ray3f(mi.Point3f(*origin), mi.Vector3f(*di))).t
-                             for di in d])
-        else:
-            rays = mi.Ray3f(mi.Point3f(*[mi.Float(np.full(len(d), o)) for o in origin]),
-                            mi.Vector3f(*[mi.Float(np.ascontiguousarray(d[:, k])) for k in range(3)]))
-            hits = np.asarray(self.scene.ray_intersect(rays).t)
-        return hits >= dist - self.tolerance
+            return np.array([self.scene.ray_intersect(mi.Ray3f(mi.Point3f(*origin), mi.Vector3f(*di))).t
+                             for di in directions], dtype=float)
+        rays = mi.Ray3f(mi.Point3f(*[mi.Float(np.full(len(directions), o)) for o in origin]),
+                        mi.Vector3f(*[mi.Float(np.ascontiguousarray(directions[:, k])) for k in range(3)]))
+        return np.asarray(self.scene.ray_intersect(rays).t, dtype=float)
 
 
 def project(camera: PinholeCamera, points: np.ndarray, r_cam_obj: np.ndarray, t_cam: np.ndarray):

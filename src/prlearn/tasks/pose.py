@@ -51,7 +51,8 @@ def _detectable(models: list[KeyFeatureModel], target, camera, mission: list[Sce
         if model.name in config.models:
             found = detections(model.points, target, camera, visibility, FRAME_SENSOR, features, config,
                                range_span(mission), tracker.gate_px, cfg["render"]["spp"], variant, cfg["progress"])
-            reduced = detectable_model(model, found.rates, config.min_rate)
+            located = KeyFeatureModel(model.name, found.where_found(model.points)) if config.relocate else model
+            reduced = detectable_model(located, found.rates, config.min_rate)
             per_view = float(np.median(found.found_per_view(detectable(found.rates, config.min_rate))))
             log.info("detectability: %s keeps %d of %d points (found in >= %.0f %% of the views that see them; "
                      "a median %.0f found per view)", model.name, len(reduced.points), len(model.points),
