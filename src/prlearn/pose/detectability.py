@@ -55,7 +55,7 @@ class DetectabilityConfig:
     radius_px: float | None = None  # an image point this close (rendered pixels) to the projection detects the
     # point; null: a sixth of the tracker's gate (2 px at the default 12 px), so it scales with the render width
     max_phase_deg: float = 90.0
-    relocate: bool = False  # move each kept point to where the detector finds it on the surface (median over views)
+    relocate: bool = True  # move each kept point to where the detector finds it on the surface (median over views)
     seed: int = 0
     batch: int = 8  # views rendered per batch
 
