@@ -30,9 +30,9 @@ import numpy as np
 
 from prlearn.files import read_png
 from prlearn.pose.appearance import AppearanceCheck
-from prlearn.pose.detectability import DetectabilityConfig, detectable_model, detections
+from prlearn.pose.detectability import DetectabilityConfig, detections, reduced_model
 from prlearn.pose.features import FeatureConfig
-from prlearn.pose.keyfeatures import KeyFeatureModel, harris_model, manual_model
+from prlearn.pose.keyfeatures import harris_model, manual_model
 from prlearn.pose.scenario import FRAME_SENSOR, TESTS, CameraConfig, ScenarioConfig, ground_truth, range_span, render_sequence
 from prlearn.pose.target import deos_like_target
 from prlearn.pose.tracker import Tracker, TrackerConfig, Visibility, perturbed
@@ -71,8 +71,7 @@ def main() -> None:
         harris, config = harris_model(target.mesh.vertices, target.mesh.faces), DetectabilityConfig()
         found = detections(harris.points, target, camera, visibility, FRAME_SENSOR, FeatureConfig(), config,
                            range_span([ScenarioConfig(t) for t in TESTS]), TrackerConfig().gate_px, 4, variant)
-        located = KeyFeatureModel(harris.name, found.where_found(harris.points)) if config.relocate else harris
-        models.append(detectable_model(located, found.rates, config.min_rate))
+        models.append(reduced_model(harris, found, config))
     with tempfile.TemporaryDirectory() as tmp:
         rows = render_sequence(target, camera, truth, Path(tmp), 4, variant, progress=False)
         images = [read_png(Path(tmp) / r["file"]) for r in rows]

@@ -180,3 +180,10 @@ def detectable_model(model: KeyFeatureModel, rates: np.ndarray, min_rate: float)
             f"{model.name!r} are detected in >= {min_rate:.0%} of the views (PnP needs 4); lower it, raise "
             "detectability.radius_px (its default scales with tracker.gate_px), or set it null")
     return KeyFeatureModel(model.name, model.points[keep])
+
+
+def reduced_model(model: KeyFeatureModel, found: Detections, config: DetectabilityConfig) -> KeyFeatureModel:
+    """``model`` reduced to the points found in at least ``config.min_rate`` of the views that see them, each moved
+    to where the detector finds it (:meth:`Detections.where_found`) when ``config.relocate``."""
+    points = found.where_found(model.points) if config.relocate else model.points
+    return detectable_model(KeyFeatureModel(model.name, points), found.rates, config.min_rate)

@@ -11,7 +11,7 @@ from prlearn.catalog import CatalogObject, load_catalog, select_objects
 from prlearn.errors import require
 from prlearn.keypoints.harris import harris_radius
 from prlearn.pose.appearance import AppearanceConfig
-from prlearn.pose.detectability import DetectabilityConfig, detectable, detectable_model, detections
+from prlearn.pose.detectability import DetectabilityConfig, detectable, detections, reduced_model
 from prlearn.pose.experiment import run_experiment
 from prlearn.pose.features import FeatureConfig
 from prlearn.pose.keyfeatures import MODELS, SEED_HARRIS_RADIUS_M, KeyFeatureModel, build_models
@@ -51,8 +51,7 @@ def _detectable(models: list[KeyFeatureModel], target, camera, mission: list[Sce
         if model.name in config.models:
             found = detections(model.points, target, camera, visibility, FRAME_SENSOR, features, config,
                                range_span(mission), tracker.gate_px, cfg["render"]["spp"], variant, cfg["progress"])
-            located = KeyFeatureModel(model.name, found.where_found(model.points)) if config.relocate else model
-            reduced = detectable_model(located, found.rates, config.min_rate)
+            reduced = reduced_model(model, found, config)
             per_view = float(np.median(found.found_per_view(detectable(found.rates, config.min_rate))))
             log.info("detectability: %s keeps %d of %d points (found in >= %.0f %% of the views that see them; "
                      "a median %.0f found per view)", model.name, len(reduced.points), len(model.points),
