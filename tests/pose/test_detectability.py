@@ -74,3 +74,16 @@ def test_rates_and_points_found_per_view_from_the_views_detections():
     points = np.full((3, 3), -1.0)
     moved = d.where_found(points)  # point 0 found in views 0, 1, 3 (hits rows 0, 1, 3); point 1 in view 1 (row 2)
     np.testing.assert_allclose(moved, [np.median([[0, 1, 2], [3, 4, 5], [9, 10, 11]], axis=0), [6, 7, 8], [-1, -1, -1]])
+
+
+def test_the_reduced_model_keeps_the_detectable_points_moved_where_they_are_found_unless_told_not_to():
+    from prlearn.pose.detectability import reduced_model
+
+    points = np.arange(15.0).reshape(5, 3)
+    seen = np.ones((2, 5), dtype=bool)
+    found = np.array([[1, 1, 1, 1, 0], [1, 1, 1, 1, 0]], dtype=bool)
+    hits = np.where(found[..., None], points[None] + 0.5, np.nan)
+    d = Detections(seen, found, hits)
+    model = KeyFeatureModel("h", points)
+    np.testing.assert_allclose(reduced_model(model, d, DetectabilityConfig()).points, points[:4] + 0.5)
+    np.testing.assert_allclose(reduced_model(model, d, DetectabilityConfig(relocate=False)).points, points[:4])
