@@ -18,7 +18,10 @@ with the tracker's camera, sensor and detector:
   within ``radius_px`` of its projection (by default a sixth of the tracker's matching gate).
 
 :func:`detectable_model` keeps the points detected in at least ``min_rate`` of the views that
-see them. Only the mesh, the camera and the detector are used: what a user has when building
+see them, and :func:`reduced_model` also moves each to where the detector finds it (``relocate``:
+the median of the surface points under its image points, :meth:`Detections.where_found`), since
+a Harris3D point is a mesh vertex somewhere in a feature's neighbourhood while the detector fires
+at the feature itself. Only the mesh, the camera and the detector are used: what a user has when building
 a model. The views also tell how many of the kept points a view finds
 (:meth:`Detections.found_per_view`): a model that leaves fewer than the tracker's
 ``min_matches`` in most views cannot be tracked (on the mock-up at 1024 px a rate of 0.3 keeps
