@@ -71,7 +71,7 @@ def main() -> None:
         harris, config = harris_model(target.mesh.vertices, target.mesh.faces), DetectabilityConfig()
         found = detections(harris.points, target, camera, visibility, FRAME_SENSOR, FeatureConfig(), config,
                            range_span([ScenarioConfig(t) for t in TESTS]), TrackerConfig().gate_px, 4, variant)
-        models.append(reduced_model(harris, found, config))
+        models.append(reduced_model(harris, found, config)[0])
     with tempfile.TemporaryDirectory() as tmp:
         rows = render_sequence(target, camera, truth, Path(tmp), 4, variant, progress=False)
         images = [read_png(Path(tmp) / r["file"]) for r in rows]

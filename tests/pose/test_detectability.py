@@ -85,5 +85,21 @@ def test_the_reduced_model_keeps_the_detectable_points_moved_where_they_are_foun
     hits = np.where(found[..., None], points[None] + 0.5, np.nan)
     d = Detections(seen, found, hits)
     model = KeyFeatureModel("h", points)
-    np.testing.assert_allclose(reduced_model(model, d, DetectabilityConfig()).points, points[:4] + 0.5)
-    np.testing.assert_allclose(reduced_model(model, d, DetectabilityConfig(relocate=False)).points, points[:4])
+    np.testing.assert_allclose(reduced_model(model, d, DetectabilityConfig(min_found=4))[0].points, points[:4] + 0.5)
+    np.testing.assert_allclose(reduced_model(model, d, DetectabilityConfig(relocate=False, min_found=4))[0].points, points[:4])
+
+
+def test_the_rate_is_lowered_where_it_would_leave_the_median_view_too_few_points_to_match():
+    from prlearn.pose.detectability import chosen_rate
+
+    seen = np.ones((4, 9), dtype=bool)
+    found = np.zeros((4, 9), dtype=bool)
+    found[:, :3] = True  # three points found in every view ...
+    for view, points in enumerate(([3, 4], [5, 6], [7], [8])):
+        found[view, points] = True  # ... six in one view each (rate 0.25)
+    d = Detections(seen, found, np.full((4, 9, 3), np.nan))
+    assert chosen_rate(d, 0.3, min_found=3) == 0.3  # three a view are enough
+    assert chosen_rate(d, 0.3, min_found=4) == 0.25  # four need the points found once too
+    assert chosen_rate(d, 0.3, min_found=8) == 0.0  # the whole model's median view finds 4.5: nothing is dropped
+    found[:, 8] = False  # point 8 never found: dropped whenever the rates are acted on
+    assert chosen_rate(Detections(seen, found, np.full((4, 9, 3), np.nan)), 0.3, min_found=4) == 0.25

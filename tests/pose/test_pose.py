@@ -488,11 +488,17 @@ def test_pose_smoothing_moves_the_prediction_part_of_the_way_to_a_tracked_soluti
         TrackerConfig(pose_smoothing=0.0)
 
 
-def test_a_reduced_model_that_leaves_too_few_points_per_view_is_warned_about(tmp_path, caplog):
+def test_the_reduction_keeps_enough_points_a_view_and_warns_where_the_detector_offers_too_few(tmp_path, caplog):
     import logging
 
     caplog.set_level(logging.INFO, logger="prlearn.tasks.pose")
-    run_pose(composed("pose", "camera.render_width=256", "scenario.duration_s=1", "tests=[approach]",
-                      "models=[harris3d]", "tracker.gate_px=6", "detectability.radius_px=2", "detectability.views=16",
-                      "detectability.min_rate=0.6", "render.spp=2", "progress=false"), tmp_path)
+    base = ["camera.render_width=256", "scenario.duration_s=1", "tests=[approach]", "models=[harris3d]",
+            "tracker.gate_px=6", "detectability.views=16", "render.spp=2", "progress=false"]
+    run_pose(composed("pose", *base, "detectability.radius_px=2", "detectability.min_rate=0.6"), tmp_path / "a")
+    kept = re.search(r"found in >= (\d+) % of the views that see them; a median (\d+) found per view",
+                     caplog.text).groups()
+    assert int(kept[0]) < 60 and int(kept[1]) >= 8  # 0.6 lowered until the median view finds detectability.min_found
+    caplog.clear()
+    run_pose(composed("pose", *base, "detectability.radius_px=0.2"), tmp_path / "b")
     assert any(r.levelname == "WARNING" and "fewer than tracker.min_matches" in r.getMessage() for r in caplog.records)
+    assert re.search(r"keeps (\d+) of \1 points", caplog.text)  # too few found to act on: nothing dropped

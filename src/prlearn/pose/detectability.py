@@ -58,6 +58,8 @@ class DetectabilityConfig:
     radius_px: float | None = None  # an image point this close (rendered pixels) to the projection detects the
     # point; null: a sixth of the tracker's gate (2 px at the default 12 px), so it scales with the render width
     max_phase_deg: float = 90.0
+    min_found: int = 8  # the median view must still find this many kept points (tracker.min_matches 6, and 2 for
+    # RANSAC's outliers), else the rate is lowered to the largest that does, or nothing is dropped (chosen_rate)
     relocate: bool = True  # move each kept point to where the detector finds it on the surface (median over views)
     seed: int = 0
     batch: int = 8  # views rendered per batch
@@ -71,6 +73,7 @@ class DetectabilityConfig:
         require(0 <= self.max_phase_deg < 180,
                 f"detectability.max_phase_deg: must be in [0, 180), got {self.max_phase_deg}")
         require(self.batch >= 1, f"detectability.batch: must be >= 1, got {self.batch}")
+        require(self.min_found >= 1, f"detectability.min_found: must be >= 1, got {self.min_found}")
 
     def radius(self, gate_px: float) -> float:
         """The detection radius in rendered pixels for a tracker matching within ``gate_px``."""
@@ -185,8 +188,27 @@ def detectable_model(model: KeyFeatureModel, rates: np.ndarray, min_rate: float)
     return KeyFeatureModel(model.name, model.points[keep])
 
 
-def reduced_model(model: KeyFeatureModel, found: Detections, config: DetectabilityConfig) -> KeyFeatureModel:
-    """``model`` reduced to the points found in at least ``config.min_rate`` of the views that see them, each moved
-    to where the detector finds it (:meth:`Detections.where_found`) when ``config.relocate``."""
+def chosen_rate(found: Detections, min_rate: float, min_found: int) -> float:
+    """``min_rate``, or the largest lower rate at which the median view still finds ``min_found`` of the kept points;
+    0 (every point kept) where even the whole model's median view finds fewer: a reduction never leaves a model
+    with fewer points to match than the detector offers, and where it offers too few, the detection rates say
+    nothing worth acting on. A rate of 0.3 keeps 8 a view on the mock-up at 1024 px; 0.4 keeps 5 and loses most
+    frames (`docs/pose.md`)."""
+    rates = found.rates
+    every = np.isfinite(rates)
+    if np.median(found.found_per_view(every)) < min_found:
+        return 0.0
+    lower = np.unique(rates[every & (rates < min_rate) & (rates > 0)])[::-1]
+    for rate in (min_rate, *lower):
+        if np.median(found.found_per_view(detectable(rates, rate))) >= min_found:
+            return float(rate)
+    return 0.0
+
+
+def reduced_model(model: KeyFeatureModel, found: Detections,
+                  config: DetectabilityConfig) -> tuple[KeyFeatureModel, float]:
+    """``model`` reduced to the points found in at least :func:`chosen_rate` of the views that see them, each moved
+    to where the detector finds it (:meth:`Detections.where_found`) when ``config.relocate``; and that rate."""
     points = found.where_found(model.points) if config.relocate else model.points
-    return detectable_model(KeyFeatureModel(model.name, points), found.rates, config.min_rate)
+    rate = chosen_rate(found, config.min_rate, config.min_found)
+    return detectable_model(KeyFeatureModel(model.name, points), found.rates, rate), rate

@@ -51,15 +51,15 @@ def _detectable(models: list[KeyFeatureModel], target, camera, mission: list[Sce
         if model.name in config.models:
             found = detections(model.points, target, camera, visibility, FRAME_SENSOR, features, config,
                                range_span(mission), tracker.gate_px, cfg["render"]["spp"], variant, cfg["progress"])
-            reduced = reduced_model(model, found, config)
-            per_view = float(np.median(found.found_per_view(detectable(found.rates, config.min_rate))))
+            reduced, rate = reduced_model(model, found, config)
+            per_view = float(np.median(found.found_per_view(detectable(found.rates, rate))))
             log.info("detectability: %s keeps %d of %d points (found in >= %.0f %% of the views that see them; "
-                     "a median %.0f found per view)", model.name, len(reduced.points), len(model.points),
-                     100 * config.min_rate, per_view)
+                     "a median %.0f found per view)", model.name, len(reduced.points), len(model.points), 100 * rate,
+                     per_view)
             if per_view < tracker.min_matches:
-                log.warning("detectability: the %d points kept of %s leave a median %.0f found per view, fewer than "
-                            "tracker.min_matches (%d): lower detectability.min_rate", len(reduced.points), model.name,
-                            per_view, tracker.min_matches)
+                log.warning("detectability: the detector finds a median %.0f of %s's points per view, fewer than "
+                            "tracker.min_matches (%d): tracking it will fail often (a larger tracker.gate_px or "
+                            "detectability.radius_px, or another model)", per_view, model.name, tracker.min_matches)
             model = reduced
         out.append(model)
     return out
