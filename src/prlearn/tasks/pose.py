@@ -57,9 +57,10 @@ def _detectable(models: list[KeyFeatureModel], target, camera, mission: list[Sce
                      "a median %.0f found per view)", model.name, len(reduced.points), len(model.points), 100 * rate,
                      per_view)
             if per_view < tracker.min_matches:
-                log.warning("detectability: the detector finds a median %.0f of %s's points per view, fewer than "
-                            "tracker.min_matches (%d): tracking it will fail often (a larger tracker.gate_px or "
-                            "detectability.radius_px, or another model)", per_view, model.name, tracker.min_matches)
+                log.warning("detectability: the detector finds a median %.0f of %s's points a view within %.1f px of "
+                            "their projections, fewer than tracker.min_matches (%d): its matches rest on the wider "
+                            "gate (tracker.gate_px) alone", per_view, model.name, config.radius(tracker.gate_px),
+                            tracker.min_matches)
             model = reduced
         out.append(model)
     return out
