@@ -9,7 +9,6 @@ from prlearn.pose.features import FeatureConfig
 from prlearn.pose.keyfeatures import KeyFeatureModel
 from prlearn.pose.scenario import FRAME_SENSOR
 from prlearn.pose.target import HEX_RADIUS
-from tests.pose.test_pose import small_scene  # noqa: F401  (the module-scoped fixture)
 
 
 def test_synthetic_views_keep_their_ranges_and_phase_angles_and_repeat_by_seed():
@@ -27,7 +26,7 @@ def test_synthetic_views_keep_their_ranges_and_phase_angles_and_repeat_by_seed()
         synthetic_views(config, (10.0, 4.0))
 
 
-def test_corners_are_detected_far_more_often_than_the_middle_of_flat_sides(small_scene):  # noqa: F811
+def test_corners_are_detected_far_more_often_than_the_middle_of_flat_sides(small_scene):
     target, manual, camera, visibility, _, variant = small_scene
     sides = np.radians(30.0 + 60.0 * np.arange(6))  # the centres of the hexagon's six flat sides, mid-length
     flat = np.stack([HEX_RADIUS * np.cos(np.pi / 6) * np.cos(sides), HEX_RADIUS * np.cos(np.pi / 6) * np.sin(sides),

@@ -140,21 +140,6 @@ def test_too_few_points_is_no_pose_not_an_exception():
 
 
 @pytest.fixture(scope="module")
-def small_scene():
-    """The mock-up (coarse mesh), its manual model, a 512 px camera, its visibility, 11 s of approach from 5 m, the
-    variant."""
-    from prlearn.pose.tracker import Visibility
-    from prlearn.render.scene import object_scene
-    from prlearn.render.variant import use_variant
-
-    variant = use_variant(os.environ.get("PRLEARN_TEST_VARIANT", "auto"))
-    target, geometry = deos_like_target(max_edge_m=0.1)
-    camera = CameraConfig(render_width=512).camera()
-    truth = ground_truth(ScenarioConfig("approach", frame_rate_hz=1.0, duration_s=11.0, start_range_m=5.0))
-    return target, manual_model(geometry), camera, Visibility(object_scene(target), 0.02), truth, variant
-
-
-@pytest.fixture(scope="module")
 def approach_frames(small_scene, tmp_path_factory):
     from prlearn.files import read_png
     from prlearn.pose.scenario import render_sequence
