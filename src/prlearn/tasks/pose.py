@@ -100,7 +100,8 @@ def run_pose(cfg: dict, out: Path) -> dict:
     camera = build(CameraConfig, cfg["camera"], "camera").camera()
     tests = list(cfg["tests"])
     require(tests and set(tests) <= set(TESTS), f"tests: must be a non-empty subset of {list(TESTS)}, got {tests}")
-    scenarios = [build(ScenarioConfig, {**cfg["scenario"], "test": t}, "scenario") for t in tests]
+    mission = {t: build(ScenarioConfig, {**cfg["scenario"], "test": t}, "scenario") for t in TESTS}
+    scenarios = [mission[t] for t in tests]
     tracker = build(TrackerConfig, cfg["tracker"], "tracker")
     features = build(FeatureConfig, cfg["features"], "features")
     appearance = build(AppearanceConfig, cfg["appearance"], "appearance")
@@ -112,8 +113,7 @@ def run_pose(cfg: dict, out: Path) -> dict:
     for scenario in scenarios:
         scenario.check_clearance(target.bounding_radius_m, target.name)
     models = _models(list(cfg["models"]), target, geometry, cfg["harris"])
-    mission = [build(ScenarioConfig, {**cfg["scenario"], "test": t}, "scenario") for t in TESTS]
-    models = _detectable(models, target, camera, mission, tracker, features, detectability, cfg)
+    models = _detectable(models, target, camera, list(mission.values()), tracker, features, detectability, cfg)
     report = run_experiment(target, models, scenarios, camera, out, tracker, features, cfg["render"]["spp"],
                             cfg["render"]["variant"], cfg["progress"], appearance)
     return report
