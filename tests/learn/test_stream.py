@@ -1,5 +1,5 @@
 """Streamed training views: deterministic, resumable, disjoint across ranks and workers, lit, sensors in range,
-and a network trained on them learns."""
+and a network trained on them learns; a view pool reuses the stream's first batches, each image once a pass."""
 
 import numpy as np
 import pytest
@@ -7,7 +7,7 @@ import torch
 from torch.utils.data import DataLoader
 
 from prlearn.errors import PrlearnError
-from prlearn.learn.stream import StreamDataModule, StreamedViews, StreamSettings, rank_batches, view_seed, worker_blocks
+from prlearn.learn.stream import StreamDataModule, StreamedViews, StreamSettings, ViewPool, rank_batches, view_seed, worker_blocks
 from prlearn.render.sensor import SensorRanges
 
 SETTINGS = StreamSettings(views_per_object=2, sensor_draws=2, batches_per_epoch=6, batches_per_block=2, spp=2)
@@ -129,3 +129,54 @@ def test_the_data_module_streams_the_epoch_the_trainer_is_at(stream_spec, datase
     first = next(iter(module.train_dataloader()))
     expected = StreamedViews(stream_spec, 0, SETTINGS, seed=0).batch(3 * SETTINGS.batches_per_epoch)
     assert torch.equal(first[0], expected[0]) and module.train_images_per_epoch == 6 * 2 * 2 * 2
+
+
+def _rows(images: torch.Tensor) -> list[tuple]:
+    return [tuple(x.flatten().tolist()) for x in images]
+
+
+def test_a_pool_trains_on_the_streams_first_batches_each_image_once_a_pass_and_resumes_exactly(stream_spec):
+    settings = StreamSettings(views_per_object=2, sensor_draws=2, batches_per_epoch=3, batches_per_block=2, spp=2,
+                              pool_batches=2)
+    stream = StreamedViews(stream_spec, 0, settings, seed=0)
+    rendered = _rows(torch.cat([x for x, _ in stream.block(range(0, 2))]))  # the stream's batches 0 and 1
+    pool = ViewPool(StreamedViews(stream_spec, 0, settings, seed=0))
+    seen = []
+    for epoch in range(2):  # 2 epochs x 3 batches of 8 = 48 images = 3 passes over the pool's 16
+        pool.epoch = epoch
+        batches = list(pool)
+        assert len(batches) == 3 and all(x.shape == (8, 1, 24, 24) for x, _ in batches)
+        seen += [(row, label) for x, y in batches for row, label in zip(_rows(x), y.tolist())]
+    for k in range(3):
+        one_pass = seen[16 * k:16 * (k + 1)]
+        assert sorted(row for row, _ in one_pass) == sorted(rendered)  # every pool image once in each pass
+    assert seen[:16] != seen[16:32]  # each pass in its own order
+    resumed = ViewPool(StreamedViews(stream_spec, 0, settings, seed=0))  # a fresh process at epoch 1
+    resumed.epoch = 1
+    assert [row for x, _ in resumed for row in _rows(x)] == [row for row, _ in seen[24:]]
+
+
+def test_ranks_pool_disjoint_shares_of_the_stream(stream_spec):
+    settings = StreamSettings(views_per_object=1, sensor_draws=1, batches_per_epoch=2, batches_per_block=2, spp=2,
+                              pool_batches=4)
+    shares = [ViewPool(StreamedViews(stream_spec, 0, settings, seed=0, rank=r, world=2)) for r in range(2)]
+    for pool in shares:
+        pool.build()
+    assert [list(p.batches) for p in shares] == [[0, 2], [1, 3]]
+    assert not set(_rows(shares[0].images)) & set(_rows(shares[1].images))
+    with pytest.raises(PrlearnError, match="stream.pool_batches: 1 leaves rank 1 of 2 no batch"):
+        ViewPool(StreamedViews(stream_spec, 0, StreamSettings(pool_batches=1), seed=0, rank=1, world=2))
+
+
+def test_the_data_module_trains_on_the_pool_when_asked(stream_spec, dataset):
+    from types import SimpleNamespace
+
+    settings = StreamSettings(views_per_object=1, sensor_draws=2, batches_per_epoch=4, batches_per_block=2, spp=2,
+                              pool_batches=2)
+    module = StreamDataModule(stream_spec, dataset, 0, settings, ("crisp",), num_workers=2)
+    module.setup()
+    module.trainer = SimpleNamespace(current_epoch=1, global_rank=0, world_size=1)
+    loader = module.train_dataloader()
+    assert loader.num_workers == 0 and isinstance(loader.dataset, ViewPool)
+    pooled = {row for x, _ in loader for row in _rows(x)}
+    assert pooled == set(_rows(torch.cat([x for x, _ in StreamedViews(stream_spec, 0, settings).block(range(2))])))

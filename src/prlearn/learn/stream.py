@@ -24,10 +24,19 @@ Sharding: with R ranks and W DataLoader workers, rank r takes the batches g = e 
 the batches a rank sees in an epoch do not depend on W, their order does (the DataLoader
 takes one batch from each worker in turn). The stream's position is the epoch: a resumed run
 (Lightning resumes at an epoch boundary) continues with the next epoch's batches, bit for bit.
+
+A pool (``pool_batches`` = N > 0, :class:`ViewPool`) renders a rank's share of the stream's
+first N batches once, keeps their images (crops, with the default recipe) in RAM, and trains
+every epoch on batches of them: the pool's images in the order of pass k's permutation
+(``default_rng([STREAM_TAG, seed, bin, rank, k, POOL_WORD])``), pass after pass, so every
+image is seen once before any is seen twice. A stream epoch costs render + sensor + crop +
+step; a pool epoch costs the step alone, at the price of a finite set of views.
 """
 
 from __future__ import annotations
 
+import logging
+import time
 import zlib
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
@@ -45,10 +54,14 @@ from prlearn.render.spec import DatasetSpec
 from prlearn.render.store import StoredDataset, to_unit
 from prlearn.schema import plain
 
+log = logging.getLogger(__name__)
+
 #: First entropy word of every stream seed: keeps stream seeds apart from stored image seeds.
 STREAM_TAG = 0x5743_5452  # "STRW"
 #: Last entropy word of the Generator that picks a batch's outlier images.
 OUTLIER_WORD = 0x4F55_544C  # "OUTL"
+#: Last entropy word of the Generator that orders a pool's images in one pass.
+POOL_WORD = 0x504F_4F4C  # "POOL"
 
 
 @dataclass(frozen=True)
@@ -61,12 +74,14 @@ class StreamSettings:
     batches_per_block: int = 32
     spp: int = 4
     outliers_per_batch: int = 4    # stored outlier images added to each batch (label -1) when the recipe uses them
+    pool_batches: int = 0          # 0: fresh views in every batch; N: the stream's first N batches, rendered once
     sensors: SensorRanges = field(default_factory=SensorRanges)
 
     def __post_init__(self) -> None:
         for name in ("views_per_object", "sensor_draws", "batches_per_epoch", "batches_per_block", "spp"):
             require(getattr(self, name) >= 1, f"stream.{name}: must be >= 1, got {getattr(self, name)}")
-        require(self.outliers_per_batch >= 0, f"stream.outliers_per_batch: must be >= 0, got {self.outliers_per_batch}")
+        for name in ("outliers_per_batch", "pool_batches"):
+            require(getattr(self, name) >= 0, f"stream.{name}: must be >= 0, got {getattr(self, name)}")
 
 
 def view_seed(seed: int, bin_index: int, batch: int, object_name: str, j: int, attempt: int = 0) -> int:
@@ -143,7 +158,13 @@ class StreamedViews(IterableDataset):
 
     def block(self, batches: range) -> list[tuple[torch.Tensor, torch.Tensor]]:
         """The batches ``batches``: images (crops when ``normalize`` is set) [B, 1, S, S] and labels [B], objects
-        in label order within each batch; each object's views of the whole block rendered in one pass."""
+        in label order within each batch, each with its outliers."""
+        images, labels = self.views_block(batches)
+        return [self.with_outliers(g, images[k], labels[k]) for k, g in enumerate(batches)]
+
+    def views_block(self, batches: range) -> tuple[torch.Tensor, torch.Tensor]:
+        """The catalog views of ``batches``, without outliers: images [len(batches), B, 1, S, S] (crops when
+        ``normalize`` is set) and labels [len(batches), B]; each object's views rendered in one pass."""
         if self._renderers is None:
             self._setup()
         n, draws = self.settings.views_per_object, self.settings.sensor_draws
@@ -159,10 +180,10 @@ class StreamedViews(IterableDataset):
         if self.normalize is not None:
             with torch.no_grad():
                 flat = self.normalize(flat)
-        flat = flat.reshape(len(batches), -1, *flat.shape[1:])
-        return [self._with_outliers(g, flat[k], labels[k]) for k, g in enumerate(batches)]
+        return flat.reshape(len(batches), -1, *flat.shape[1:]), labels
 
-    def _with_outliers(self, g: int, images: torch.Tensor, labels: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    def with_outliers(self, g: int, images: torch.Tensor, labels: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Batch ``g``'s images and labels with its ``outliers_per_batch`` outlier images (label -1) appended."""
         count = self.settings.outliers_per_batch
         if self.outliers is None or not count:
             return images, labels
@@ -194,6 +215,67 @@ class StreamedViews(IterableDataset):
         return self._renderers[obj.name](views)
 
 
+class ViewPool(IterableDataset):
+    """A rank's share of the stream's first ``pool_batches`` batches, rendered once and held in RAM; one epoch of
+    training batches (images [B, 1, S, S], labels [B]) per iteration, as the stream's batches are.
+
+    Epoch e holds this rank's ``len(rank_batches(e, ...))`` batches of ``stream``'s batch size,
+    taken in turn from the pool's images in the order of pass 0's permutation, then pass 1's,
+    and so on (module docstring); batch i of epoch e gets the outliers of the stream's global
+    batch ``rank_batches(e, ...)[i]``. ``log_every``: a progress line after that share of
+    the pool is rendered. Set :attr:`epoch` before iterating.
+    """
+
+    def __init__(self, stream: StreamedViews, log_every: float = 0.25):
+        super().__init__()
+        s = stream.settings
+        self.stream, self.log_every, self.epoch = stream, log_every, 0
+        self.batches = rank_batches(0, s.pool_batches, stream.rank, stream.world)
+        require(len(self.batches) > 0, f"stream.pool_batches: {s.pool_batches} leaves rank {stream.rank} of "
+                f"{stream.world} no batch; use at least {stream.world}")
+        self.images = self.labels = None
+
+    def __len__(self) -> int:
+        return len(self.stream)
+
+    def build(self) -> None:
+        """Render the pool (once; the scenes are built on first use)."""
+        if self.images is not None:
+            return
+        per_block, images, labels = self.stream.settings.batches_per_block, [], []
+        blocks = [self.batches[k:k + per_block] for k in range(0, len(self.batches), per_block)]
+        step = max(1, round(len(blocks) * self.log_every))
+        start = time.perf_counter()
+        for k, block in enumerate(blocks, 1):
+            x, y = self.stream.views_block(block)
+            images.append(x.reshape(-1, *x.shape[2:]))
+            labels.append(y.reshape(-1))
+            if k % step == 0 or k == len(blocks):
+                log.info("bin %d: view pool %d of %d batches rendered (%.0f s)", self.stream.bin_index,
+                         min(k * per_block, len(self.batches)), len(self.batches), time.perf_counter() - start)
+        self.images, self.labels = torch.cat(images), torch.cat(labels)
+
+    def order(self, positions: range) -> np.ndarray:
+        """Pool indices of the images at ``positions`` of the sequence pass 0, pass 1, ... (one permutation each)."""
+        n, s = len(self.labels), self.stream
+        passes = range(positions.start // n, (positions.stop - 1) // n + 1)
+        joined = np.concatenate([np.random.default_rng([STREAM_TAG, s.seed, s.bin_index, s.rank, k, POOL_WORD])
+                                 .permutation(n) for k in passes])
+        offset = passes.start * n
+        return joined[positions.start - offset:positions.stop - offset]
+
+    def __iter__(self) -> Iterator[tuple[torch.Tensor, torch.Tensor]]:
+        self.build()
+        s = self.stream
+        size = len(self.labels) // len(self.batches)  # the stream's batch size
+        batches = rank_batches(self.epoch, s.settings.batches_per_epoch, s.rank, s.world)
+        first = self.epoch * len(batches) * size
+        rows = torch.from_numpy(self.order(range(first, first + len(batches) * size)))
+        for i, g in enumerate(batches):
+            chosen = rows[i * size:(i + 1) * size]
+            yield s.with_outliers(g, self.images[chosen], self.labels[chosen])
+
+
 class StreamDataModule(CropSource):
     """Streamed training batches (:class:`StreamedViews`) and the stored validation images of one bin.
 
@@ -201,8 +283,10 @@ class StreamDataModule(CropSource):
     and class names; its training split is not read. ``outliers``: a stored outlier dataset
     (``catalog.path: outliers``) whose images of this bin join the batches. The stream's
     epoch is the trainer's (``reload_dataloaders_every_n_epochs=1`` rebuilds the loader each
-    epoch), so a resumed fit continues the stream; the checkpoint also keeps the stream's
-    settings, and resuming with others is refused.
+    epoch), so a resumed fit continues the stream (a pool is rendered again, the same, and
+    continues at the epoch's pass position); the checkpoint also keeps the stream's settings,
+    and resuming with others is refused. A pool is rendered and iterated in this process
+    (``num_workers`` applies to a stream without pool).
     """
 
     def __init__(self, spec: DatasetSpec, stored: Path, bin_index: int, settings: StreamSettings,
@@ -214,7 +298,7 @@ class StreamDataModule(CropSource):
         self.outlier_dataset = None if outliers is None else Path(outliers)
         self._val: BinImages | None = None
         self._outliers: BinImages | None = None
-        self._stream: StreamedViews | None = None
+        self._stream: StreamedViews | ViewPool | None = None
         self._stream_key: tuple | None = None
 
     def setup(self, stage: str | None = None) -> None:
@@ -229,14 +313,16 @@ class StreamDataModule(CropSource):
         if self.outlier_dataset is not None:
             self._outliers = load_bin(self.outlier_dataset, self.bin_index, "train", self.sensors, classes=names)
 
-    def views(self, epoch: int) -> StreamedViews:
-        """The stream of one epoch, as this rank draws it (one stream object, so its scenes are built once)."""
+    def views(self, epoch: int) -> StreamedViews | ViewPool:
+        """The training batches of one epoch, as this rank draws them: the stream, or its pool when
+        ``pool_batches`` is set (one object across epochs, so scenes and pool are built once)."""
         trainer = getattr(self, "trainer", None)
         rank, world = (trainer.global_rank, trainer.world_size) if trainer is not None else (0, 1)
         key = (id(self.normalize), rank, world)
         if self._stream is None or self._stream_key != key:
-            self._stream = StreamedViews(self.spec, self.bin_index, self.settings, self.seed, self.normalize, rank,
-                                         world, self._outlier_batch_images())
+            stream = StreamedViews(self.spec, self.bin_index, self.settings, self.seed, self.normalize, rank,
+                                   world, self._outlier_batch_images())
+            self._stream = ViewPool(stream) if self.settings.pool_batches else stream
             self._stream_key = key
         self._stream.epoch = epoch
         return self._stream
@@ -253,7 +339,7 @@ class StreamDataModule(CropSource):
     def train_dataloader(self) -> DataLoader:
         trainer = getattr(self, "trainer", None)
         epoch = trainer.current_epoch if trainer is not None else 0
-        workers = self.num_workers
+        workers = 0 if self.settings.pool_batches else self.num_workers  # a pool lives in this process's RAM
         return DataLoader(self.views(epoch), batch_size=None, num_workers=workers,
                           multiprocessing_context="spawn" if workers else None)  # Dr.Jit's threads do not survive fork
 
