@@ -57,6 +57,8 @@ def test_pipeline_writes_checkpoints_report_and_onnx(smoke_run):
         assert calibration["val_nll_calibrated"] <= calibration["val_nll"] + 1e-9
     done = json.loads((run / "bin0" / "done.json").read_text())
     assert done["outlier_images"] == 48 * 2 * 2  # the default recipe's outlier exposure: 48 objects x 2 views x 2 sensors
+    assert 100 < done["peak_rss_mib"] < 24 * 1024 and report["resources"]["seconds"] > 0  # time and memory reported
+    assert report["resources"]["peak_rss_mib"] >= done["peak_rss_mib"]  # one process: the peak only grows
     assert set(report["novelty"]["energy"]["auroc_by_object"]) == set(report["novelty"]["novel_objects"])
     assert report["accuracy"] > 0.3  # it learns: chance is 1/6 (measured 0.62 on the smoke data)
     for name in ("confusion.png", "accuracy_vs_extent.png", "novelty.png", "confusion.csv",

@@ -20,6 +20,7 @@ Mahalanobis score always uses the checkpoints' features (the ONNX graph outputs 
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,6 +42,7 @@ from prlearn.learn.track_evaluation import TrackEval, evaluate_tracks
 from prlearn.render.dataset import ensure_dataset
 from prlearn.render.spec import DatasetSpec
 from prlearn.render.store import StoredDataset
+from prlearn.resources import peak_rss_mib
 from prlearn.viz.recognition import plot_accuracy_vs_extent, plot_confusion, plot_novelty, plot_sensor_sweep
 
 Predictor = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (images [N,1,H,W] float32, phase_deg [N]) -> logits
@@ -266,7 +268,7 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
 
     ``routing`` applies to ``source=checkpoint`` (None: the run's); an ONNX model has its own.
     """
-    run_dir = Path(run_dir)
+    run_dir, start = Path(run_dir), time.perf_counter()
     require(source in ("checkpoint", "onnx"), f"source: must be checkpoint or onnx, got {source!r}")
     recognizer = load_recognizer(run_dir, routing)
     predict = (torch_predictor(recognizer) if source == "checkpoint"
@@ -320,5 +322,6 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
             return predict_all(predict, images, batch, progress, what)
         report["tracks"] = evaluate_tracks(logits_of, settings.tracks, names, sensors, out, progress)
         report["figures"] += report["tracks"].pop("figures")
+    report["resources"] = {"seconds": round(time.perf_counter() - start, 1), "peak_rss_mib": peak_rss_mib()}
     write_json(out / "report.json", report)
     return report

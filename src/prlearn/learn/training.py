@@ -35,6 +35,7 @@ from prlearn.learn.run import bin_dir, calibration_path, checkpoint_path, done_p
 from prlearn.learn.stream import StreamDataModule, StreamSettings
 from prlearn.render.spec import DatasetSpec
 from prlearn.render.store import StoredDataset
+from prlearn.resources import peak_rss_mib
 from prlearn.schema import check_types
 
 log = logging.getLogger(__name__)
@@ -191,7 +192,7 @@ def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: P
     metrics = {"bin": bin_index, "val_acc": float(result["val_acc"]), "epochs": trainer.current_epoch,
                "train_seconds": round(seconds, 1), "source": settings.data.source,
                "train_images": datamodule.train_images_per_epoch, "outlier_images": datamodule.outlier_images,
-               "threads": torch.get_num_threads()}
+               "threads": torch.get_num_threads(), "peak_rss_mib": peak_rss_mib()}
     metrics["temperature"] = calibrate_bin(run_dir, bin_index, datamodule.val_images, best_module,
                                            write=trainer.is_global_zero)["temperature"]
     if trainer.is_global_zero:
