@@ -144,3 +144,15 @@ def test_major_axis_is_the_second_moment_axis_signed_by_the_third_moment():
     du, dv = u.reshape(1, -1) - uc, v.reshape(1, -1) - vc
     skew = (weight.double() * (cos.double() * du + sin.double() * dv) ** 3).sum(1)
     assert (skew > 0).all()
+
+
+def test_lit_radius_is_the_radius_of_gyration_of_the_lit_pixels():
+    """A uniformly lit disc of radius R has r_g = R / sqrt(2); a one-pixel glint has r_g 0, whatever the bias."""
+    v, u = np.mgrid[0:64, 0:64]
+    disc = np.where((u - 31.5) ** 2 + (v - 30.5) ** 2 <= 12.0**2, 0.5, 0.0) + 0.002
+    glint = np.full((64, 64), 0.002)
+    glint[20, 40] = 0.4
+    images = torch.tensor(np.stack([disc, glint]), dtype=torch.float32)[:, None]
+    radius = InputNormalization(size=16, quantile=0.25, gamma=0.5, crop_scale=2.5).lit_radius_px(images)
+    assert radius[0].item() == pytest.approx(12.0 / np.sqrt(2), rel=0.02)
+    assert radius[1].item() == pytest.approx(0.0, abs=1e-3)

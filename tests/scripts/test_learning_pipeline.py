@@ -64,6 +64,11 @@ def test_pipeline_writes_checkpoints_report_and_onnx(smoke_run):
     for name in ("confusion.png", "accuracy_vs_extent.png", "novelty.png", "confusion.csv",
                  "accuracy_vs_extent.csv", "accuracy_by_object.csv", "novelty_by_object.csv"):
         assert (run / "eval" / name).stat().st_size > 100
+    for k in range(5):  # every large test image of a bin falls in one lit-radius range
+        lit = [r for r in report["accuracy_by_lit_radius"] if r["bin"] == k]
+        large = sum(r["count_extent_ge_16px"] for r in report["accuracy_by_bin"] if r["bin"] == k)
+        assert sum(r["count"] for r in lit) == large and sum(r["share"] for r in lit) == pytest.approx(1.0)
+    assert (run / "eval" / "accuracy_by_lit_radius.csv").stat().st_size > 100
     extents = np.loadtxt(run / "eval" / "accuracy_vs_extent.csv", delimiter=",", skiprows=1, usecols=1)
     assert extents.min() <= 2.0  # the sweep reaches down to 2 px
     assert "run folder:" in stdout and "novelty (energy): AUROC" in stdout

@@ -2,7 +2,10 @@
 calibration and novelty detection, into ``RUN/eval/``.
 
 Three test sets, all rendered with other seeds than training (image seeds hash the split):
-- the run dataset's ``test`` split (operational phase ranges, extents of the dataset);
+- the run dataset's ``test`` split (operational phase ranges, extents of the dataset), also
+  scored by the lit blob's radius of gyration in the image (``accuracy_by_lit_radius``): how
+  much of the object the sun lights and the camera resolves, which the apparent extent of
+  the whole object does not say at high phase;
 - ``<name>_extent``: test-only images with extents down to 2 px (``eval.extent_sweep``), for
   accuracy versus apparent size, the point where recognition becomes possible;
 - ``<name>_novel``: test-only images of held-out objects (``prlearn.catalog.novel``), never
@@ -116,8 +119,14 @@ class EvalSettings:
     batch_size: int = 512
     extent_bin_px: float = 2.0
     mahalanobis_fit_images: int | None = 4000
+    lit_radius_edges_px: tuple[float, ...] = (0.0, 1.0, 2.0, 3.0, 5.0, 8.0)  # accuracy_by_lit_radius's ranges
     sensor_sweep: tuple[DatasetSpec, SensorSweep] | None = None  # its test-only dataset and sensors
     tracks: TrackEval | None = None  # the track sets and fusion settings (prlearn.learn.track_evaluation)
+
+    def __post_init__(self) -> None:
+        edges = np.asarray(self.lit_radius_edges_px, dtype=float)
+        require(edges.ndim == 1 and len(edges) >= 1 and edges[0] >= 0 and np.all(np.diff(edges) > 0),
+                f"eval.lit_radius_edges_px: need increasing radii >= 0 (pixels), got {list(self.lit_radius_edges_px)}")
 
     def render(self, progress: bool) -> dict[str, Path]:
         """The three test sets' folders, rendered on first use."""
@@ -159,6 +168,33 @@ def accuracy_by_object(data: BinImages, correct: np.ndarray) -> list[dict]:
             sel = (data.objects == name) & (data.sensors == sensor)
             rows.append({"object": str(name), "sensor": str(sensor), "accuracy": float(correct[sel].mean()),
                          "count": int(sel.sum())})
+    return rows
+
+
+def lit_radius_px(recognizer: PhaseBinnedRecognizer, data: BinImages, batch_size: int) -> np.ndarray:
+    """The lit blob's radius of gyration [N] (pixels) of every image of ``data``, as the networks' input
+    normalisation measures it (``InputNormalization.lit_radius_px``; every bin network has the same one)."""
+    normalize, out = recognizer.networks[0].normalize, []
+    with torch.no_grad():
+        for start in range(0, len(data), batch_size):
+            rows = np.arange(start, min(start + batch_size, len(data)))
+            out.append(normalize.lit_radius_px(torch.from_numpy(data.unit_images(rows))).numpy())
+    return np.concatenate(out)
+
+
+def accuracy_by_lit_radius(data: BinImages, correct: np.ndarray, radius_px: np.ndarray, edges: tuple[float, ...],
+                           min_extent: float) -> list[dict]:
+    """Per bin and range [lo, hi) of the lit blob's radius of gyration (pixels; the last range open): accuracy, count
+    and share of the bin's images, over the images at least ``min_extent`` pixels across (both sensors)."""
+    rows, bounds = [], list(zip(edges, (*edges[1:], np.inf)))
+    for k in np.unique(data.bins):
+        in_bin = (data.bins == k) & (data.extent_px >= min_extent)
+        for lo, hi in bounds:
+            sel = in_bin & (radius_px >= lo) & (radius_px < hi)
+            if sel.any():
+                rows.append({"bin": int(k), "radius_lo_px": float(lo), "radius_hi_px": float(hi),
+                             "accuracy": float(correct[sel].mean()), "count": int(sel.sum()),
+                             "share": float(sel.sum() / in_bin.sum())})
     return rows
 
 
@@ -285,6 +321,9 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
     tables = {"accuracy_by_bin": accuracy_by_bin(data["test"], correct["test"], min_extent_px),
               "accuracy_by_object": accuracy_by_object(data["test"], correct["test"]),
               "accuracy_vs_extent": _accuracy_by_extent(data["extent"], correct["extent"], settings.extent_bin_px)}
+    tables["accuracy_by_lit_radius"] = accuracy_by_lit_radius(
+        data["test"], correct["test"], lit_radius_px(recognizer, data["test"], batch), settings.lit_radius_edges_px,
+        min_extent_px)
     confusion = metrics.confusion_matrix(data["test"].labels, logits["test"].argmax(1), len(names))
     out = run_dir / "eval"
     out.mkdir(parents=True, exist_ok=True)

@@ -115,16 +115,7 @@ class InputNormalization(nn.Module):
         """The crops [N, 1, size, size] of images [N, 1, H, W] and whether each image is valid [N] (class docstring);
         an invalid image's crop is made from its finite pixels and means nothing."""
         n, _, h, w = x.shape
-        flat = x.reshape(n, h * w)
-        finite = torch.isfinite(flat)
-        in_range = (finite & (flat >= 0.0) & (flat <= 1.0)).all(dim=1)
-        flat = torch.where(finite, flat, torch.zeros_like(flat))  # keeps the arithmetic below finite
-        y = torch.clamp(flat - self.background(flat), min=0.0)
-        peak = y.amax(dim=1, keepdim=True)
-        valid = in_range & (peak[:, 0] >= MIN_CONTRAST)
-        y = y / (peak + self.eps)
-        weight = y * (y > self.threshold).to(y.dtype)
-        uc, vc, rg, cos, sin, hand = self.moments(weight, h, w)
+        y, valid, (uc, vc, rg, cos, sin, hand) = self.blob(x)
         half = torch.clamp(self.crop_scale * rg, min=self.min_half_px)
         fine = self.size * self.supersample
         sx = self.steps.reshape(1, 1, fine)  # along crop columns
@@ -140,6 +131,29 @@ class InputNormalization(nn.Module):
         if self.supersample > 1:
             crop = nn.functional.avg_pool2d(crop, self.supersample)
         return torch.pow(crop.clamp(min=0.0) + self.eps, self.gamma), valid
+
+    def blob(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, tuple[torch.Tensor, ...]]:
+        """Steps 1-2 of the class docstring for images [N, 1, H, W]: y [N, H * W], whether each image is valid [N],
+        and the blob's moments (:meth:`moments`: centroid, r_g, major axis, handedness, each [N, 1])."""
+        n, _, h, w = x.shape
+        flat = x.reshape(n, h * w)
+        finite = torch.isfinite(flat)
+        in_range = (finite & (flat >= 0.0) & (flat <= 1.0)).all(dim=1)
+        flat = torch.where(finite, flat, torch.zeros_like(flat))  # keeps the arithmetic below finite
+        y = torch.clamp(flat - self.background(flat), min=0.0)
+        peak = y.amax(dim=1, keepdim=True)
+        y = y / (peak + self.eps)
+        weight = y * (y > self.threshold).to(y.dtype)
+        return y, in_range & (peak[:, 0] >= MIN_CONTRAST), self.moments(weight, h, w)
+
+    def lit_radius_px(self, x: torch.Tensor) -> torch.Tensor:
+        """The blob's radius of gyration r_g [N] (pixels; step 2 of the class docstring) of images [N, 1, H, W].
+
+        It measures how much of the object is lit and resolved, from the image alone: at high
+        phase an object 16 px across may show only a glint (r_g about 1 px), whose crop is
+        the point-spread function magnified, with little shape left in it.
+        """
+        return self.blob(x)[2][2].reshape(-1)
 
     def background(self, flat: torch.Tensor) -> torch.Tensor:
         """The lower ``quantile`` [N, 1] of each row of pixels [N, P]: the (k+1)-th smallest, k = floor(q (P - 1)).

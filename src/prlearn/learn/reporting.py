@@ -10,6 +10,8 @@ def summary_lines(report: dict) -> list[str]:
     lines.append(f"{'bin':>4} {'sensor':>8} {'all':>7} {large.replace('accuracy_', ''):>18}")
     for row in report["accuracy_by_bin"]:
         lines.append(f"{row['bin']:>4} {row['sensor']:>8} {100 * row['accuracy']:6.1f}% {100 * row[large]:17.1f}%")
+    if "accuracy_by_lit_radius" in report:
+        lines.append(lit_radius_line(report["accuracy_by_lit_radius"], large.replace("accuracy_extent_", "")))
     novelty = report["novelty"]
     for score in ("mahalanobis", "energy", "max_softmax", "energy_per_bin", "max_softmax_per_bin"):
         if score not in novelty:  # a report need not hold every score
@@ -21,6 +23,17 @@ def summary_lines(report: dict) -> list[str]:
         lines += track_lines(report["tracks"])
     lines.append(f"report: {report['run_dir']}/eval/report.json")
     return lines
+
+
+def lit_radius_line(rows: list[dict], large: str, resolved_px: float = 3.0) -> str:
+    """Per bin: accuracy of the large images whose lit blob has a radius of gyration >= ``resolved_px`` and of those
+    below it (glints, thin crescents), with the share of those below."""
+    parts = []
+    for k in dict.fromkeys(r["bin"] for r in rows):
+        groups = [[r for r in rows if r["bin"] == k and (r["radius_lo_px"] >= resolved_px) == side] for side in (1, 0)]
+        acc = [sum(r["accuracy"] * r["count"] for r in g) / max(1, sum(r["count"] for r in g)) for g in groups]
+        parts.append(f"{k}: {100 * acc[0]:.1f} / {100 * acc[1]:.1f} ({100 * sum(r['share'] for r in groups[1]):.0f} %)")
+    return (f"{large} images, lit radius >= / < {resolved_px:g} px (share below), by bin: " + ", ".join(parts))
 
 
 def track_lines(tracks: dict) -> list[str]:
