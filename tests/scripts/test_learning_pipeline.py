@@ -61,7 +61,7 @@ def test_pipeline_writes_checkpoints_report_and_onnx(smoke_run):
     assert report["resources"]["peak_rss_mib"] >= done["peak_rss_mib"]  # one process: the peak only grows
     assert set(report["novelty"]["energy"]["auroc_by_object"]) == set(report["novelty"]["novel_objects"])
     assert report["accuracy"] > 0.3  # it learns: chance is 1/6 (measured 0.62 on the smoke data)
-    for name in ("confusion.png", "accuracy_vs_extent.png", "novelty.png", "confusion.csv",
+    for name in ("confusion.png", "accuracy_vs_extent.png", "accuracy_by_lit_radius.png", "novelty.png", "confusion.csv",
                  "accuracy_vs_extent.csv", "accuracy_by_object.csv", "novelty_by_object.csv"):
         assert (run / "eval" / name).stat().st_size > 100
     for k in range(5):  # every large test image of a bin falls in one lit-radius range

@@ -46,7 +46,13 @@ from prlearn.render.dataset import ensure_dataset
 from prlearn.render.spec import DatasetSpec
 from prlearn.render.store import StoredDataset
 from prlearn.resources import peak_rss_mib
-from prlearn.viz.recognition import plot_accuracy_vs_extent, plot_confusion, plot_novelty, plot_sensor_sweep
+from prlearn.viz.recognition import (
+    plot_accuracy_by_lit_radius,
+    plot_accuracy_vs_extent,
+    plot_confusion,
+    plot_novelty,
+    plot_sensor_sweep,
+)
 
 Predictor = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (images [N,1,H,W] float32, phase_deg [N]) -> logits
 
@@ -289,12 +295,14 @@ def _write_tables(out: Path, tables: dict[str, list[dict]], confusion: np.ndarra
                                       for n, row in zip(names, confusion)], ["true", *names])
 
 
-def _figures(out: Path, confusion: np.ndarray, names: tuple[str, ...], by_extent: list[dict],
+def _figures(out: Path, confusion: np.ndarray, names: tuple[str, ...], tables: dict[str, list[dict]],
              known_logits: np.ndarray, novel_logits: np.ndarray) -> list[str]:
     energy_known = metrics.novelty_scores(known_logits)["energy"]
     energy_novel = metrics.novelty_scores(novel_logits)["energy"]
     return [str(plot_confusion(confusion, names, out / "confusion.png")),
-            str(plot_accuracy_vs_extent(by_extent, out / "accuracy_vs_extent.png", len(names))),
+            str(plot_accuracy_vs_extent(tables["accuracy_vs_extent"], out / "accuracy_vs_extent.png", len(names))),
+            str(plot_accuracy_by_lit_radius(tables["accuracy_by_lit_radius"], out / "accuracy_by_lit_radius.png",
+                                            len(names))),
             str(plot_novelty(energy_known, energy_novel, out / "novelty.png"))]
 
 
@@ -349,7 +357,7 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
                     "novel_objects": sorted(set(data["novel"].objects)),
                     "energy_threshold_at_95_recall_by_bin": references["energy"].thresholds(0.95),
                     **novelty},
-        "figures": _figures(out, confusion, names, tables["accuracy_vs_extent"], logits["test"], logits["novel"]),
+        "figures": _figures(out, confusion, names, tables, logits["test"], logits["novel"]),
     }
     if settings.sensor_sweep is not None:
         rows = sensor_sweep_rows(predict, settings, names, min_extent_px, progress)

@@ -47,6 +47,27 @@ def plot_accuracy_vs_extent(rows: list[dict], path: Path, num_classes: int) -> P
     return save_figure(fig, path)
 
 
+def plot_accuracy_by_lit_radius(rows: list[dict], path: Path, num_classes: int) -> Path:
+    """Accuracy against the lit blob's radius of gyration (px; ``accuracy_by_lit_radius`` rows), one line per bin.
+
+    Each range is drawn at its centre; the open last range at 1.25 x its lower edge.
+    """
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    for k in dict.fromkeys(r["bin"] for r in rows):
+        sel = [r for r in rows if r["bin"] == k]
+        x = [(r["radius_lo_px"] + r["radius_hi_px"]) / 2 if np.isfinite(r["radius_hi_px"]) else 1.25 * r["radius_lo_px"]
+             for r in sel]
+        ax.plot(x, [100 * r["accuracy"] for r in sel], marker="o", ms=3, label=f"bin {k}")
+    ax.axhline(100 / num_classes, color="grey", ls=":", lw=1, label=f"chance ({num_classes} objects)")
+    ax.set_xlabel("radius of gyration of the lit blob (px)")
+    ax.set_ylabel("test accuracy (%)")
+    ax.set_ylim(0, 100)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    ax.set_title("Recognition versus the lit, resolved part")
+    return save_figure(fig, path)
+
+
 def plot_novelty(known: np.ndarray, novel: np.ndarray, path: Path, score: str = "energy") -> Path:
     """Histograms of a novelty score for known and held-out objects."""
     fig, ax = plt.subplots(figsize=(6.5, 4))
