@@ -7,6 +7,7 @@ from prlearn.learn.fusion import TrackFusion
 from prlearn.learn.track_evaluation import (
     TrackLogits,
     accuracy_by_frames,
+    accuracy_by_lit_radius,
     accuracy_by_motion,
     frames_to_decision,
     novelty,
@@ -63,6 +64,15 @@ def test_accuracy_and_decision_tables_count_the_fused_tracks():
     motion = accuracy_by_motion(fusion, tracks, 1)  # extents 8 and 40 px, spins 0.5 and 5 deg/s
     assert [(r["tracks"], r["accuracy_1_frames"]) for r in motion["extent_px"]] == [(1, 0.0), (1, 1.0)]
     assert motion["spin_rate_deg_s"][0]["accuracy_single_frame"] == pytest.approx(2 / 3)
+
+
+def test_tracks_split_by_their_median_lit_radius_over_the_fused_frames():
+    strong, wrong = [4.0, 0.0, 0.0], [0.0, 4.0, 0.0]
+    tracks = _tracks([0, 0, 0], [[strong] * 3, [wrong] * 3, [strong] * 3], [0, 0, 1])
+    radius = np.array([[4.0, 4.0, 0.5], [1.0, 5.0, 1.0], [2.0, 2.0, 9.0]])  # medians over 2 frames: 4, 3, 2
+    rows = accuracy_by_lit_radius(TrackFusion(0.0), tracks, radius, frames=2)
+    assert [(r["bin"], r["resolved"], r["tracks"], r["accuracy_2_frames"]) for r in rows] == [
+        (0, True, 2, 0.5), (1, False, 1, 1.0)]
 
 
 def test_novel_tracks_whose_frames_disagree_score_above_consistent_known_tracks():

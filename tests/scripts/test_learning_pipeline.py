@@ -83,6 +83,7 @@ def test_pipeline_fuses_rendered_tracks_of_known_and_novel_objects(smoke_run):
     assert 0.0 <= tracks["novelty_auroc"] <= 1.0 and 0.0 <= tracks["ece"] <= 1.0
     assert 0.0 <= tracks["fusion"]["correlation"] <= 1.0
     assert sum(tracks["decision"]["count_by_frames"]) == round(tracks["decision"]["decided_share"] * 60)
+    assert sum(r["tracks"] for r in tracks["accuracy_by_lit_radius"]) == tracks["known_tracks"]
     fusion = json.loads((run / "eval" / "track_fusion.json").read_text())  # what a flight user loads
     assert fusion["model"] == tracks["fusion"]["model"] and len(fusion["novelty_threshold_at_95_recall_by_bin"]) == 5
     for name in ("tracks_accuracy.png", "tracks_posteriors.png", "tracks_accuracy_by_frames.csv"):

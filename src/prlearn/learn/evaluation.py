@@ -367,7 +367,9 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
     if settings.tracks is not None:
         def logits_of(images: BinImages, what: str) -> np.ndarray:
             return predict_all(predict, images, batch, progress, what)
-        report["tracks"] = evaluate_tracks(logits_of, settings.tracks, names, sensors, out, progress)
+        def radius_of(images: BinImages, what: str) -> np.ndarray:
+            return lit_radius_px(recognizer, images, batch)[:, None]
+        report["tracks"] = evaluate_tracks(logits_of, settings.tracks, names, sensors, out, progress, radius_of)
         report["figures"] += report["tracks"].pop("figures")
     report["resources"] = {"seconds": round(time.perf_counter() - start, 1), "peak_rss_mib": peak_rss_mib()}
     write_json(out / "report.json", report)

@@ -71,6 +71,12 @@ class ModelConfig:
 MIN_CONTRAST = 16 / 65535
 
 
+#: The lit blob's radius of gyration (px) from which an image shows shape (:meth:`InputNormalization.lit_radius_px`):
+#: below it the blob is a glint or a sliver, and the full-size networks are right on half as many of those images
+#: in the high-phase bins (docs/recognition.md, "What limits bins 3 and 4").
+RESOLVED_LIT_RADIUS_PX = 3.0
+
+
 class InputNormalization(nn.Module):
     """Raw image in [0, 1] to a background-free, peak-normalised, scale-normalised crop.
 

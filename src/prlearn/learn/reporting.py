@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from prlearn.learn.model import RESOLVED_LIT_RADIUS_PX
+
 
 def summary_lines(report: dict) -> list[str]:
     lines = [f"test accuracy {100 * report['accuracy']:.1f} % over {report['test_images']} images "
@@ -25,7 +27,7 @@ def summary_lines(report: dict) -> list[str]:
     return lines
 
 
-def lit_radius_line(rows: list[dict], large: str, resolved_px: float = 3.0) -> str:
+def lit_radius_line(rows: list[dict], large: str, resolved_px: float = RESOLVED_LIT_RADIUS_PX) -> str:
     """Per bin: accuracy of the large images whose lit blob has a radius of gyration >= ``resolved_px`` and of those
     below it (glints, thin crescents), with the share of those below."""
     parts = []
@@ -49,6 +51,11 @@ def track_lines(tracks: dict) -> list[str]:
         lines.append(f"tracks: {100 * decision['decided_share']:.1f} % decided at posterior "
                      f">= {decision['threshold']:.2f} (median {decision['median_frames']:.0f} frames, 90 % within "
                      f"{decision['p90_frames']:.0f}; {100 * decision['error_rate_of_decisions']:.1f} % of them wrong)")
+    if "accuracy_by_lit_radius" in tracks:
+        acc = {(r["bin"], r["resolved"]): f"{100 * r[f'accuracy_{n}_frames']:.1f}" for r in tracks["accuracy_by_lit_radius"]}
+        parts = [f"{k}: {acc.get((k, True), '-')} / {acc.get((k, False), '-')}" for k in dict.fromkeys(b for b, _ in acc)]
+        lines.append(f"tracks: after {n} frames, median lit radius >= / < {RESOLVED_LIT_RADIUS_PX:g} px, by bin: "
+                     + ", ".join(parts) + " %")
     lines.append(f"tracks: novelty ({tracks['novelty_score']}) AUROC {tracks['novelty_auroc']:.3f} over {n} frames, "
                  f"{100 * tracks['novel_rejected_at_95_recall']:.1f} % of novel tracks rejected at 95 % recall")
     return lines

@@ -26,6 +26,7 @@ from prlearn.files import atomic_writer, write_csv, write_json
 from prlearn.learn import metrics
 from prlearn.learn.data import BinImages, load_bin
 from prlearn.learn.fusion import MODELS, TRACK_SCORES, TrackFusion, fit_correlation, track_nll
+from prlearn.learn.model import RESOLVED_LIT_RADIUS_PX
 from prlearn.learn.novelty import BinReference
 from prlearn.render.dataset import ensure_dataset
 from prlearn.render.spec import DatasetSpec
@@ -172,6 +173,22 @@ def accuracy_by_motion(fusion: TrackFusion, tracks: TrackLogits, frames: int) ->
     return out
 
 
+def accuracy_by_lit_radius(fusion: TrackFusion, tracks: TrackLogits, radius_px: np.ndarray, frames: int,
+                           resolved_px: float = RESOLVED_LIT_RADIUS_PX) -> list[dict]:
+    """Per bin: accuracy after ``frames`` fused frames of the tracks whose median lit radius (px) over those frames,
+    ``radius_px`` [K, T], is at least ``resolved_px`` and of the rest (a glint stays a glint from frame to frame)."""
+    fused = fusion.posterior(tracks.logits)[:, frames - 1].argmax(axis=-1) == tracks.labels
+    resolved = np.median(radius_px[:, :frames], axis=1) >= resolved_px
+    rows = []
+    for k in np.unique(tracks.bins):
+        for side in (True, False):
+            sel = (tracks.bins == k) & (resolved == side)
+            if sel.any():
+                rows.append({"bin": int(k), "resolved": bool(side), "tracks": int(sel.sum()),
+                             f"accuracy_{frames}_frames": float(fused[sel].mean())})
+    return rows
+
+
 def calibration(fusion: TrackFusion, tracks: TrackLogits, frames: int) -> float:
     """ECE of the fused posterior after ``frames`` frames."""
     return metrics.expected_calibration_error(fusion.posterior(tracks.logits)[:, frames - 1], tracks.labels)
@@ -223,10 +240,11 @@ def fit_fusion(val: TrackLogits) -> tuple[TrackFusion, dict]:
 
 
 def evaluate_tracks(logits_of: FrameLogits, settings: TrackEval, classes: tuple[str, ...], sensors: tuple[str, ...],
-                    out: Path, progress: bool) -> dict:
+                    out: Path, progress: bool, radius_of: FrameLogits | None = None) -> dict:
     """Render (or reuse) the track sets, fuse, and write ``out/tracks_*.csv``, figures and
     ``out/track_fusion.json`` (the fitted fusion and per-bin novelty thresholds, for use in flight);
-    returns the ``tracks`` entry of the report."""
+    returns the ``tracks`` entry of the report. ``radius_of``: each image's lit radius (px) as a column [N, 1],
+    for ``accuracy_by_lit_radius`` (absent without it)."""
     config = settings.config
     paths = {key: ensure_dataset(getattr(settings, key), progress) for key in ("known", "novel")}
     val = track_logits(logits_of, paths["known"], "val", sensors, classes)
@@ -251,6 +269,9 @@ def evaluate_tracks(logits_of: FrameLogits, settings: TrackEval, classes: tuple[
         "novel_rejected_at_95_recall": novelty_result[headline]["rejected_at_95_recall"],
         "novelty": novelty_result,
     }
+    if radius_of is not None:
+        radius = track_logits(radius_of, paths["known"], "test", sensors, classes).logits[..., 0]
+        report["accuracy_by_lit_radius"] = accuracy_by_lit_radius(fusion, known, radius, n)
     _write_outputs(out, report, fusion, val, known, novel)
     return report
 
