@@ -1,6 +1,8 @@
 """Streamed training views: deterministic, resumable, disjoint across ranks and workers, lit, sensors in range,
 and a network trained on them learns; a view pool reuses the stream's first batches, each image once a pass."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 import torch
@@ -39,6 +41,21 @@ def test_every_epoch_has_new_views_and_a_resumed_epoch_continues_the_stream_exac
     resumed.epoch = 1
     assert all(torch.equal(x, u) for (x, _), (u, _) in zip(epoch1, resumed))
     assert torch.equal(resumed.batch(SETTINGS.batches_per_epoch + 3)[0], epoch1[3][0])  # batch g alone = in its block
+
+
+def test_views_take_the_shape_variants_in_turn_and_variant_zero_is_the_catalog_mesh(stream_spec):
+    varied = dataclasses.replace(SETTINGS, shape_variants=2, shape_stretch=0.3, shape_warp=0.05)
+    first = list(StreamedViews(stream_spec, 1, varied, seed=3))
+    again = list(StreamedViews(stream_spec, 1, varied, seed=3))
+    assert all(torch.equal(x, u) for (x, _), (u, _) in zip(first, again))
+    plain = list(StreamedViews(stream_spec, 1, SETTINGS, seed=3))
+    for (x, y), (u, v) in zip(first, plain):  # per object: view 0 (2 sensor draws, variant 0), view 1 (variant 1)
+        assert torch.equal(y, v)
+        for o in range(2):
+            assert torch.equal(x[4 * o:4 * o + 2], u[4 * o:4 * o + 2])
+            assert not torch.equal(x[4 * o + 2:4 * o + 4], u[4 * o + 2:4 * o + 4])
+    with pytest.raises(PrlearnError, match="stream.shape_stretch"):
+        StreamSettings(shape_stretch=0.6)
 
 
 def test_ranks_and_workers_draw_disjoint_batches_that_cover_the_epoch():

@@ -10,6 +10,11 @@ rendered by the batched renderer at ``spp`` samples per pixel, and each of its
 with the Generator ``default_rng([view seed, SENSOR_STREAM])``, which also draws the noise
 (:meth:`prlearn.render.sensor.SensorRanges.images`).
 
+Shapes: with ``shape_variants`` = K > 1, view (g, o, j) shows shape variant (g * views_per_object
++ j) mod K of object o (``prlearn.catalog.variants``: variant 0 is the catalog's mesh, the others
+stretched and smoothly warped by seeded draws), so every batch holds each object's variants in
+turn and the class is a family of shapes rather than one mesh.
+
 A view with no lit surface (a radiance peak of 0: boxy spacecraft at high phase) is
 resampled with the seed of attempt k = 1, 2, ... (``SeedSequence([..., j, k])``) until it
 sees one, so no class holds pure-noise images.
@@ -47,6 +52,7 @@ import torch
 from torch.utils.data import DataLoader, IterableDataset, get_worker_info
 
 from prlearn.catalog import load_catalog, select_objects
+from prlearn.catalog.variants import shape_variants
 from prlearn.errors import require
 from prlearn.learn.data import BinImages, CropSource, batch_loader, load_bin
 from prlearn.render.sensor import SensorRanges
@@ -75,13 +81,19 @@ class StreamSettings:
     spp: int = 4
     outliers_per_batch: int = 4    # stored outlier images added to each batch (label -1) when the recipe uses them
     pool_batches: int = 0          # 0: fresh views in every batch; N: the stream's first N batches, rendered once
+    shape_variants: int = 1        # meshes per object (prlearn.catalog.variants; 1: the catalog's mesh alone)
+    shape_stretch: float = 0.15    # a variant's stretch along each principal axis: up to +-this fraction
+    shape_warp: float = 0.04       # a variant's smooth displacement, RMS as a fraction of the bounding radius
     sensors: SensorRanges = field(default_factory=SensorRanges)
 
     def __post_init__(self) -> None:
-        for name in ("views_per_object", "sensor_draws", "batches_per_epoch", "batches_per_block", "spp"):
+        for name in ("views_per_object", "sensor_draws", "batches_per_epoch", "batches_per_block", "spp",
+                     "shape_variants"):
             require(getattr(self, name) >= 1, f"stream.{name}: must be >= 1, got {getattr(self, name)}")
         for name in ("outliers_per_batch", "pool_batches"):
             require(getattr(self, name) >= 0, f"stream.{name}: must be >= 0, got {getattr(self, name)}")
+        require(0.0 <= self.shape_stretch < 0.5, f"stream.shape_stretch: must be in [0, 0.5), got {self.shape_stretch}")
+        require(0.0 <= self.shape_warp <= 0.2, f"stream.shape_warp: must be in [0, 0.2], got {self.shape_warp}")
 
 
 def view_seed(seed: int, bin_index: int, batch: int, object_name: str, j: int, attempt: int = 0) -> int:
@@ -121,12 +133,12 @@ class StreamedViews(IterableDataset):
         self.dataset, self.bin_index, self.settings, self.seed = dataset, bin_index, settings, seed
         self.normalize, self.rank, self.world, self.outliers = normalize, rank, world, outliers
         self.epoch = 0
-        self._renderers = self.objects = None  # built in the process that iterates (a worker has its own)
+        self._renderers = self.objects = self.shapes = None  # built in the process that iterates (a worker has its own)
         self.resampled = 0  # views with no lit surface replaced, in this process
 
     def __getstate__(self) -> dict:
         """What a DataLoader worker receives: the settings, not the scenes (each process builds its own)."""
-        return {**self.__dict__, "_renderers": None, "objects": None}
+        return {**self.__dict__, "_renderers": None, "objects": None, "shapes": None}
 
     def __len__(self) -> int:
         """Batches per epoch of this rank (all its workers together)."""
@@ -140,8 +152,11 @@ class StreamedViews(IterableDataset):
         catalog = select_objects(load_catalog(self.dataset.catalog_path), list(self.dataset.objects))
         self.objects = sorted(catalog, key=lambda o: o.label)
         self.labels = {o.name: i for i, o in enumerate(self.objects)}  # class i = i-th object in label order
-        self._renderers = {o.name: make_renderer(o, self.dataset.camera, self.settings.spp, variant)
-                           for o in self.objects}
+        st = self.settings
+        self.shapes = {o.name: shape_variants(o, st.shape_variants, st.shape_stretch, st.shape_warp, self.seed)
+                       for o in self.objects}
+        self._renderers = {name: [make_renderer(v, self.dataset.camera, st.spp, variant) for v in shapes]
+                           for name, shapes in self.shapes.items()}
 
     def __iter__(self) -> Iterator[tuple[torch.Tensor, torch.Tensor]]:
         info = get_worker_info()
@@ -202,17 +217,32 @@ class StreamedViews(IterableDataset):
         keys = [(g, j) for g in batches for j in range(n)]
         seeds, rendered, redrawn = render_lit(
             len(keys), lambda i, attempt: view_seed(self.seed, self.bin_index, keys[i][0], obj.name, keys[i][1], attempt),
-            lambda rows, seeds: self._render(obj, seeds, sampling),
+            lambda rows, seeds: self._render(obj.name, [self.shape_of(*keys[i]) for i in rows], seeds, sampling),
             lambda i: f"{obj.name}: streamed view {keys[i]} of bin {self.bin_index}")
         self.resampled += redrawn
         return rendered.radiance, np.array(seeds, dtype=np.uint64)
 
-    def _render(self, obj, seeds: list[int], sampling):
+    def shape_of(self, batch: int, j: int) -> int:
+        """The shape variant of view (batch, object, j): every variant in turn, the same for every object."""
+        return (batch * self.settings.views_per_object + j) % self.settings.shape_variants
+
+    def _render(self, name: str, shapes: list[int], seeds: list[int], sampling):
+        """Views from ``seeds`` of object ``name``, view i of its shape variant ``shapes[i]``, in that order
+        (``RenderedViews``)."""
+        from prlearn.render.raycast import RenderedViews
         from prlearn.render.views import sample_views
 
-        views = sample_views([int(s) for s in seeds], [sampling] * len(seeds), self.dataset.camera,
-                             obj.bounding_radius_m)
-        return self._renderers[obj.name](views)
+        shapes, out = np.asarray(shapes), None
+        for k in np.unique(shapes):
+            rows = np.flatnonzero(shapes == k)
+            views = sample_views([int(seeds[i]) for i in rows], [sampling] * len(rows), self.dataset.camera,
+                                 self.shapes[name][k].bounding_radius_m)
+            part = self._renderers[name][k](views)
+            if out is None:
+                out = RenderedViews(np.empty((len(seeds), *part.radiance.shape[1:]), part.radiance.dtype),
+                                    np.empty((len(seeds), *part.coverage.shape[1:]), part.coverage.dtype))
+            out.radiance[rows], out.coverage[rows] = part.radiance, part.coverage
+        return out
 
 
 class ViewPool(IterableDataset):
