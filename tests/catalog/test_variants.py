@@ -1,10 +1,14 @@
-"""Shape variants: seeded, centred, stretched within their bounds, the object's faces and materials kept."""
+"""Shape variants: seeded, centred, stretched within their bounds, the object's faces and materials kept, and
+nearest in shape to their own object."""
+
+import dataclasses
 
 import numpy as np
 import pytest
 
 from prlearn.catalog import load_catalog, select_objects
-from prlearn.catalog.variants import principal_axes, shape_variant, shape_variants
+from prlearn.catalog.descriptor import d2_descriptor, l1_distances
+from prlearn.catalog.variants import class_variants, principal_axes, shape_variant
 from prlearn.errors import PrlearnError
 
 
@@ -15,12 +19,22 @@ def objects():
 
 def test_variant_zero_is_the_object_and_the_others_are_seeded_draws(objects):
     obj = objects["itokawa"]
-    variants = shape_variants(obj, 3, stretch=0.15, warp=0.04)
-    assert variants[0] is obj
-    again = shape_variant(obj, 2, stretch=0.15, warp=0.04)
-    assert np.array_equal(again.mesh.vertices, variants[2].mesh.vertices)  # the same in every process
-    assert not np.allclose(variants[1].mesh.vertices, variants[2].mesh.vertices)
-    assert not np.allclose(shape_variant(obj, 1, 0.15, 0.04, seed=1).mesh.vertices, variants[1].mesh.vertices)
+    assert shape_variant(obj, 0, stretch=0.15, warp=0.04) is obj
+    first, again = shape_variant(obj, 2, 0.15, 0.04), shape_variant(obj, 2, 0.15, 0.04)
+    assert np.array_equal(first.mesh.vertices, again.mesh.vertices)  # the same in every process
+    for other in (shape_variant(obj, 1, 0.15, 0.04), shape_variant(obj, 2, 0.15, 0.04, attempt=1),
+                  shape_variant(obj, 2, 0.15, 0.04, seed=1)):
+        assert not np.allclose(other.mesh.vertices, first.mesh.vertices)
+
+
+def test_every_variant_is_nearest_in_shape_to_its_own_object():
+    catalog = sorted(load_catalog(None), key=lambda o: o.label)
+    variants = class_variants(catalog, 3, stretch=0.15, warp=0.04)
+    reference = np.stack([d2_descriptor(o.mesh) for o in catalog])
+    for own, obj in enumerate(catalog):
+        assert variants[obj.name][0] is obj and len(variants[obj.name]) == 3
+        for v in variants[obj.name][1:]:
+            assert l1_distances(d2_descriptor(v.mesh)[None], reference)[0].argmin() == own
 
 
 @pytest.mark.parametrize("name", ["itokawa", "hubble"])
@@ -48,5 +62,9 @@ def test_warp_moves_vertices_by_its_fraction_of_the_bounding_radius(objects):
 
 
 def test_bad_variant_settings_are_one_line_errors(objects):
-    with pytest.raises(PrlearnError, match="stream.shape_variants"):
-        shape_variants(objects["itokawa"], 0, 0.1, 0.0)
+    pair = [objects["itokawa"], objects["hubble"]]
+    with pytest.raises(PrlearnError, match="stream.shape_variants: must be >= 1"):
+        class_variants(pair, 0, 0.1, 0.0)
+    twins = [objects["itokawa"], dataclasses.replace(objects["itokawa"], name="twin", label=1)]
+    with pytest.raises(PrlearnError, match="no draw of variant 1 of twin .* lower stream.shape_stretch"):
+        class_variants(twins, 2, 0.15, 0.04)  # a twin is as near as the object itself: no draw stays its own

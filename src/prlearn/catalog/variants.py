@@ -13,6 +13,11 @@ sin(f n . p + phi) along random unit vectors, f in [1, 3]: a few bumps across th
 outlines bend without facets tearing). Then the origin is moved to the new centre of mass
 (of the volume for a watertight mesh, else of the surface). Faces, materials and sidedness
 are kept: a variant renders like its object. Variant 0 is the object itself.
+
+A variant must stay its own class's: among the catalog's objects, the nearest to it in D2
+shape distance (``prlearn.catalog.descriptor``) is the object it was made from. A draw that
+is nearer another object (a stretched Vesta that looks like Ryugu) is drawn again, up to
+``MAX_ATTEMPTS`` times.
 """
 
 from __future__ import annotations
@@ -23,13 +28,16 @@ import zlib
 import numpy as np
 import trimesh
 
+from prlearn.catalog.descriptor import d2_descriptor, l1_distances
 from prlearn.catalog.objects import CatalogObject
-from prlearn.errors import require
+from prlearn.errors import PrlearnError, require
 
 #: Plane waves in the smooth displacement field of a variant.
 WAVES = 6
 #: Last entropy word of a variant's Generator: keeps variant draws apart from every other seed.
 VARIANT_WORD = 0x5641_5249  # "VARI"
+#: Draws of one variant before its class is declared too close to another for these settings.
+MAX_ATTEMPTS = 20
 
 
 def principal_axes(vertices: np.ndarray) -> np.ndarray:
@@ -53,13 +61,14 @@ def _centre(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
     return trimesh.Trimesh(mesh.vertices - centre, mesh.faces, process=False)
 
 
-def shape_variant(obj: CatalogObject, index: int, stretch: float, warp: float, seed: int = 0) -> CatalogObject:
-    """Variant ``index`` of ``obj`` (module docstring); index 0 is ``obj``. Its Generator is
-    ``default_rng([seed, crc32(name), index, VARIANT_WORD])``, so a variant is the same in every process."""
+def shape_variant(obj: CatalogObject, index: int, stretch: float, warp: float, seed: int = 0,
+                  attempt: int = 0) -> CatalogObject:
+    """Draw ``attempt`` of variant ``index`` of ``obj`` (module docstring); index 0 is ``obj``. Its Generator is
+    ``default_rng([seed, crc32(name), index, attempt, VARIANT_WORD])``: the same in every process."""
     require(index >= 0, f"shape variant index: must be >= 0, got {index}")
     if index == 0:
         return obj
-    rng = np.random.default_rng([seed, zlib.crc32(obj.name.encode()), index, VARIANT_WORD])
+    rng = np.random.default_rng([seed, zlib.crc32(obj.name.encode()), index, attempt, VARIANT_WORD])
     v = np.asarray(obj.mesh.vertices, dtype=float)
     q = principal_axes(v)
     stretched = v @ (q * rng.uniform(1.0 - stretch, 1.0 + stretch, 3)) @ q.T
@@ -68,7 +77,23 @@ def shape_variant(obj: CatalogObject, index: int, stretch: float, warp: float, s
     return dataclasses.replace(obj, mesh=_centre(trimesh.Trimesh(moved, obj.mesh.faces, process=False)))
 
 
-def shape_variants(obj: CatalogObject, count: int, stretch: float, warp: float, seed: int = 0) -> list[CatalogObject]:
-    """Variants 0 .. count - 1 of ``obj`` (variant 0: the object itself)."""
+def class_variants(objects: list[CatalogObject], count: int, stretch: float, warp: float,
+                   seed: int = 0) -> dict[str, list[CatalogObject]]:
+    """Variants 0 .. count - 1 of every object, each nearest (D2) to its own object among ``objects``
+    (module docstring); a one-line error names an object none of whose draws stays its own."""
     require(count >= 1, f"stream.shape_variants: must be >= 1, got {count}")
-    return [shape_variant(obj, k, stretch, warp, seed) for k in range(count)]
+    reference = np.stack([d2_descriptor(o.mesh) for o in objects])
+    out = {}
+    for own, obj in enumerate(objects):
+        out[obj.name] = [obj]
+        for k in range(1, count):
+            for attempt in range(MAX_ATTEMPTS):
+                variant = shape_variant(obj, k, stretch, warp, seed, attempt)
+                if l1_distances(d2_descriptor(variant.mesh)[None], reference)[0].argmin() == own:
+                    out[obj.name].append(variant)
+                    break
+            else:
+                raise PrlearnError(f"stream.shape_variants: no draw of variant {k} of {obj.name} in {MAX_ATTEMPTS} "
+                                   f"stays nearer {obj.name} than every other object; lower stream.shape_stretch "
+                                   f"({stretch}) or stream.shape_warp ({warp})")
+    return out

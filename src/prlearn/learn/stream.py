@@ -11,9 +11,10 @@ with the Generator ``default_rng([view seed, SENSOR_STREAM])``, which also draws
 (:meth:`prlearn.render.sensor.SensorRanges.images`).
 
 Shapes: with ``shape_variants`` = K > 1, view (g, o, j) shows shape variant (g * views_per_object
-+ j) mod K of object o (``prlearn.catalog.variants``: variant 0 is the catalog's mesh, the others
-stretched and smoothly warped by seeded draws), so every batch holds each object's variants in
-turn and the class is a family of shapes rather than one mesh.
++ j) mod K of object o (``prlearn.catalog.variants``: variant 0 is the catalog's mesh, the
+others stretched and smoothly warped by seeded draws that stay nearest their own object in
+shape), so every batch holds each object's variants in turn and the class is a family of
+shapes rather than one mesh.
 
 A view with no lit surface (a radiance peak of 0: boxy spacecraft at high phase) is
 resampled with the seed of attempt k = 1, 2, ... (``SeedSequence([..., j, k])``) until it
@@ -52,7 +53,7 @@ import torch
 from torch.utils.data import DataLoader, IterableDataset, get_worker_info
 
 from prlearn.catalog import load_catalog, select_objects
-from prlearn.catalog.variants import shape_variants
+from prlearn.catalog.variants import class_variants
 from prlearn.errors import require
 from prlearn.learn.data import BinImages, CropSource, batch_loader, load_bin
 from prlearn.render.sensor import SensorRanges
@@ -153,8 +154,7 @@ class StreamedViews(IterableDataset):
         self.objects = sorted(catalog, key=lambda o: o.label)
         self.labels = {o.name: i for i, o in enumerate(self.objects)}  # class i = i-th object in label order
         st = self.settings
-        self.shapes = {o.name: shape_variants(o, st.shape_variants, st.shape_stretch, st.shape_warp, self.seed)
-                       for o in self.objects}
+        self.shapes = class_variants(self.objects, st.shape_variants, st.shape_stretch, st.shape_warp, self.seed)
         self._renderers = {name: [make_renderer(v, self.dataset.camera, st.spp, variant) for v in shapes]
                            for name, shapes in self.shapes.items()}
 
