@@ -82,6 +82,8 @@ def class_variants(objects: list[CatalogObject], count: int, stretch: float, war
     """Variants 0 .. count - 1 of every object, each nearest (D2) to its own object among ``objects``
     (module docstring); a one-line error names an object none of whose draws stays its own."""
     require(count >= 1, f"stream.shape_variants: must be >= 1, got {count}")
+    if count == 1:
+        return {obj.name: [obj] for obj in objects}
     reference = np.stack([d2_descriptor(o.mesh) for o in objects])
     out = {}
     for own, obj in enumerate(objects):
