@@ -30,21 +30,30 @@ def plot_confusion(confusion: np.ndarray, names: tuple[str, ...], path: Path) ->
     return save_figure(fig, path)
 
 
-def plot_accuracy_vs_extent(rows: list[dict], path: Path, num_classes: int) -> Path:
-    """Accuracy against apparent extent (bounding-sphere diameter, px), one line per sensor setting."""
+def _accuracy_curves(curves: dict[str, tuple[list[float], list[float]]], path: Path, num_classes: int, xlabel: str,
+                     title: str) -> Path:
+    """Test accuracy (%) against x, one labelled line per entry of ``curves`` (label: (x, accuracy in [0, 1])),
+    with the chance level."""
     fig, ax = plt.subplots(figsize=(6.5, 4))
-    for sensor in dict.fromkeys(r["sensor"] for r in rows):
-        sel = [r for r in rows if r["sensor"] == sensor]
-        centres = [(r["extent_lo_px"] + r["extent_hi_px"]) / 2 for r in sel]
-        ax.plot(centres, [100 * r["accuracy"] for r in sel], marker="o", ms=3, label=sensor)
+    for label, (x, accuracy) in curves.items():
+        ax.plot(x, [100 * a for a in accuracy], marker="o", ms=3, label=label)
     ax.axhline(100 / num_classes, color="grey", ls=":", lw=1, label=f"chance ({num_classes} objects)")
-    ax.set_xlabel("apparent extent (px)")
+    ax.set_xlabel(xlabel)
     ax.set_ylabel("test accuracy (%)")
     ax.set_ylim(0, 100)
     ax.grid(alpha=0.3)
     ax.legend()
-    ax.set_title("Recognition versus apparent size")
+    ax.set_title(title)
     return save_figure(fig, path)
+
+
+def plot_accuracy_vs_extent(rows: list[dict], path: Path, num_classes: int) -> Path:
+    """Accuracy against apparent extent (bounding-sphere diameter, px), one line per sensor setting."""
+    curves = {}
+    for sensor in dict.fromkeys(r["sensor"] for r in rows):
+        sel = [r for r in rows if r["sensor"] == sensor]
+        curves[sensor] = ([(r["extent_lo_px"] + r["extent_hi_px"]) / 2 for r in sel], [r["accuracy"] for r in sel])
+    return _accuracy_curves(curves, path, num_classes, "apparent extent (px)", "Recognition versus apparent size")
 
 
 def plot_accuracy_by_lit_radius(rows: list[dict], path: Path, num_classes: int) -> Path:
@@ -52,20 +61,14 @@ def plot_accuracy_by_lit_radius(rows: list[dict], path: Path, num_classes: int) 
 
     Each range is drawn at its centre; the open last range at 1.25 x its lower edge.
     """
-    fig, ax = plt.subplots(figsize=(6.5, 4))
+    curves = {}
     for k in dict.fromkeys(r["bin"] for r in rows):
         sel = [r for r in rows if r["bin"] == k]
         x = [(r["radius_lo_px"] + r["radius_hi_px"]) / 2 if np.isfinite(r["radius_hi_px"]) else 1.25 * r["radius_lo_px"]
              for r in sel]
-        ax.plot(x, [100 * r["accuracy"] for r in sel], marker="o", ms=3, label=f"bin {k}")
-    ax.axhline(100 / num_classes, color="grey", ls=":", lw=1, label=f"chance ({num_classes} objects)")
-    ax.set_xlabel("radius of gyration of the lit blob (px)")
-    ax.set_ylabel("test accuracy (%)")
-    ax.set_ylim(0, 100)
-    ax.grid(alpha=0.3)
-    ax.legend()
-    ax.set_title("Recognition versus the lit, resolved part")
-    return save_figure(fig, path)
+        curves[f"bin {k}"] = (x, [r["accuracy"] for r in sel])
+    return _accuracy_curves(curves, path, num_classes, "radius of gyration of the lit blob (px)",
+                            "Recognition versus the lit, resolved part")
 
 
 def plot_novelty(known: np.ndarray, novel: np.ndarray, path: Path, score: str = "energy") -> Path:
