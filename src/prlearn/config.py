@@ -61,6 +61,11 @@ def group_defaults() -> dict[tuple[str, str], object]:
     }
 
 
+def schema_defaults() -> dict[str, dict]:
+    """The schema dataclasses' defaults as a run config nests them ({group: node}), for the mapping groups."""
+    return {group: node for (group, _), node in group_defaults().items() if isinstance(node, dict)}
+
+
 def register_group_defaults() -> None:
     store = ConfigStore.instance()
     for (group, name), node in group_defaults().items():

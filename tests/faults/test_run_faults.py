@@ -9,7 +9,7 @@ import shutil
 import pytest
 import yaml
 
-from prlearn.config import train_settings
+from prlearn.config import schema_defaults, train_settings
 from prlearn.errors import PrlearnError
 from prlearn.learn.checkpoints import load_bin_network, temperature
 from prlearn.learn.evaluation import onnx_predictor, onnx_routing
@@ -62,6 +62,16 @@ def test_a_run_that_failed_before_training_takes_the_corrected_config(smoke_rend
     corrected = {**smoke_config(smoke_renders, "seed=5"), "bin": "all"}
     start_run(run, corrected)
     assert yaml.safe_load((run / "config.yaml").read_text())["seed"] == 5
+
+
+def test_a_run_trained_before_an_option_existed_resumes_while_the_option_is_at_its_default(smoke_renders, run_copy):
+    saved = yaml.safe_load((run_copy / "config.yaml").read_text())
+    del saved["stream"]["shape_variants"]  # as a run config written before the option existed
+    (run_copy / "config.yaml").write_text(yaml.safe_dump(saved, sort_keys=False))
+    config = {**smoke_config(smoke_renders), "bin": "all"}
+    start_run(run_copy, config, defaults=schema_defaults())  # at the default: trains what the run trained
+    with pytest.raises(PrlearnError, match="differs in: stream.shape_variants"):
+        start_run(run_copy, {**config, "stream": {**config["stream"], "shape_variants": 4}}, defaults=schema_defaults())
 
 
 def test_overwrite_starts_over_and_removes_only_the_runs_own_files(smoke_renders, run_copy):

@@ -61,10 +61,17 @@ def _resumable(key: str) -> bool:
     return any(key == r or key.startswith(f"{r}.") for r in RESUMABLE)
 
 
-def config_differences(old: dict, new: dict) -> list[str]:
-    """The dotted keys in which two run configs differ in what the networks learn (:data:`RESUMABLE` aside)."""
-    a, b = _flat(old), _flat(new)
-    return sorted(k for k in set(a) | set(b) if a.get(k, "<absent>") != b.get(k, "<absent>") and not _resumable(k))
+def config_differences(old: dict, new: dict, defaults: dict | None = None) -> list[str]:
+    """The dotted keys in which two run configs differ in what the networks learn (:data:`RESUMABLE` aside).
+
+    A key the old config lacks does not count where the new value is its schema default in
+    ``defaults`` (nested like a run config): an option added to the package after a run was
+    trained, left at its default, trains what the run trained.
+    """
+    a, b, d = _flat(old), _flat(new), _flat(defaults or {})
+    def same(k: str) -> bool:  # noqa: E306
+        return a.get(k, "<absent>") == b.get(k, "<absent>") or (k not in a and k in d and b.get(k) == d[k])
+    return sorted(k for k in set(a) | set(b) if not same(k) and not _resumable(k))
 
 
 def _has_trained(run_dir: Path) -> bool:
@@ -72,7 +79,7 @@ def _has_trained(run_dir: Path) -> bool:
     return any(p.is_file() for p in run_dir.glob("bin*/checkpoints/*.ckpt")) or any(run_dir.glob("bin*/done.json"))
 
 
-def start_run(run_dir: Path, config: dict, overwrite: bool = False) -> None:
+def start_run(run_dir: Path, config: dict, overwrite: bool = False, defaults: dict | None = None) -> None:
     """Write the run's ``config.yaml``, or check it against an unfinished run's before resuming that run.
 
     A run folder trains all its bins with one config: once a bin has a checkpoint, a resumed
@@ -80,6 +87,7 @@ def start_run(run_dir: Path, config: dict, overwrite: bool = False) -> None:
     unless ``overwrite`` deletes the run's own files (:data:`RUN_ENTRIES`) to start over.
     Differences in :data:`RESUMABLE` keys are taken, and the saved config updated to them; a
     run that failed before any training (a typo found while rendering) takes the new config.
+    ``defaults``: the schema's defaults (:func:`config_differences`).
     """
     run_dir = Path(run_dir)
     path = run_dir / "config.yaml"
@@ -93,7 +101,7 @@ def start_run(run_dir: Path, config: dict, overwrite: bool = False) -> None:
         except (OSError, ValueError, yaml.YAMLError) as exc:
             raise PrlearnError(f"{path}: unreadable run config ({first_line(exc)}); "
                                "use overwrite=true to start the run over") from None
-        differing = config_differences(old if isinstance(old, dict) else {}, config)
+        differing = config_differences(old if isinstance(old, dict) else {}, config, defaults)
         require(not differing, f"run_dir: {run_dir} was trained with another config (differs in: "
                 f"{', '.join(differing[:8])}{' ...' if len(differing) > 8 else ''}); resume it with its own "
                 "config, or start over with overwrite=true, or choose another hydra.run.dir")

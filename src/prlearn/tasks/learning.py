@@ -9,7 +9,7 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-from prlearn.config import dataset_spec, eval_settings, train_settings, with_renders
+from prlearn.config import dataset_spec, eval_settings, schema_defaults, train_settings, with_renders
 from prlearn.errors import require
 from prlearn.learn.checkpoints import load_recognizer
 from prlearn.learn.evaluation import evaluate_run
@@ -39,7 +39,7 @@ def run_train(cfg: dict, run_dir: str | Path) -> Path:
         for k in settings.bins:
             build_trainer(settings, bin_dir(run_dir, k), k)
     if is_rank_zero():
-        start_run(run_dir, {**cfg, "bin": "all"}, overwrite=cfg.get("overwrite", False))
+        start_run(run_dir, {**cfg, "bin": "all"}, overwrite=cfg.get("overwrite", False), defaults=schema_defaults())
     prepare = ensure_dataset if is_rank_zero() else lambda spec, progress: wait_for_dataset(spec)
     dataset = prepare(settings.dataset, progress=settings.progress)
     outliers = None if settings.outliers is None else prepare(settings.outliers, progress=settings.progress)
