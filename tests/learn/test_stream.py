@@ -118,6 +118,11 @@ def test_resuming_with_other_stream_settings_is_refused(stream_spec, dataset):
     other = StreamDataModule(stream_spec, dataset, 0, StreamSettings(spp=8), ("crisp",))
     with pytest.raises(PrlearnError, match="stream: the checkpoint was trained on the stream"):
         other.load_state_dict(state)
+    older = {**state, "stream": {k: v for k, v in state["stream"].items() if k != "shape_variants"}}
+    module.load_state_dict(older)  # a checkpoint from before the setting existed: trained at its default
+    varied = StreamDataModule(stream_spec, dataset, 0, dataclasses.replace(SETTINGS, shape_variants=3), ("crisp",))
+    with pytest.raises(PrlearnError, match="stream: the checkpoint was trained on the stream"):
+        varied.load_state_dict(older)
 
 
 def test_a_network_trained_on_the_stream_alone_learns(tmp_path):

@@ -393,6 +393,8 @@ class StreamDataModule(CropSource):
         return {"stream": plain(self.settings), "seed": self.seed}
 
     def load_state_dict(self, state: dict) -> None:
+        """Refuse a checkpoint trained on another stream; a setting it predates counts at its default."""
         mine = self.state_dict()
+        state = {**state, "stream": {**plain(StreamSettings()), **state.get("stream", {})}}
         require(state == mine, f"stream: the checkpoint was trained on the stream {state}, this run asks for {mine}; "
                 "resume with the run's own stream settings")
