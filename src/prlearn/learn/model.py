@@ -72,8 +72,8 @@ MIN_CONTRAST = 16 / 65535
 
 
 #: The lit blob's radius of gyration (px) from which an image shows shape (:meth:`InputNormalization.lit_radius_px`):
-#: below it the blob is a glint or a sliver, and the full-size networks are right on half as many of those images
-#: in the high-phase bins (docs/recognition.md, "What limits bins 3 and 4").
+#: below it the blob is a glint or a sliver, magnified by the crop into little more than the PSF (docs/recognition.md,
+#: "What limits bins 3 and 4", measures what that costs).
 RESOLVED_LIT_RADIUS_PX = 3.0
 
 

@@ -29,7 +29,8 @@ def summary_lines(report: dict) -> list[str]:
 
 def lit_radius_line(rows: list[dict], large: str, resolved_px: float = RESOLVED_LIT_RADIUS_PX) -> str:
     """Per bin: accuracy of the large images whose lit blob has a radius of gyration >= ``resolved_px`` and of those
-    below it (glints, thin crescents), with the share of those below."""
+    below it (glints, thin crescents), with the share of those below; ranges count by their lower edge, so the
+    split is exact when ``resolved_px`` is one of the edges (it is with the default ``eval.lit_radius_edges_px``)."""
     parts = []
     for k in dict.fromkeys(r["bin"] for r in rows):
         groups = [[r for r in rows if r["bin"] == k and (r["radius_lo_px"] >= resolved_px) == side] for side in (1, 0)]
