@@ -180,12 +180,11 @@ def accuracy_by_object(data: BinImages, correct: np.ndarray) -> list[dict]:
 def lit_radius_px(recognizer: PhaseBinnedRecognizer, data: BinImages, batch_size: int) -> np.ndarray:
     """The lit blob's radius of gyration [N] (pixels) of every image of ``data``, as the networks' input
     normalisation measures it (``InputNormalization.lit_radius_px``; every bin network has the same one)."""
-    normalize, out = recognizer.networks[0].normalize, []
-    with torch.no_grad():
-        for start in range(0, len(data), batch_size):
-            rows = np.arange(start, min(start + batch_size, len(data)))
-            out.append(normalize.lit_radius_px(torch.from_numpy(data.unit_images(rows))).numpy())
-    return np.concatenate(out)
+    normalize = recognizer.networks[0].normalize
+
+    def radius(images: np.ndarray, phase_deg: np.ndarray) -> np.ndarray:  # the input alone: no autograd graph
+        return normalize.lit_radius_px(torch.from_numpy(images)).numpy()[:, None]
+    return predict_all(radius, data, batch_size, False, "lit radius")[:, 0]
 
 
 def accuracy_by_lit_radius(data: BinImages, correct: np.ndarray, radius_px: np.ndarray, edges: tuple[float, ...],
