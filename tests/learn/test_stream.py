@@ -56,6 +56,26 @@ def test_views_take_the_shape_variants_in_turn_and_variant_zero_is_the_catalog_m
             assert not torch.equal(x[4 * o + 2:4 * o + 4], u[4 * o + 2:4 * o + 4])
     with pytest.raises(PrlearnError, match="stream.shape_stretch"):
         StreamSettings(shape_stretch=0.6)
+    with pytest.raises(PrlearnError, match="stream.shape_appendage_width: must be in \\[1, 10\\], got 0.5"):
+        StreamSettings(shape_appendage_width=0.5)
+    with pytest.raises(PrlearnError, match="stream.shape_appendage_stowed: must be in \\[0, 1\\), got 1.0"):
+        StreamSettings(shape_appendage_stowed=1.0)
+
+
+def test_the_stream_passes_its_appendage_settings_to_the_variants(stream_spec):
+    widened = dataclasses.replace(SETTINGS, shape_variants=2, shape_stretch=0.0, shape_warp=0.0,
+                                  shape_appendage_width=4.0)
+    views = StreamedViews(stream_spec, 1, widened, seed=3)
+    views._setup()
+    voyager, varied = views.shapes["voyager"]
+    plain = StreamedViews(stream_spec, 1, dataclasses.replace(widened, shape_appendage_width=1.0), seed=3)
+    plain._setup()
+    def shape(obj):  # the vertices up to the variant's re-centring
+        return obj.mesh.vertices - obj.mesh.vertices.mean(axis=0)
+
+    assert np.allclose(shape(plain.shapes["voyager"][1]), shape(voyager), atol=1e-6)  # no change asked
+    assert varied.mesh.faces.shape == voyager.mesh.faces.shape
+    assert not np.allclose(shape(varied), shape(voyager), atol=1e-3)  # its booms widened
 
 
 def test_ranks_and_workers_draw_disjoint_batches_that_cover_the_epoch():

@@ -85,6 +85,8 @@ class StreamSettings:
     shape_variants: int = 1        # meshes per object (prlearn.catalog.variants; 1: the catalog's mesh alone)
     shape_stretch: float = 0.15    # a variant's stretch along each principal axis: up to +-this fraction
     shape_warp: float = 0.04       # a variant's smooth displacement, RMS as a fraction of the bounding radius
+    shape_appendage_width: float = 1.0   # a variant's booms and antennas widened by up to this factor (1: as built)
+    shape_appendage_stowed: float = 0.0  # the probability that a variant leaves out each long boom or antenna
     sensors: SensorRanges = field(default_factory=SensorRanges)
 
     def __post_init__(self) -> None:
@@ -95,6 +97,10 @@ class StreamSettings:
             require(getattr(self, name) >= 0, f"stream.{name}: must be >= 0, got {getattr(self, name)}")
         require(0.0 <= self.shape_stretch < 0.5, f"stream.shape_stretch: must be in [0, 0.5), got {self.shape_stretch}")
         require(0.0 <= self.shape_warp <= 0.2, f"stream.shape_warp: must be in [0, 0.2], got {self.shape_warp}")
+        require(1.0 <= self.shape_appendage_width <= 10.0,
+                f"stream.shape_appendage_width: must be in [1, 10], got {self.shape_appendage_width}")
+        require(0.0 <= self.shape_appendage_stowed < 1.0,
+                f"stream.shape_appendage_stowed: must be in [0, 1), got {self.shape_appendage_stowed}")
 
 
 def view_seed(seed: int, bin_index: int, batch: int, object_name: str, j: int, attempt: int = 0) -> int:
@@ -154,7 +160,8 @@ class StreamedViews(IterableDataset):
         self.objects = sorted(catalog, key=lambda o: o.label)
         self.labels = {o.name: i for i, o in enumerate(self.objects)}  # class i = i-th object in label order
         st = self.settings
-        self.shapes = class_variants(self.objects, st.shape_variants, st.shape_stretch, st.shape_warp, self.seed)
+        self.shapes = class_variants(self.objects, st.shape_variants, st.shape_stretch, st.shape_warp, self.seed,
+                                     st.shape_appendage_width, st.shape_appendage_stowed)
         self._renderers = {name: [make_renderer(v, self.dataset.camera, st.spp, variant) for v in shapes]
                            for name, shapes in self.shapes.items()}
 
