@@ -12,5 +12,6 @@ objects: []                      # empty: every object of the catalog file that 
 images_per_object_per_bin: 40    # test images per object and bin (each rendered with every sensor of the run)
 seed: 4004                       # a seed the run's own datasets do not use
 min_extent_px: 16.0
+overwrite: false                 # true: render the other meshes again (after the catalog file was edited)
 task_name: transfer
 progress: true

@@ -33,15 +33,17 @@ RECALL = 0.95
 
 
 def evaluate_transfer(run_dir: Path, spec: DatasetSpec, reference: DatasetSpec, sensors: tuple[str, ...],
-                      batch_size: int = 512, min_extent_px: float = 16.0, progress: bool = True) -> dict:
-    """Score the run on ``spec``'s test images (rendered on first use); ``reference``: the run's own dataset.
+                      batch_size: int = 512, min_extent_px: float = 16.0, progress: bool = True,
+                      overwrite: bool = False) -> dict:
+    """Score the run on ``spec``'s test images (rendered on first use; ``overwrite``: rendered again, as after
+    the catalog file was edited); ``reference``: the run's own dataset.
 
     Returns accuracy overall, by bin (``accuracy_by_bin``), by object and by object x bin,
     and ``flagged_novel`` (share of images above the run's energy threshold), overall and by object.
     """
     recognizer = load_recognizer(Path(run_dir))
     names, predict = recognizer.class_names, torch_predictor(recognizer)
-    data = load_bin(ensure_dataset(spec, progress), None, "test", sensors, in_memory=False, classes=names)
+    data = load_bin(ensure_dataset(spec, progress, overwrite), None, "test", sensors, in_memory=False, classes=names)
     unknown = sorted(set(data.objects[data.labels < 0]))
     require(not unknown, f"{spec.path}: objects {unknown} are not among the run's classes {list(names)}")
     logits = predict_all(predict, data, batch_size, progress, "transfer")

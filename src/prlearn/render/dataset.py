@@ -438,14 +438,15 @@ def merge_manifest(spec: DatasetSpec, num_chunks: int, owner: str = "merge") -> 
     return True
 
 
-def ensure_dataset(spec: DatasetSpec, progress: bool = True) -> Path:
+def ensure_dataset(spec: DatasetSpec, progress: bool = True, overwrite: bool = False) -> Path:
     """The dataset of ``spec``, rendered first if it is missing or unfinished; returns its folder.
 
     An existing dataset is only used when its ``config.yaml`` matches the spec (otherwise
-    the render step's one-line error says what differs); finished chunks are skipped without
-    checking their files (the reader names a missing file and ``render.py`` restores it).
+    the render step's one-line error says what differs; ``overwrite``: render it again instead);
+    finished chunks are skipped without checking their files (the reader names a missing file
+    and ``render.py`` restores it).
     """
-    report = render_dataset(spec, progress=progress, verify=False)
+    report = render_dataset(spec, overwrite=overwrite, progress=progress, verify=False)
     if report.rendered:
         log.info("rendered %d images into %s", report.rendered, spec.path)
     return spec.path

@@ -36,7 +36,7 @@ def _own_accuracy(run_dir: Path) -> dict[tuple[str, str], float]:
 def run_transfer(cfg: dict, out: Path) -> dict:
     """Render the other meshes like the run's dataset (test only), score the run on them; returns the report."""
     check_types(cfg, {"run_dir": str, "objects": list[str], "images_per_object_per_bin": int, "seed": int,
-                      "min_extent_px": float, "progress": bool})
+                      "min_extent_px": float, "progress": bool, "overwrite": bool})
     require(cfg["images_per_object_per_bin"] >= 1, "images_per_object_per_bin: must be >= 1")
     run_cfg = load_run_config(Path(cfg["run_dir"]))
     objects = _objects(cfg, load_recognizer(Path(cfg["run_dir"])).class_names)
@@ -47,7 +47,8 @@ def run_transfer(cfg: dict, out: Path) -> dict:
                         catalog_path=str(catalog.resolve()), objects=objects, seed=cfg["seed"],
                         images_per_object_per_bin=cfg["images_per_object_per_bin"])
     report = evaluate_transfer(Path(cfg["run_dir"]), spec, dataset_spec(run_cfg), tuple(run_cfg["data"]["sensors"]),
-                               min_extent_px=cfg["min_extent_px"], progress=cfg["progress"])
+                               min_extent_px=cfg["min_extent_px"], progress=cfg["progress"],
+                               overwrite=cfg["overwrite"])
     own = _own_accuracy(Path(cfg["run_dir"]))
     for row in report["accuracy_by_object"]:  # beside each figure, the same object's own test images
         row["own_test_accuracy"] = own.get((row["object"], row["sensor"]))
