@@ -20,10 +20,10 @@ struts: the connected parts of its mesh that are thin (second-largest principal 
 times that). Each one's cross-section is scaled about its long axis by a factor drawn
 log-uniformly from [1, ``appendage_width``], and each one longer than ``STOWED_MIN_FRACTION`` of
 the bounding diameter is left out (stowed, as deployables are before deployment, or absent from
-a model) with probability ``appendage_stowed``. Models of one spacecraft differ most there: a
+a model) with probability ``appendage_stowed``. Models of one spacecraft differ there: a
 printable model thickens its booms to a printable width or leaves them out, and at partially
 resolved scale a boom 0.1 m or 0.5 m wide is the difference between invisible and a bright line
-(docs/meshes.md, "Appendages").
+(measured in docs/meshes.md, "Appendages in the family").
 
 A variant must stay its own class's: among the catalog's objects, the nearest to it in D2
 shape distance (``prlearn.catalog.descriptor``) is the object it was made from. A draw that
