@@ -107,7 +107,8 @@ def test_refuses_renders_of_a_mesh_that_has_changed_since(tiny_spec, tmp_path):
     render_dataset(spec, progress=False)
     assert render_dataset(spec, progress=False).rendered == 0  # unchanged mesh: reused
     write(800)
-    with pytest.raises(PrlearnError, match="differs in: catalog meshes of rock\\); use overwrite=true"):
+    again = r"differs in: catalog meshes of rock\); render it again \(overwrite=true in scripts/render.py"
+    with pytest.raises(PrlearnError, match=again):
         render_dataset(spec, progress=False)
 
 

@@ -231,6 +231,7 @@ def test_transfer_scores_the_run_on_a_user_catalog_of_its_objects(smoke_run):
     with pytest.raises(PrlearnError, match=r"objects: \['didymos'\] of .* among the run's classes"):
         run_transfer({**cfg, "objects": ["didymos"]}, out)
     trimesh.creation.box([12000.0, 8000.0, 6000.0]).export(tmp / "box.stl")  # the user edits a mesh ...
-    with pytest.raises(PrlearnError, match=r"differs in: catalog meshes of eros.*use overwrite=true"):
+    refusal = r"differs in: catalog meshes of eros.*overwrite=true in scripts/render.py or scripts/transfer.py"
+    with pytest.raises(PrlearnError, match=refusal):
         run_transfer(cfg, out)  # ... and is told, not given the old renders
     assert run_transfer({**cfg, "overwrite": True}, out)["images"] == report["images"]

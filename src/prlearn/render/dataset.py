@@ -302,11 +302,16 @@ def _lock_of(spec: DatasetSpec, catalog: list[CatalogObject], variant: str) -> d
     return {**spec.lock(), "variant": variant, "catalog": {o.name: o.fingerprint() for o in catalog}, "views": LIT_VIEWS}
 
 
+#: What to do about a dataset folder whose lock does not match: the scripts whose ``overwrite`` renders a dataset
+#: again (train.py's deletes a run's checkpoints instead, so it is not named).
+RENDER_AGAIN = "render it again (overwrite=true in scripts/render.py or scripts/transfer.py, or delete the folder)"
+
+
 def _require_same_lock(spec: DatasetSpec, old: dict, lock: dict) -> None:
     differing = sorted(k for k in (set(old) | set(lock)) - {CHUNK_SIZE} if old.get(k) != lock.get(k))
     require(not differing, f"dataset {spec.path} was rendered with a different config "
             f"(differs in: {', '.join(_describe_difference(k, old, lock) for k in differing)}); "
-            "use overwrite=true or another dataset.name")
+            f"{RENDER_AGAIN} or use another dataset.name")
 
 
 def _read_lock(path: Path) -> dict:
@@ -314,8 +319,8 @@ def _read_lock(path: Path) -> dict:
         old = yaml.safe_load(path.read_bytes().decode("utf-8"))
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
         raise PrlearnError(f"{path}: unreadable dataset lock ({first_line(exc)}); "
-                           "use overwrite=true to render the dataset again") from None
-    require(isinstance(old, dict), f"{path}: not a dataset lock; use overwrite=true to render the dataset again")
+                           f"{RENDER_AGAIN}") from None
+    require(isinstance(old, dict), f"{path}: not a dataset lock; {RENDER_AGAIN}")
     return old
 
 
