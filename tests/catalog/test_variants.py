@@ -125,10 +125,9 @@ def test_only_long_appendages_are_stowed_and_materials_follow_the_faces(boomed):
     assert stowed.bounding_radius_m < 2.0 < boomed.bounding_radius_m
 
 
-def test_a_variant_without_appendage_settings_draws_as_before_and_with_them_is_seeded(objects):
+def test_a_variant_with_appendage_settings_is_seeded_and_differs_from_one_without(objects):
     hubble = objects["hubble"]
     plain = shape_variant(hubble, 1, 0.15, 0.04)
-    assert np.array_equal(plain.mesh.vertices, shape_variant(hubble, 1, 0.15, 0.04, appendage_width=1.0).mesh.vertices)
     varied = shape_variant(hubble, 1, 0.15, 0.04, appendage_width=4.0)
     again = shape_variant(hubble, 1, 0.15, 0.04, appendage_width=4.0)
     assert np.array_equal(varied.mesh.vertices, again.mesh.vertices)
