@@ -13,8 +13,8 @@ with the Generator ``default_rng([view seed, SENSOR_STREAM])``, which also draws
 Shapes: with ``shape_variants`` = K > 1, view (g, o, j) shows shape variant (g * views_per_object
 + j) mod K of object o (``prlearn.catalog.variants``: variant 0 is the catalog's mesh, the
 others stretched and smoothly warped, their booms and antennas optionally widened or left out,
-by seeded draws that stay nearest their own object in shape), so every batch holds each object's variants in turn and the class is a family of
-shapes rather than one mesh.
+by seeded draws that stay nearest their own object in shape), so every batch holds each
+object's variants in turn and the class is a family of shapes rather than one mesh.
 
 A view with no lit surface (a radiance peak of 0: boxy spacecraft at high phase) is
 resampled with the seed of attempt k = 1, 2, ... (``SeedSequence([..., j, k])``) until it
