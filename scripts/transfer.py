@@ -2,8 +2,9 @@
 
 Renders the catalog file's meshes of the run's objects like the run's dataset (test only) and
 writes ``accuracy_by_bin.csv``, ``accuracy_by_object.csv``, ``by_object_and_bin.csv`` and
-``report.json`` (with the share of images flagged novel) into the run folder; beside each object's
-accuracy, the run's accuracy on its own test images of that object (when it has been evaluated).
+``taken_for.csv`` (the classes each object's images are predicted as) and ``report.json`` (with the
+share of images flagged novel) into the run folder; beside each object's accuracy, the run's accuracy
+on its own test images of that object (when it has been evaluated).
 """
 
 from pathlib import Path
@@ -28,6 +29,9 @@ def main(cfg: DictConfig) -> None:
     for row in report["accuracy_by_object"]:
         own = "" if row["own_test_accuracy"] is None else f" (the run's own test images: {row['own_test_accuracy']:.3f})"
         print(f"  {row['object']} {row['sensor']}: {row['accuracy']:.3f}{own}")
+    for name in dict.fromkeys(row["object"] for row in report["taken_for"]):
+        taken = ", ".join(f"{r['taken_for']} {r['share']:.0%}" for r in report["taken_for"] if r["object"] == name)
+        print(f"  {name} taken for: {taken}")
     print(f"results in {out}")
 
 

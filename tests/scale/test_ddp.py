@@ -40,6 +40,7 @@ def _state(run: Path, k: int) -> dict:
     return torch.load(run / f"bin{k}" / "checkpoints" / "best.ckpt", map_location="cpu", weights_only=False)["state_dict"]
 
 
+@pytest.mark.slow  # five bins trained twice by two processes: 1.5 min on 2 cores (the ranks' disjoint views stay fast)
 def test_ddp_trains_resumes_from_its_checkpoint_and_evaluates_printing_each_line_once(tmp_path):
     run = tmp_path / "run"
     args = [*DDP, f"paths.renders={tmp_path}/renders", f"hydra.run.dir={run}"]

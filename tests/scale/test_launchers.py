@@ -34,7 +34,9 @@ def unsharded(tmp_path_factory) -> dict[Path, bytes]:
     return _tree(renders / "sharded")
 
 
-@pytest.mark.parametrize("launcher", sorted(LAUNCHERS))
+#: submitit's local launcher goes the same way as joblib's through the config; the slow run checks it too.
+@pytest.mark.parametrize("launcher", [pytest.param(n, marks=pytest.mark.slow) if n == "submitit_local" else n
+                                      for n in sorted(LAUNCHERS)])
 def test_two_shards_through_a_launcher_give_the_unsharded_bytes(tmp_path, unsharded, launcher):
     if importlib.util.find_spec(LAUNCHERS[launcher]) is None:
         pytest.skip(f"hydra/launcher={launcher} needs the cluster extra: pip install -e '.[cluster]'")

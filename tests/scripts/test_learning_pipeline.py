@@ -221,6 +221,12 @@ def test_transfer_scores_the_run_on_a_user_catalog_of_its_objects(smoke_run):
     assert report["images"] == 2 * 5 * 8 * 2  # didymos is not one of the run's classes: left out
     by_object = {r["object"] for r in report["accuracy_by_object"]}
     assert by_object == {"bennu", "eros"} and (out / "by_object_and_bin.csv").is_file()
+    for name in by_object:  # each object's own class among what it is taken for counts its correct images
+        taken = {r["taken_for"]: r["count"] for r in report["taken_for"] if r["object"] == name}
+        right = sum(r["accuracy"] * r["count"] for r in report["accuracy_by_object"] if r["object"] == name)
+        assert 0 < sum(taken.values()) <= 2 * 5 * 8 and len(taken) <= 3
+        assert taken.get(name, right) == pytest.approx(right)  # listed when among the three most frequent
+    assert (out / "taken_for.csv").is_file()
     crisp = {r["object"]: r["accuracy"] for r in report["accuracy_by_object"] if r["sensor"] == "crisp"}
     own = {r["object"]: r["accuracy"] for r in json.loads((run / "eval" / "report.json").read_text())["accuracy_by_object"]
            if r["sensor"] == "crisp"}

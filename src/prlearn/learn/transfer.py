@@ -4,8 +4,10 @@ The meshes come from a user catalog whose entries replace built-ins by name (for
 real shape models of objects the run learned procedurally), so each image keeps its object's
 label. They are rendered like the run's dataset (camera, sensors, bins, extents) into a
 test-only dataset, and the run's recogniser is scored on them: accuracy per bin and object,
-and the share of images its energy score flags as novel at the threshold that keeps 95 % of
-the run's own validation images (``prlearn.learn.novelty.BinReference``, per routed bin).
+the share of images its energy score flags as novel at the threshold that keeps 95 % of
+the run's own validation images (``prlearn.learn.novelty.BinReference``, per routed bin), and
+which classes each object is taken for (``taken_for``: where the other meshes look like other
+objects of the catalog rather than like their own).
 """
 
 from __future__ import annotations
@@ -30,6 +32,22 @@ from prlearn.render.spec import DatasetSpec
 
 #: Known-image recall at which the energy threshold is set.
 RECALL = 0.95
+#: How many of the classes an object is taken for ``taken_for`` lists, most frequent first.
+TAKEN_FOR = 3
+
+
+def taken_for(objects: np.ndarray, predicted: np.ndarray, class_names: tuple[str, ...],
+              top: int = TAKEN_FOR) -> list[dict]:
+    """Per object: the ``top`` classes its images [N] are predicted as (``predicted``: class indices [N]), most
+    frequent first, with counts and shares of the object's images (its own class among them when it is)."""
+    rows = []
+    for name in dict.fromkeys(objects):
+        counts = np.bincount(predicted[objects == name], minlength=len(class_names))
+        for k in np.argsort(-counts, kind="stable")[:top]:
+            if counts[k]:
+                rows.append({"object": str(name), "taken_for": class_names[k], "count": int(counts[k]),
+                             "share": float(counts[k] / counts.sum())})
+    return rows
 
 
 def evaluate_transfer(run_dir: Path, spec: DatasetSpec, reference: DatasetSpec, sensors: tuple[str, ...],
@@ -39,7 +57,8 @@ def evaluate_transfer(run_dir: Path, spec: DatasetSpec, reference: DatasetSpec, 
     the catalog file was edited); ``reference``: the run's own dataset.
 
     Returns accuracy overall, by bin (``accuracy_by_bin``), by object and by object x bin,
-    and ``flagged_novel`` (share of images above the run's energy threshold), overall and by object.
+    ``flagged_novel`` (share of images above the run's energy threshold), overall and by object, and
+    ``taken_for`` (:func:`taken_for`).
     """
     recognizer = load_recognizer(Path(run_dir))
     names, predict = recognizer.class_names, torch_predictor(recognizer)
@@ -59,4 +78,5 @@ def evaluate_transfer(run_dir: Path, spec: DatasetSpec, reference: DatasetSpec, 
                                "flagged_novel": float(flagged[sel].mean()), "count": int(sel.sum())}
                               for o in objects for k in np.unique(data.bins)
                               if (sel := (data.objects == o) & (data.bins == k)).any()],
+        "taken_for": taken_for(data.objects, logits.argmax(1), names),
     }

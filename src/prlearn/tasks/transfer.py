@@ -53,7 +53,7 @@ def run_transfer(cfg: dict, out: Path) -> dict:
     for row in report["accuracy_by_object"]:  # beside each figure, the same object's own test images
         row["own_test_accuracy"] = own.get((row["object"], row["sensor"]))
     report = {"run_dir": cfg["run_dir"], "catalog": str(catalog), "dataset": str(spec.path), **report}
-    for table in ("accuracy_by_bin", "accuracy_by_object", "by_object_and_bin"):
+    for table in ("accuracy_by_bin", "accuracy_by_object", "by_object_and_bin", "taken_for"):
         write_csv(out / f"{table}.csv", report[table], list(report[table][0]))
     write_json(out / "report.json", report)
     return report
