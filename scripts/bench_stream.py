@@ -10,9 +10,11 @@ Prints one JSON line:
   catalog;
 - ``train_images_per_s``: training steps on crops (``scripts/bench_train.py``'s measurement);
 - ratios: each stream setting's views/s over the writer's (``views_vs_stored``) and its images/s
-  over the training step's (``images_vs_training``; above 1 the stream keeps ahead of training).
+  over the training step's (``images_vs_training``; above 1 the stream keeps ahead of training);
+- ``shape_variants``: views/s at 8 spp with K meshes per object (``stream.shape_variants``, each
+  variant its own render pass), and ``vs_one_mesh``, its ratio to K = 1.
 
-    python scripts/bench_stream.py [--spp 2 4 8 16] [--blocks 3] [--bin 2]
+    python scripts/bench_stream.py [--spp 2 4 8 16] [--variants 1 4 8] [--blocks 3] [--bin 2]
 """
 
 from __future__ import annotations
@@ -61,18 +63,23 @@ def stored_rate(spec: DatasetSpec, bin_index: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--spp", type=int, nargs="+", default=[2, 4, 8, 16])
+    parser.add_argument("--variants", type=int, nargs="+", default=[1, 4, 8])
     parser.add_argument("--blocks", type=int, default=3)
     parser.add_argument("--bin", type=int, default=2)
     args = parser.parse_args()
     spec = DatasetSpec(name="quick")  # the quick experiment's camera (64 x 64), extents and the 14 objects
     stream = [stream_rate(spec, args.bin, StreamSettings(spp=spp), args.blocks) for spp in args.spp]
+    variants = [{"shape_variants": k, **stream_rate(spec, args.bin, StreamSettings(spp=8, shape_variants=k), args.blocks)}
+                for k in args.variants]
+    for row in variants:
+        row["vs_one_mesh"] = round(row["views_per_s"] / variants[0]["views_per_s"], 2)
     stored = stored_rate(spec, args.bin)
     module = default_module()
     training, _ = train_images_per_s(module, synthetic_bin(20_000), 64, 200, on_crops=True)
     for row in stream:
         row["views_vs_stored"] = round(row["views_per_s"] / stored, 2)
         row["images_vs_training"] = round(row["images_per_s"] / training, 2)
-    print(json.dumps({"stream": stream, "stored_views_per_s": round(stored, 1),
+    print(json.dumps({"stream": stream, "shape_variants": variants, "stored_views_per_s": round(stored, 1),
                       "train_images_per_s": round(training, 1), "bin": args.bin,
                       "views_per_object": StreamSettings().views_per_object, "sensor_draws": StreamSettings().sensor_draws,
                       "threads": torch.get_num_threads()}))
