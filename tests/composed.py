@@ -6,7 +6,7 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 # Importing these registers the config-group and task defaults in Hydra's ConfigStore, as the scripts' imports do.
-import prlearn.config  # noqa: F401
+import prlearn.config.learning  # noqa: F401 (and prlearn.config, its parent)
 import prlearn.tasks.coi_bias  # noqa: F401
 import prlearn.tasks.pose  # noqa: F401
 import prlearn.tasks.recognition  # noqa: F401

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from prlearn.config import train_settings
+from prlearn.config.learning import train_settings
 from prlearn.render.dataset import ensure_dataset
 from tests.composed import composed
 

@@ -9,7 +9,7 @@ import shutil
 import pytest
 import yaml
 
-from prlearn.config import schema_defaults, train_settings
+from prlearn.config.learning import schema_defaults, train_settings
 from prlearn.errors import PrlearnError
 from prlearn.learn.checkpoints import load_bin_network, temperature
 from prlearn.learn.evaluation import onnx_predictor, onnx_routing

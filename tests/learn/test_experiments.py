@@ -9,7 +9,7 @@ import pytest
 import torch
 from lightning.pytorch.callbacks import EarlyStopping, ModelCheckpoint
 
-from prlearn.config import eval_settings, train_settings
+from prlearn.config.learning import eval_settings, train_settings
 from prlearn.errors import PrlearnError
 from prlearn.learn.logs import MetricsCSVLogger
 from prlearn.learn.module import RecognizerModule

@@ -4,7 +4,8 @@ import pytest
 import torch
 import torch.nn.functional as F
 
-from prlearn.config import dataset_spec, outlier_spec
+from prlearn.config import dataset_spec
+from prlearn.config.learning import outlier_spec
 from prlearn.errors import PrlearnError
 from prlearn.learn.data import RecognitionDataModule
 from prlearn.learn.module import RecognizerModule, uniform_cross_entropy

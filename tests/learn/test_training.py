@@ -1,6 +1,6 @@
 import pytest
 
-from prlearn.config import bins_to_train, train_settings
+from prlearn.config.learning import bins_to_train, train_settings
 from prlearn.errors import PrlearnError
 from tests.composed import composed
 

@@ -22,7 +22,7 @@ from prlearn.schema import build
 class ModelConfig:
     """Architecture of one bin network; ``asdict`` of it is stored in checkpoints and ONNX metadata.
 
-    These defaults are the ``model=five_conv`` config group's (``prlearn.config`` registers them), so
+    These defaults are the ``model=five_conv`` config group's (``prlearn.config.learning`` registers them), so
     ``FiveConvNet()`` from Python is the network the configs train.
     """
 

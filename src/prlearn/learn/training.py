@@ -1,7 +1,7 @@
 """Train the bin networks of a run with Lightning, resuming where a run stopped.
 
 Works from a :class:`TrainSettings`, built once from the composed config of
-``conf/train.yaml`` by ``prlearn.config.train_settings``. Trainer, callbacks and loggers are
+``conf/train.yaml`` by ``prlearn.config.learning.train_settings``. Trainer, callbacks and loggers are
 Hydra nodes (``_target_`` plus arguments, ``conf/trainer``, ``conf/callbacks``,
 ``conf/logger``) built with ``hydra.utils.instantiate`` for each bin, so multi-GPU training is
 Lightning's own strategies (``trainer=ddp``) and a new callback or logger is a YAML entry.

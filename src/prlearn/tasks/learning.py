@@ -9,7 +9,8 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-from prlearn.config import dataset_spec, eval_settings, schema_defaults, train_settings, with_renders
+from prlearn.config import dataset_spec, with_renders
+from prlearn.config.learning import eval_settings, schema_defaults, train_settings
 from prlearn.errors import require
 from prlearn.learn.checkpoints import load_recognizer
 from prlearn.learn.evaluation import evaluate_run
