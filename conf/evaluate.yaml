@@ -9,6 +9,7 @@ source: checkpoint     # checkpoint: the best checkpoint per bin; onnx: RUN/onnx
 routing: null          # null: the run's (config.yaml); blend | operational (prlearn.learn.recognizer)
 progress: true
 tracks: null           # changes to the run's track evaluation (the tracks group), e.g. 'tracks={novel_seed: 7007}'
+overwrite: false       # true: render the test-only sets (extent, novelty, sensor sweep, tracks) again; never the run's own
 paths:
   renders: null        # null: where the run's datasets were rendered (its config.yaml); a folder: datasets there
 

@@ -4,7 +4,8 @@
 Writes ``RUN/eval/report.json`` (accuracy per bin and sensor, ECE, novelty AUROC, and under
 ``tracks`` the fused tracks), ``accuracy_by_bin.csv``, ``accuracy_by_object.csv``,
 ``accuracy_vs_extent.csv``, ``confusion.csv``, ``tracks_*.csv``, ``track_fusion.json`` and PNG
-figures. Renders the extent-sweep, novelty and track test sets on first use.
+figures. Renders the extent-sweep, novelty, sensor-sweep and track test sets on first use
+(``overwrite=true``: again, as after their settings or the catalog changed).
 """
 
 import hydra
@@ -19,7 +20,8 @@ from prlearn.tasks.learning import run_evaluate
 @user_errors_exit
 def main(cfg: DictConfig) -> None:
     c = plain(cfg)
-    report = run_evaluate(c["run_dir"], c["source"], c["progress"], c["routing"], c["paths"]["renders"], c["tracks"])
+    report = run_evaluate(c["run_dir"], c["source"], c["progress"], c["routing"], c["paths"]["renders"], c["tracks"],
+                          c["overwrite"])
     print("\n".join(summary_lines(report)))
 
 

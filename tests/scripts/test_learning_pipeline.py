@@ -198,6 +198,27 @@ def test_evaluation_takes_other_track_settings_beside_the_runs(smoke_run):
     assert (tmp / "renders" / "smoke_tracks").is_dir()  # the run's own track sets are kept as they were
 
 
+def test_evaluate_overwrite_renders_the_test_only_sets_again_never_the_runs_own(smoke_run):
+    """A track setting changed under the same set name is refused with a hint evaluate.py can follow, and followed."""
+    import shutil
+
+    tmp, run, _ = smoke_run
+    renders = tmp / "renders_overwrite"
+    shutil.copytree(tmp / "renders", renders)  # the other tests keep their sets as they were
+    images = lambda name: {f: f.stat().st_mtime_ns for f in (renders / name).rglob("*.png")}  # noqa: E731
+    own, novel_tracks = images("smoke"), images("smoke_novel_tracks")
+    with pytest.raises(PrlearnError, match=r"^overwrite: must be true or false, got 'yes'"):
+        run_evaluate(run, progress=False, renders=renders, overwrite="yes")
+    with pytest.raises(PrlearnError, match=r"smoke_novel_tracks.*differs in: seed.*scripts/evaluate.py"):
+        run_evaluate(run, progress=False, renders=renders, tracks={"novel_seed": 7007})
+    report = run_evaluate(run, progress=False, renders=renders, tracks={"novel_seed": 7007}, overwrite=True)
+    assert "seed: 7007" in (renders / "smoke_novel_tracks" / "config.yaml").read_text()
+    assert 0.0 <= report["tracks"]["novelty_auroc"] <= 1.0
+    assert images("smoke") == own  # the run's own images untouched
+    redone = images("smoke_novel_tracks")
+    assert redone.keys() == novel_tracks.keys() and all(redone[f] != novel_tracks[f] for f in redone)
+
+
 def test_transfer_scores_the_run_on_a_user_catalog_of_its_objects(smoke_run):
     """The run's own Bennu exported in km, and a plain box in Eros' place: labels kept, images rendered like the run's."""
     import trimesh
@@ -237,7 +258,7 @@ def test_transfer_scores_the_run_on_a_user_catalog_of_its_objects(smoke_run):
     with pytest.raises(PrlearnError, match=r"objects: \['didymos'\] of .* among the run's classes"):
         run_transfer({**cfg, "objects": ["didymos"]}, out)
     trimesh.creation.box([12000.0, 8000.0, 6000.0]).export(tmp / "box.stl")  # the user edits a mesh ...
-    refusal = r"differs in: catalog meshes of eros.*overwrite=true in scripts/render.py or scripts/transfer.py"
+    refusal = r"differs in: catalog meshes of eros.*overwrite=true in scripts/render.py, scripts/transfer.py"
     with pytest.raises(PrlearnError, match=refusal):
         run_transfer(cfg, out)  # ... and is told, not given the old renders
     assert run_transfer({**cfg, "overwrite": True}, out)["images"] == report["images"]

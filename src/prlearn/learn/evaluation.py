@@ -134,16 +134,19 @@ class EvalSettings:
         require(edges.ndim == 1 and len(edges) >= 1 and edges[0] >= 0 and np.all(np.diff(edges) > 0),
                 f"eval.lit_radius_edges_px: need increasing radii >= 0 (pixels), got {list(self.lit_radius_edges_px)}")
 
-    def render(self, progress: bool) -> dict[str, Path]:
-        """The three test sets' folders, rendered on first use."""
-        return {key: ensure_dataset(getattr(self, key), progress) for key in ("test", "extent", "novel")}
+    def render(self, progress: bool, overwrite: bool = False) -> dict[str, Path]:
+        """The three test sets' folders, rendered on first use (``overwrite``: the test-only extent and novelty
+        sets rendered again; never the run's own dataset, which it was trained on)."""
+        own = {"test": ensure_dataset(self.test, progress)}
+        return own | {key: ensure_dataset(getattr(self, key), progress, overwrite) for key in ("extent", "novel")}
 
 
 def sensor_sweep_rows(predict: Predictor, settings: EvalSettings, names: tuple[str, ...], min_extent_px: float,
-                      progress: bool) -> list[dict]:
-    """Accuracy per swept sensor and bin (``prlearn.learn.robustness``) on the sweep's own test renders."""
+                      progress: bool, overwrite: bool = False) -> list[dict]:
+    """Accuracy per swept sensor and bin (``prlearn.learn.robustness``) on the sweep's own test renders
+    (``overwrite``: rendered again)."""
     spec, sweep = settings.sensor_sweep
-    path = ensure_dataset(spec, progress)
+    path = ensure_dataset(spec, progress, overwrite)
     correct, bins, large = {}, {}, {}
     for sensor in sweep.sensors():
         data = load_bin(path, None, "test", (sensor.name,), in_memory=False, classes=names)
@@ -306,17 +309,19 @@ def _figures(out: Path, confusion: np.ndarray, names: tuple[str, ...], tables: d
 
 
 def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "checkpoint", progress: bool = True,
-                 min_extent_px: float = 16.0, routing: str | None = None) -> dict:
+                 min_extent_px: float = 16.0, routing: str | None = None, overwrite: bool = False) -> dict:
     """Evaluate a run (see the module docstring); writes ``RUN/eval/`` and returns the report.
 
     ``routing`` applies to ``source=checkpoint`` (None: the run's); an ONNX model has its own.
+    ``overwrite``: the test-only sets (extent, novelty, sensor sweep, tracks) are rendered again, as
+    after their settings or the catalog changed; the run's own dataset never is.
     """
     run_dir, start = Path(run_dir), time.perf_counter()
     require(source in ("checkpoint", "onnx"), f"source: must be checkpoint or onnx, got {source!r}")
     recognizer = load_recognizer(run_dir, routing)
     predict = (torch_predictor(recognizer) if source == "checkpoint"
                else onnx_predictor(run_dir / "onnx" / "recognizer.onnx"))
-    sets = settings.render(progress)
+    sets = settings.render(progress, overwrite)
     sensors, batch = settings.sensors, settings.batch_size
     names = recognizer.class_names
     data = {key: load_bin(path, None, "test", sensors, in_memory=False, classes=names) for key, path in sets.items()}
@@ -359,7 +364,7 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
         "figures": _figures(out, confusion, names, tables, logits["test"], logits["novel"]),
     }
     if settings.sensor_sweep is not None:
-        rows = sensor_sweep_rows(predict, settings, names, min_extent_px, progress)
+        rows = sensor_sweep_rows(predict, settings, names, min_extent_px, progress, overwrite)
         write_csv(out / "sensor_sweep.csv", rows, list(rows[0]))
         report["sensor_sweep"] = rows
         report["figures"].append(str(plot_sensor_sweep(rows, out / "sensor_sweep.png")))
@@ -368,7 +373,8 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
             return predict_all(predict, images, batch, progress, what)
         def radius_of(images: BinImages, what: str) -> np.ndarray:
             return lit_radius_px(recognizer, images, batch)[:, None]
-        report["tracks"] = evaluate_tracks(logits_of, settings.tracks, names, sensors, out, progress, radius_of)
+        report["tracks"] = evaluate_tracks(logits_of, settings.tracks, names, sensors, out, progress, radius_of,
+                                           overwrite)
         report["figures"] += report["tracks"].pop("figures")
     report["resources"] = {"seconds": round(time.perf_counter() - start, 1), "peak_rss_mib": peak_rss_mib()}
     write_json(out / "report.json", report)

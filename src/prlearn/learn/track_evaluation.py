@@ -240,13 +240,13 @@ def fit_fusion(val: TrackLogits) -> tuple[TrackFusion, dict]:
 
 
 def evaluate_tracks(logits_of: FrameLogits, settings: TrackEval, classes: tuple[str, ...], sensors: tuple[str, ...],
-                    out: Path, progress: bool, radius_of: FrameLogits | None = None) -> dict:
+                    out: Path, progress: bool, radius_of: FrameLogits | None = None, overwrite: bool = False) -> dict:
     """Render (or reuse) the track sets, fuse, and write ``out/tracks_*.csv``, figures and
     ``out/track_fusion.json`` (the fitted fusion and per-bin novelty thresholds, for use in flight);
     returns the ``tracks`` entry of the report. ``radius_of``: each image's lit radius (px) as a column [N, 1],
-    for ``accuracy_by_lit_radius`` (absent without it)."""
+    for ``accuracy_by_lit_radius`` (absent without it); ``overwrite``: the track sets rendered again."""
     config = settings.config
-    paths = {key: ensure_dataset(getattr(settings, key), progress) for key in ("known", "novel")}
+    paths = {key: ensure_dataset(getattr(settings, key), progress, overwrite) for key in ("known", "novel")}
     val = track_logits(logits_of, paths["known"], "val", sensors, classes)
     known = track_logits(logits_of, paths["known"], "test", sensors, classes)
     novel = track_logits(logits_of, paths["novel"], "test", sensors, classes)

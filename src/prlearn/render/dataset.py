@@ -304,7 +304,8 @@ def _lock_of(spec: DatasetSpec, catalog: list[CatalogObject], variant: str) -> d
 
 #: What to do about a dataset folder whose lock does not match: the scripts whose ``overwrite`` renders a dataset
 #: again (train.py's deletes a run's checkpoints instead, so it is not named).
-RENDER_AGAIN = "render it again (overwrite=true in scripts/render.py or scripts/transfer.py, or delete the folder)"
+RENDER_AGAIN = ("render it again (overwrite=true in scripts/render.py, scripts/transfer.py or, for a run's test-only sets, "
+                "scripts/evaluate.py; or delete the folder)")
 
 
 def _require_same_lock(spec: DatasetSpec, old: dict, lock: dict) -> None:

@@ -53,14 +53,16 @@ def run_train(cfg: dict, run_dir: str | Path) -> Path:
 
 
 def run_evaluate(run_dir: str | Path, source: str = "checkpoint", progress: bool = True, routing: str | None = None,
-                 renders: str | Path | None = None, tracks: dict | None = None) -> dict:
+                 renders: str | Path | None = None, tracks: dict | None = None, overwrite: bool = False) -> dict:
     """Evaluate a trained run into ``RUN/eval/`` (``renders``: where its datasets are; None: the run's;
-    ``tracks``: keys of the ``tracks`` group that replace the run's, e.g. another ``novel_seed``)."""
+    ``tracks``: keys of the ``tracks`` group that replace the run's, e.g. another ``novel_seed``;
+    ``overwrite``: its test-only sets rendered again, ``prlearn.learn.evaluation.evaluate_run``)."""
+    require(isinstance(overwrite, bool), f"overwrite: must be true or false, got {overwrite!r}")
     cfg = load_run_config(Path(run_dir))
     if tracks:
         cfg = {**cfg, "tracks": {**(cfg.get("tracks") or {}), **tracks}}
     settings = eval_settings(cfg, renders)
-    return evaluate_run(run_dir, settings, source=source, progress=progress, routing=routing)
+    return evaluate_run(run_dir, settings, source=source, progress=progress, routing=routing, overwrite=overwrite)
 
 
 def run_export(run_dir: str | Path, routing: str | None = None, renders: str | Path | None = None) -> dict:
