@@ -87,6 +87,20 @@ def test_interrupted_job_resumes_without_duplicates(tiny_spec, monkeypatch, tmp_
     assert all(_files(spec.path)[k] == v for k, v in _files(fresh.path).items() if k.suffix in (".png", ".csv"))
 
 
+def test_a_finished_dataset_is_not_merged_again(tiny_spec):
+    """Asking again for a complete dataset renders nothing and leaves its manifest as it was; a lost manifest
+    is merged again from the parts."""
+    spec = tiny_spec()
+    render_dataset(spec, progress=False)
+    manifest = spec.path / "manifest.csv"
+    before = (manifest.stat().st_mtime_ns, manifest.read_bytes())
+    report = render_dataset(spec, progress=False)
+    assert report.complete and report.rendered == 0 and report.skipped == 16
+    assert (manifest.stat().st_mtime_ns, manifest.read_bytes()) == before
+    manifest.unlink()
+    assert render_dataset(spec, progress=False).complete and manifest.read_bytes() == before[1]
+
+
 def test_refuses_to_mix_configs_unless_overwrite(tiny_spec):
     render_dataset(tiny_spec(), progress=False)
     with pytest.raises(PrlearnError, match="different config .*differs in: spp"):

@@ -390,8 +390,10 @@ def render_dataset(spec: DatasetSpec, shard: int = 0, num_shards: int = 1, overw
     if redrawn:
         unit = "tracks with a frame" if spec.tracks else "views"
         log.info("%s: %d redraws of %s that saw no lit surface, among %d views", spec.name, redrawn, unit, rendered)
-    return RenderReport(spec.path, rendered, total - rendered, merge_manifest(spec, len(chunks), owner), variant,
-                        redrawn)
+    # A manifest is merged once every part exists, and parts are only written while one is missing: with
+    # nothing rendered here and a manifest present, it already lists every part.
+    merged = not todo and (spec.path / "manifest.csv").is_file() or merge_manifest(spec, len(chunks), owner)
+    return RenderReport(spec.path, rendered, total - rendered, merged, variant, redrawn)
 
 
 def _render_chunks(spec: DatasetSpec, todo: list, variant: str, done: Callable[[int], object], owner: str) -> int:
