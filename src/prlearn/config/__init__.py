@@ -1,6 +1,6 @@
-"""The composition root's half of configuration: config-group defaults from the dataclasses, and the
-composed Hydra config (a plain dict) turned into the library's typed objects. This module holds what
-every rendering task needs (camera, sensors, bins, datasets); :mod:`prlearn.config.learning` the
+"""The composition root's configuration: config-group defaults from the dataclasses, and the composed
+Hydra config (a plain dict) turned into the library's typed objects. This module holds what every
+rendering task needs (camera, sensors, bins, datasets); :mod:`prlearn.config.learning` holds the
 groups and settings of training and evaluation, so a task that only renders or measures never
 imports the learning layer (PyTorch Lightning and its metrics: seconds of start-up).
 
