@@ -10,6 +10,7 @@ from prlearn.learn.track_evaluation import (
     accuracy_by_lit_radius,
     accuracy_by_motion,
     frames_to_decision,
+    load_track_frames,
     novelty,
     track_logits,
 )
@@ -32,7 +33,7 @@ def test_frames_come_back_as_tracks_in_frame_order(tiny_spec):
         return np.concatenate([predict(data.unit_images(np.arange(i, min(i + 5, len(data)))),
                                        data.phase_deg[i:i + 5].astype(np.float32)) for i in range(0, len(data), 5)])
 
-    tracks = track_logits(logits_of, spec.path, "test", ("crisp", "blurry"), classes)
+    tracks = track_logits(logits_of, load_track_frames(spec.path, "test", ("crisp", "blurry"), classes))
     assert tracks.logits.shape == (2 * 2 * 1 * 2, 4, 3)  # sensors x objects x bins x test tracks, frames, classes
     assert sorted(set(tracks.sensors)) == ["blurry", "crisp"]
     for k in range(len(tracks)):

@@ -112,21 +112,38 @@ TRACK_FIELDS = tuple(f.name for f in fields(TrackLogits))
 FrameLogits = Callable[[BinImages, str], np.ndarray]
 
 
-def track_logits(logits_of: FrameLogits, path: Path, split: str, sensors: tuple[str, ...],
-                 classes: tuple[str, ...]) -> TrackLogits:
-    """Every frame of a track dataset's ``split`` through ``logits_of``, regrouped as tracks in frame order."""
+@dataclass(frozen=True)
+class TrackFrames:
+    """Every frame of a track dataset's split, read once (``images``, sensor-major as :func:`load_bin` gives them)
+    with the manifest's track columns item for item, so several per-frame functions run on one read."""
+
+    images: BinImages
+    track: np.ndarray
+    frame: np.ndarray
+    spin_rate_deg_s: np.ndarray
+    what: str  # names the set for a progress bar
+
+
+def load_track_frames(path: Path, split: str, sensors: tuple[str, ...], classes: tuple[str, ...]) -> TrackFrames:
+    """The frames of a track dataset's ``split`` (held in RAM when they fit, ``load_bin``'s ``auto``)."""
     store = StoredDataset.open(path)
     require("track" in store.manifest, f"{path}: not a track dataset (no 'track' column)")
     rows = store.manifest.where(split)
-    data = load_bin(store, None, split, sensors, in_memory=False, classes=classes)
-    flat = logits_of(data, f"tracks {path.name} {split}")
+    images = load_bin(store, None, split, sensors, in_memory="auto", classes=classes)
     track, frame, spin = (np.tile(rows[c], len(sensors)) for c in ("track", "frame", "spin_rate_deg_s"))
-    order = np.lexsort((frame, track, data.bins, data.objects, data.sensors))  # tracks contiguous, frames in order
-    frames = int(frame.max()) + 1
-    require(len(order) % frames == 0, f"{path}: tracks of unequal length")
-    heads = order[::frames]
-    return TrackLogits(flat[order].reshape(len(heads), frames, -1), data.labels[heads], data.bins[heads],
-                       data.objects[heads], data.sensors[heads], data.extent_px[heads], spin[heads])
+    return TrackFrames(images, track, frame, spin, f"tracks {path.name} {split}")
+
+
+def track_logits(logits_of: FrameLogits, frames: TrackFrames) -> TrackLogits:
+    """Every frame through ``logits_of``, regrouped as tracks in frame order."""
+    data = frames.images
+    flat = logits_of(data, frames.what)
+    order = np.lexsort((frames.frame, frames.track, data.bins, data.objects, data.sensors))  # tracks contiguous
+    length = int(frames.frame.max()) + 1
+    require(len(order) % length == 0, f"{frames.what}: tracks of unequal length")
+    heads = order[::length]
+    return TrackLogits(flat[order].reshape(len(heads), length, -1), data.labels[heads], data.bins[heads],
+                       data.objects[heads], data.sensors[heads], data.extent_px[heads], frames.spin_rate_deg_s[heads])
 
 
 def save_track_logits(path: Path, sets: dict[str, TrackLogits]) -> None:
@@ -247,9 +264,10 @@ def evaluate_tracks(logits_of: FrameLogits, settings: TrackEval, classes: tuple[
     for ``accuracy_by_lit_radius`` (absent without it); ``overwrite``: the track sets rendered again."""
     config = settings.config
     paths = {key: ensure_dataset(getattr(settings, key), progress, overwrite) for key in ("known", "novel")}
-    val = track_logits(logits_of, paths["known"], "val", sensors, classes)
-    known = track_logits(logits_of, paths["known"], "test", sensors, classes)
-    novel = track_logits(logits_of, paths["novel"], "test", sensors, classes)
+    val = track_logits(logits_of, load_track_frames(paths["known"], "val", sensors, classes))
+    test_frames = load_track_frames(paths["known"], "test", sensors, classes)
+    known = track_logits(logits_of, test_frames)
+    novel = track_logits(logits_of, load_track_frames(paths["novel"], "test", sensors, classes))
     fusion, fits = fit_fusion(val)
     plain = TrackFusion(0.0, "independent")
     n = config.frames_reported
@@ -270,7 +288,7 @@ def evaluate_tracks(logits_of: FrameLogits, settings: TrackEval, classes: tuple[
         "novelty": novelty_result,
     }
     if radius_of is not None:
-        radius = track_logits(radius_of, paths["known"], "test", sensors, classes).logits[..., 0]
+        radius = track_logits(radius_of, test_frames).logits[..., 0]
         report["accuracy_by_lit_radius"] = accuracy_by_lit_radius(fusion, known, radius, n)
     _write_outputs(out, report, fusion, val, known, novel)
     return report
