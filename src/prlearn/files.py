@@ -1,5 +1,9 @@
 """Atomic file writing and 16-bit PNG input/output.
 
+PNG files are encoded and decoded by OpenCV (libpng): about 1.4 x Pillow's rate on these small 16-bit
+images, both ways, and it releases the GIL, so the threads that read a dataset decode on every core
+(``scripts/bench_io.py``).
+
 Every file prlearn writes goes to a temporary name in the destination folder first and is
 then renamed over the target (``os.replace`` is atomic on POSIX), so an interrupted job
 never leaves a truncated file under a final name.
@@ -16,8 +20,8 @@ import re
 import tempfile
 from pathlib import Path
 
+import cv2
 import numpy as np
-from PIL import Image
 
 from prlearn.errors import PrlearnError, first_line
 
@@ -102,17 +106,21 @@ def remove_stale_temporaries(root: Path, owner: str) -> int:
     return len(stale)
 
 
+#: Every PNG file starts with these eight bytes (PNG specification, section 5.2).
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
 def png_bytes(image: np.ndarray) -> bytes:
-    """PNG encoding of a 2-D uint8 or uint16 greyscale image."""
-    if image.dtype == np.uint16:
-        pil = Image.fromarray(image)  # mode I;16
-    elif image.dtype == np.uint8:
-        pil = Image.fromarray(image)  # mode L
-    else:
+    """PNG encoding (zlib level 1) of a 2-D uint8 or uint16 greyscale image, or of an [H, W, 3] uint8 RGB one."""
+    if image.dtype not in (np.uint8, np.uint16):
         raise TypeError(f"PNG images must be uint8 or uint16, got {image.dtype}")
-    buf = io.BytesIO()
-    pil.save(buf, format="PNG", compress_level=1)
-    return buf.getvalue()
+    rgb = image.ndim == 3 and image.shape[2] == 3 and image.dtype == np.uint8
+    if image.ndim != 2 and not rgb:
+        raise TypeError(f"PNG images must be [H, W] greyscale or [H, W, 3] uint8 RGB, got shape {image.shape}")
+    ok, encoded = cv2.imencode(".png", image[..., ::-1] if rgb else image, [cv2.IMWRITE_PNG_COMPRESSION, 1])
+    if not ok:
+        raise PrlearnError(f"could not encode a {image.shape} {image.dtype} image as PNG")
+    return encoded.tobytes()
 
 
 def write_png(path: Path, image: np.ndarray, owner: str = "") -> None:
@@ -121,13 +129,19 @@ def write_png(path: Path, image: np.ndarray, owner: str = "") -> None:
 
 
 def read_png(path: Path) -> np.ndarray:
-    """Read a greyscale PNG as uint8 or uint16 (16-bit PNGs keep their 16 bits)."""
+    """Read a PNG as stored: greyscale as uint8 or uint16 (16-bit PNGs keep their 16 bits), colour as RGB(A)."""
     try:
-        with Image.open(path) as img:
-            array = np.asarray(img)
-    except (OSError, ValueError) as exc:
-        raise PrlearnError(f"cannot read image {path}: {exc}") from None
-    return array.astype(np.uint16) if array.dtype.kind in "iu" and array.dtype.itemsize > 1 else array
+        data = Path(path).read_bytes()
+    except OSError as exc:
+        raise PrlearnError(f"cannot read image {path}: {exc.strerror or exc}") from None
+    if not data.startswith(PNG_SIGNATURE):
+        raise PrlearnError(f"cannot read image {path}: not a PNG file")
+    array = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_UNCHANGED)
+    if array is None:
+        raise PrlearnError(f"cannot read image {path}: truncated or corrupt PNG data")
+    if array.ndim == 3:  # OpenCV orders colour channels BGR(A)
+        array = cv2.cvtColor(array, cv2.COLOR_BGRA2RGBA if array.shape[2] == 4 else cv2.COLOR_BGR2RGB)
+    return array
 
 
 def read_json(path: Path) -> dict:

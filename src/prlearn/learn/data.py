@@ -26,6 +26,9 @@ from prlearn.render.store import Manifest, StoredDataset, to_unit
 
 #: Fraction of the currently available RAM that ``in_memory: auto`` may fill.
 RAM_FRACTION = 0.5
+#: Images a reading thread decodes per task: one task per image spends more time in the pool than decoding
+#: (a 64 x 64 16-bit PNG takes about 0.12 ms), so a dataset is read in chunks (``scripts/bench_io.py``).
+READ_CHUNK = 256
 
 
 def available_ram_bytes() -> int:
@@ -138,9 +141,9 @@ def load_bin(dataset: StoredDataset | Path, bin_index: int | None, split: str, s
         bins=tile(chosen["bin"]),
     )
     if _fits_in_memory(meta, in_memory):
-        meta.images = _read_all(paths)
+        meta.images = read_images(paths)
     else:
-        _read_all(paths, keep=False)  # a corrupt file fails here, by name, not halfway through an epoch
+        read_images(paths, keep=False)  # a corrupt file fails here, by name, not halfway through an epoch
     return meta
 
 
@@ -160,11 +163,12 @@ def _checked_shape(path: Path) -> tuple[int, ...] | str:
     return image if isinstance(image, str) else image.shape
 
 
-def _read_all(paths: list[Path], keep: bool = True) -> np.ndarray | None:
+def read_images(paths: list[Path], keep: bool = True) -> np.ndarray | None:
     """Every image as one uint16 array (or only checked, ``keep=False``); unreadable files are reported by name."""
     read = _read_image if keep else _checked_shape
-    with ThreadPoolExecutor(max_workers=4) as pool:
-        images = list(pool.map(read, paths))
+    chunks = [paths[i:i + READ_CHUNK] for i in range(0, len(paths), READ_CHUNK)]
+    with ThreadPoolExecutor(max_workers=4) as pool:  # decoding releases the GIL
+        images = [image for chunk in pool.map(lambda part: [read(p) for p in part], chunks) for image in chunk]
     bad = [img for img in images if isinstance(img, str)]
     if bad:
         raise PrlearnError(f"{len(bad)} unreadable image(s), first: {bad[0]}; re-render them "
