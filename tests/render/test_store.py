@@ -74,3 +74,12 @@ def test_manifest_missing_columns(dataset):
         StoredDataset.open(dataset)
 
 
+
+
+def test_a_row_with_missing_fields_is_named_by_line(dataset):
+    path = dataset / "manifest.csv"
+    lines = path.read_text().splitlines()
+    lines[3] = ",".join(lines[3].split(",")[:-2])
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(PrlearnError, match=r"manifest.csv: line 4 has \d+ fields where the header has \d+"):
+        StoredDataset.open(dataset)

@@ -3,7 +3,7 @@
 Every consumer (training data, the COI study, the contact sheet, the ONNX parity check)
 opens a dataset here, so the on-disk format is parsed in one place: the manifest's strings
 become typed columns once, and :func:`to_unit` owns the image convention. Needs numpy and
-Pillow only (no Mitsuba): ``import prlearn.render.store`` does not load the renderer.
+OpenCV only (no Mitsuba): ``import prlearn.render.store`` does not load the renderer.
 
 Image convention: sensor and clean images are 16-bit PNGs; a network or a measurement sees
 them as ``value / 65535`` (float32 in [0, 1]).
@@ -11,6 +11,7 @@ them as ``value / 65535`` (float32 in [0, 1]).
 
 from __future__ import annotations
 
+import csv
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,7 +19,7 @@ import numpy as np
 import yaml
 
 from prlearn.errors import PrlearnError, require
-from prlearn.files import read_csv, read_png
+from prlearn.files import read_png
 from prlearn.geometry.camera import PinholeCamera
 
 #: The 16-bit full scale: a stored value v is the unit intensity v / UNIT_SCALE.
@@ -72,13 +73,29 @@ class Manifest:
         return tuple(str(self["object"][i]) for i in first[np.argsort(labels)])
 
 
-def _typed(name: str, values: list[str], where: Path) -> np.ndarray:
+def _typed(name: str, values: tuple[str, ...], where: Path) -> np.ndarray:
     if name in TEXT_COLUMNS:
         return np.array(values, dtype=str)
     try:
         return np.array(values, dtype=INTEGER_COLUMNS.get(name, np.float64))
     except (ValueError, OverflowError):
         raise PrlearnError(f"{where}: column {name!r} holds a value that is not a number") from None
+
+
+def _read_manifest(manifest: Path) -> dict[str, np.ndarray]:
+    """The typed columns of ``manifest``; a one-line error for a file prlearn did not write, or a damaged one."""
+    with open(manifest, newline="") as f:
+        reader = csv.reader(f)
+        header = next(reader, None)
+        rows = list(reader)
+    require(header and rows, f"{manifest}: no rows")
+    missing = [c for c in REQUIRED_COLUMNS if c not in header]
+    require(not missing, f"{manifest}: missing column(s) {missing}; it was not written by prlearn.render")
+    ragged = next((i for i, row in enumerate(rows) if len(row) != len(header)), None)
+    if ragged is not None:
+        raise PrlearnError(f"{manifest}: line {ragged + 2} has {len(rows[ragged])} fields where the header has "
+                           f"{len(header)}; the file is damaged, render the dataset again")
+    return {name: _typed(name, values, manifest) for name, values in zip(header, zip(*rows))}
 
 
 @dataclass(frozen=True)
@@ -98,12 +115,7 @@ class StoredDataset:
         require(config.is_file() and manifest.is_file(),
                 f"{path} is not a complete prlearn dataset (no config.yaml or manifest.csv); "
                 "render it with scripts/render.py, or finish its shards")
-        rows = read_csv(manifest)
-        require(rows, f"{manifest}: no rows")
-        missing = [c for c in REQUIRED_COLUMNS if c not in rows[0]]
-        require(not missing, f"{manifest}: missing column(s) {missing}; it was not written by prlearn.render")
-        columns = {name: _typed(name, [r[name] for r in rows], manifest) for name in rows[0]}
-        return cls(path, Manifest(columns), yaml.safe_load(config.read_text()) or {})
+        return cls(path, Manifest(_read_manifest(manifest)), yaml.safe_load(config.read_text()) or {})
 
     @property
     def sensors(self) -> tuple[str, ...]:
