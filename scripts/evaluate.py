@@ -13,7 +13,7 @@ from omegaconf import DictConfig
 
 from prlearn.cli import plain, user_errors_exit
 from prlearn.learn.reporting import summary_lines
-from prlearn.tasks.learning import run_evaluate
+from prlearn.tasks.evaluation import run_evaluate
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="evaluate")

@@ -9,7 +9,7 @@ import hydra
 from omegaconf import DictConfig
 
 from prlearn.cli import plain, user_errors_exit
-from prlearn.tasks.learning import run_export
+from prlearn.tasks.evaluation import run_export
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="evaluate")

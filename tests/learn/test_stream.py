@@ -147,7 +147,8 @@ def test_resuming_with_other_stream_settings_is_refused(stream_spec, dataset):
 
 def test_a_network_trained_on_the_stream_alone_learns(tmp_path):
     from prlearn.render.store import StoredDataset
-    from prlearn.tasks.learning import run_evaluate, run_train
+    from prlearn.tasks.evaluation import run_evaluate
+    from prlearn.tasks.learning import run_train
     from tests.composed import composed
 
     cfg = composed("train", "experiment=smoke", "data.source=stream", f"paths.renders={tmp_path}/renders",

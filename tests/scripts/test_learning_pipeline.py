@@ -13,7 +13,8 @@ import onnxruntime as ort
 import pytest
 
 from prlearn.errors import PrlearnError
-from prlearn.tasks.learning import run_evaluate, run_train
+from prlearn.tasks.evaluation import run_evaluate
+from prlearn.tasks.learning import run_train
 from tests.composed import composed
 
 ROOT = Path(__file__).resolve().parents[2]

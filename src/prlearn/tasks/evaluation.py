@@ -1,0 +1,42 @@
+"""Evaluate and export a trained run (``scripts/evaluate.py``, ``export_onnx.py``; ``pipeline.py`` after training).
+
+Both read and write only the run folder (``prlearn.learn.run``). The run folder and the arguments are checked
+before the learning layer is imported: torch, Lightning and torchmetrics take seconds to load, and a mistyped
+``run_dir`` should fail at once.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from prlearn.errors import require
+from prlearn.learn.run import load_run_config
+
+
+def run_evaluate(run_dir: str | Path, source: str = "checkpoint", progress: bool = True, routing: str | None = None,
+                 renders: str | Path | None = None, tracks: dict | None = None, overwrite: bool = False) -> dict:
+    """Evaluate a trained run into ``RUN/eval/`` (``renders``: where its datasets are; None: the run's;
+    ``tracks``: keys of the ``tracks`` group that replace the run's, e.g. another ``novel_seed``;
+    ``overwrite``: its test-only sets rendered again, ``prlearn.learn.evaluation.evaluate_run``)."""
+    require(isinstance(overwrite, bool), f"overwrite: must be true or false, got {overwrite!r}")
+    cfg = load_run_config(Path(run_dir))
+    from prlearn.config.learning import eval_settings  # the learning layer, once the run is known to exist
+    from prlearn.learn.evaluation import evaluate_run
+
+    if tracks:
+        cfg = {**cfg, "tracks": {**(cfg.get("tracks") or {}), **tracks}}
+    settings = eval_settings(cfg, renders)
+    return evaluate_run(run_dir, settings, source=source, progress=progress, routing=routing, overwrite=overwrite)
+
+
+def run_export(run_dir: str | Path, routing: str | None = None, renders: str | Path | None = None) -> dict:
+    """Export a trained run to ``RUN/onnx/`` (``prlearn.learn.export``), checked on its own test images."""
+    run_dir = Path(run_dir)
+    cfg = load_run_config(run_dir)
+    from prlearn.config import dataset_spec, with_renders  # the learning layer, once the run is known to exist
+    from prlearn.learn.checkpoints import load_recognizer
+    from prlearn.learn.export import export_recognizer, parity_images
+
+    cfg = with_renders(cfg, renders)
+    images, phase_deg = parity_images(dataset_spec(cfg).path, cfg["data"]["sensors"][0])
+    return export_recognizer(load_recognizer(run_dir, routing), run_dir / "onnx", images, phase_deg)
