@@ -149,7 +149,7 @@ def sensor_sweep_rows(predict: Predictor, settings: EvalSettings, names: tuple[s
     path = ensure_dataset(spec, progress, overwrite)
     correct, bins, large = {}, {}, {}
     for sensor in sweep.sensors():
-        data = load_bin(path, None, "test", (sensor.name,), in_memory="auto", classes=names)
+        data = load_bin(path, None, "test", (sensor.name,), classes=names)
         logits = predict_all(predict, data, settings.batch_size, progress, f"sweep {sensor.name}")
         correct[sensor.name], bins[sensor.name] = logits.argmax(1) == data.labels, data.bins
         large[sensor.name] = data.extent_px >= min_extent_px
@@ -253,7 +253,7 @@ def logit_score_references(recognizer: PhaseBinnedRecognizer, predict: Predictor
                            sensors: tuple[str, ...], batch_size: int, progress: bool) -> dict[str, BinReference]:
     """Per softmax score (max-softmax, energy), its :class:`BinReference` from the dataset's known validation
     images whose phase lies in an operational range, each in the bin it is routed to."""
-    val = load_bin(dataset, None, "val", sensors, in_memory="auto", classes=recognizer.class_names)
+    val = load_bin(dataset, None, "val", sensors, classes=recognizer.class_names)
     val = val.subset(np.flatnonzero(bin_for_phase(val.phase_deg, recognizer.bins) >= 0))
     logits = predict_all(predict, val, batch_size, progress, "eval val")
     routed = recognizer.route(val.phase_deg)
@@ -324,7 +324,7 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
     sets = settings.render(progress, overwrite)
     sensors, batch = settings.sensors, settings.batch_size
     names = recognizer.class_names
-    data = {key: load_bin(path, None, "test", sensors, in_memory="auto", classes=names) for key, path in sets.items()}
+    data = {key: load_bin(path, None, "test", sensors, classes=names) for key, path in sets.items()}
     for key in ("test", "extent"):
         unknown = sorted(set(data[key].objects[data[key].labels < 0]))
         require(not unknown, f"{sets[key]}: objects {unknown} are not among the run's classes {list(names)}")

@@ -129,7 +129,7 @@ def load_track_frames(path: Path, split: str, sensors: tuple[str, ...], classes:
     store = StoredDataset.open(path)
     require("track" in store.manifest, f"{path}: not a track dataset (no 'track' column)")
     rows = store.manifest.where(split)
-    images = load_bin(store, None, split, sensors, in_memory="auto", classes=classes)
+    images = load_bin(store, None, split, sensors, classes=classes)
     track, frame, spin = (np.tile(rows[c], len(sensors)) for c in ("track", "frame", "spin_rate_deg_s"))
     return TrackFrames(images, track, frame, spin, f"tracks {path.name} {split}")
 

@@ -62,7 +62,7 @@ def evaluate_transfer(run_dir: Path, spec: DatasetSpec, reference: DatasetSpec, 
     """
     recognizer = load_recognizer(Path(run_dir))
     names, predict = recognizer.class_names, torch_predictor(recognizer)
-    data = load_bin(ensure_dataset(spec, progress, overwrite), None, "test", sensors, in_memory="auto", classes=names)
+    data = load_bin(ensure_dataset(spec, progress, overwrite), None, "test", sensors, classes=names)
     unknown = sorted(set(data.objects[data.labels < 0]))
     require(not unknown, f"{spec.path}: objects {unknown} are not among the run's classes {list(names)}")
     logits = predict_all(predict, data, batch_size, progress, "transfer")
