@@ -74,8 +74,6 @@ def test_manifest_missing_columns(dataset):
         StoredDataset.open(dataset)
 
 
-
-
 def test_a_row_with_missing_fields_is_named_by_line(dataset):
     path = dataset / "manifest.csv"
     lines = path.read_text().splitlines()
