@@ -34,7 +34,7 @@ data:
   source: stored             # stored: the dataset's train split; stream: views rendered while training (the stream
                              # group; no training PNG is written, the dataset gives validation and test images)
   sensors: [crisp, blurry]   # both sensor settings train one network per bin (validate it, with source=stream)
-  batch_size: 64             # 128 gave 1.2 points less on bin 0 in the same epochs (docs/recognition.md)
+  batch_size: 64             # the recipe's (docs/recognition.md, Recipes); experiment=quick trains at 256
   in_memory: auto            # auto: hold a bin's uint16 images in RAM when they fit in half the free RAM, else read
                              # lazily; either way a recipe without augmentation trains on float32 crops in RAM (1 KiB each)
   num_workers: 0             # > 0 when images are read lazily from disk (the default recipe trains on crops in RAM)

@@ -11,3 +11,6 @@ dataset:
   splits: {train: 0.0, val: 0.5, test: 0.5}
 data:
   source: stream
+optim:
+  optimizer:
+    lr: 3.0e-3                     # the recipe's own: a streamed batch is 14 objects x 2 views x 2 sensors + 4 outliers
