@@ -12,7 +12,7 @@ from lightning.pytorch.callbacks import EarlyStopping, ModelCheckpoint
 from prlearn.config.learning import eval_settings, train_settings
 from prlearn.errors import PrlearnError
 from prlearn.learn.logs import MetricsCSVLogger
-from prlearn.learn.module import RecognizerModule
+from prlearn.learn.module import Recipe, RecognizerModule
 from prlearn.learn.training import build_trainer
 from tests.composed import CONF, PRIMARY, composed
 
@@ -52,6 +52,18 @@ def test_experiment_builds_dataset_network_recipe_trainer_and_evaluation(experim
         assert checkpoint.dirpath == str(tmp_path / f"bin{k}" / "checkpoints") and checkpoint.filename == "best"
     evaluation = eval_settings(cfg)
     assert evaluation.test == settings.dataset and evaluation.novel.catalog_path == "novel"
+
+
+def test_the_main_jobs_large_batch_and_scaled_rate_stay_out_of_the_streamed_experiments():
+    """experiment=quick trains 256 stored crops a step at sqrt(4) x the recipe's rate; the streamed experiments
+    inherit from it but step on 60-image batches, measured at the recipe's own rate (docs/recognition.md)."""
+    recipe_lr = Recipe().optimizer["lr"]
+    quick = train_settings(composed("train", "experiment=quick"))
+    assert quick.data.batch_size == 256 and quick.recipe.optimizer["lr"] == pytest.approx(2 * recipe_lr)
+    streamed = {e: train_settings(composed("train", f"experiment={e}")) for e in EXPERIMENTS}
+    streamed = {e: s for e, s in streamed.items() if s.data.source == "stream"}
+    assert {"quick_stream", "quick_pool", "paper"} <= set(streamed)
+    assert all(s.recipe.optimizer["lr"] == recipe_lr for s in streamed.values())
 
 
 @pytest.mark.parametrize("trainer, expected", [
