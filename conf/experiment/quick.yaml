@@ -10,7 +10,7 @@ trainer:
   max_epochs: 12                   # bin 0, from scratch (docs/recognition.md: views, then steps, limit accuracy)
 warm_epochs: 8                     # bins 1-4 start from the bin before and need fewer
 data:
-  batch_size: 256                  # 1.27 x the training images/s of 64 on 2 cores (docs/recognition.md, "Training speed")
+  batch_size: 256                  # 1.27 x the training images/s of 64 on 2 cores (docs/recognition.md, Recipes)
 optim:
   optimizer:
     lr: 6.0e-3                     # the recipe's 3e-3 at 64 images a batch, scaled by sqrt(256 / 64)

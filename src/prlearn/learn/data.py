@@ -224,6 +224,11 @@ class CropSource(L.LightningDataModule):
     normalize: Callable[[torch.Tensor], torch.Tensor] | None = None
 
     @property
+    def class_names(self) -> tuple[str, ...]:
+        """Object names in label order (after :meth:`setup`): class i of the bin network is ``class_names[i]``."""
+        raise NotImplementedError
+
+    @property
     def val_images(self) -> BinImages:
         raise NotImplementedError
 
@@ -254,6 +259,7 @@ class RecognitionDataModule(CropSource):
         self.batch_size, self.in_memory, self.num_workers, self.seed = batch_size, in_memory, num_workers, seed
         self.outlier_dataset = None if outliers is None else Path(outliers)
         self.splits: dict[str, BinImages] = {}
+        self._class_names: tuple[str, ...] = ()
         self.outliers: BinImages | None = None
         self._train_crops: CropImages | None = None
         self._order = torch.Generator().manual_seed(seed)  # the training order: each epoch draws from it
@@ -272,10 +278,10 @@ class RecognitionDataModule(CropSource):
         if self.splits:
             return
         store = StoredDataset.open(self.dataset)
+        self._class_names = classes = store.manifest.class_names()
         for split in ("train", "val"):  # test images are for prlearn.learn.evaluation, end to end
             self.splits[split] = load_bin(store, self.bin_index, split, self.sensors, self.in_memory)
         if self.outlier_dataset is not None:
-            classes = store.manifest.class_names()
             self.outliers = load_bin(self.outlier_dataset, self.bin_index, "train", self.sensors, self.in_memory,
                                      classes=classes)
             known = set(classes) & set(self.outliers.objects)
@@ -299,6 +305,10 @@ class RecognitionDataModule(CropSource):
 
     def val_dataloader(self) -> DataLoader:
         return self._loader(self.splits["val"], shuffle=False)
+
+    @property
+    def class_names(self) -> tuple[str, ...]:
+        return self._class_names
 
     @property
     def val_images(self) -> BinImages:

@@ -334,6 +334,7 @@ class StreamDataModule(CropSource):
         self.sensors, self.batch_size, self.num_workers, self.seed = tuple(sensors), batch_size, num_workers, seed
         self.outlier_dataset = None if outliers is None else Path(outliers)
         self._val: BinImages | None = None
+        self._class_names: tuple[str, ...] = ()
         self._outliers: BinImages | None = None
         self._stream: StreamedViews | ViewPool | None = None
         self._stream_key: tuple | None = None
@@ -346,7 +347,7 @@ class StreamDataModule(CropSource):
         catalog = tuple(o.name for o in sorted(
             select_objects(load_catalog(self.spec.catalog_path), list(self.spec.objects)), key=lambda o: o.label))
         require(names == catalog, f"{self.stored}: its objects {list(names)} are not the streamed catalog's {list(catalog)}")
-        self._val, self._num_objects = load_bin(store, self.bin_index, "val", self.sensors), len(names)
+        self._val, self._class_names = load_bin(store, self.bin_index, "val", self.sensors), names
         if self.outlier_dataset is not None:
             self._outliers = load_bin(self.outlier_dataset, self.bin_index, "train", self.sensors, classes=names)
 
@@ -384,13 +385,17 @@ class StreamDataModule(CropSource):
         return batch_loader(self._val, self.batch_size, shuffle=False)
 
     @property
+    def class_names(self) -> tuple[str, ...]:
+        return self._class_names
+
+    @property
     def val_images(self) -> BinImages:
         return self._val
 
     @property
     def train_images_per_epoch(self) -> int:
         s = self.settings
-        return s.batches_per_epoch * self._num_objects * s.views_per_object * s.sensor_draws
+        return s.batches_per_epoch * len(self._class_names) * s.views_per_object * s.sensor_draws
 
     @property
     def outlier_images(self) -> int:

@@ -34,7 +34,6 @@ from prlearn.learn.ranks import is_rank_zero
 from prlearn.learn.run import bin_dir, calibration_path, checkpoint_path, done_path
 from prlearn.learn.stream import StreamDataModule, StreamSettings
 from prlearn.render.spec import DatasetSpec
-from prlearn.render.store import StoredDataset
 from prlearn.resources import peak_rss_mib
 from prlearn.schema import check_types
 
@@ -170,11 +169,13 @@ def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: P
         if is_rank_zero():
             log.info("bin %d: already trained (%s)", bin_index, done)
         return read_json(done)
-    names = StoredDataset.open(dataset).manifest.class_names()
     seed = settings.seed
     L.seed_everything(seed + bin_index, workers=True, verbose=False)
     datamodule = build_datamodule(settings, bin_index, dataset, outliers)
-    module = RecognizerModule(settings.model.as_dict(), settings.recipe.as_dict(), list(names), bin_index, seed)
+    start = time.perf_counter()  # train_seconds: reading the bin's images, then the fit
+    datamodule.setup("fit")  # reads the manifest once, for the class names and the images (fit's setup is then a no-op)
+    module = RecognizerModule(settings.model.as_dict(), settings.recipe.as_dict(), list(datamodule.class_names),
+                              bin_index, seed)
     folder = bin_dir(run_dir, bin_index)
     trainer = build_trainer(settings, folder, bin_index)
     last = checkpoint_path(run_dir, bin_index, "last")
@@ -182,7 +183,6 @@ def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: P
         check_resume_point(last)
     if settings.warm_start and bin_index > 0 and not last.is_file():
         warm_start(module, run_dir, bin_index)
-    start = time.perf_counter()
     trainer.fit(module, datamodule=datamodule, ckpt_path=last if last.is_file() else None)
     seconds = time.perf_counter() - start
     best = checkpoint_path(run_dir, bin_index, "best")
