@@ -222,11 +222,12 @@ class CropSource(L.LightningDataModule):
     """
 
     normalize: Callable[[torch.Tensor], torch.Tensor] | None = None
+    _class_names: tuple[str, ...] = ()  # set by a subclass's setup
 
     @property
     def class_names(self) -> tuple[str, ...]:
         """Object names in label order (after :meth:`setup`): class i of the bin network is ``class_names[i]``."""
-        raise NotImplementedError
+        return self._class_names
 
     @property
     def val_images(self) -> BinImages:
@@ -259,7 +260,6 @@ class RecognitionDataModule(CropSource):
         self.batch_size, self.in_memory, self.num_workers, self.seed = batch_size, in_memory, num_workers, seed
         self.outlier_dataset = None if outliers is None else Path(outliers)
         self.splits: dict[str, BinImages] = {}
-        self._class_names: tuple[str, ...] = ()
         self.outliers: BinImages | None = None
         self._train_crops: CropImages | None = None
         self._order = torch.Generator().manual_seed(seed)  # the training order: each epoch draws from it
@@ -305,10 +305,6 @@ class RecognitionDataModule(CropSource):
 
     def val_dataloader(self) -> DataLoader:
         return self._loader(self.splits["val"], shuffle=False)
-
-    @property
-    def class_names(self) -> tuple[str, ...]:
-        return self._class_names
 
     @property
     def val_images(self) -> BinImages:

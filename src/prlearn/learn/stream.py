@@ -334,7 +334,6 @@ class StreamDataModule(CropSource):
         self.sensors, self.batch_size, self.num_workers, self.seed = tuple(sensors), batch_size, num_workers, seed
         self.outlier_dataset = None if outliers is None else Path(outliers)
         self._val: BinImages | None = None
-        self._class_names: tuple[str, ...] = ()
         self._outliers: BinImages | None = None
         self._stream: StreamedViews | ViewPool | None = None
         self._stream_key: tuple | None = None
@@ -383,10 +382,6 @@ class StreamDataModule(CropSource):
 
     def val_dataloader(self) -> DataLoader:
         return batch_loader(self._val, self.batch_size, shuffle=False)
-
-    @property
-    def class_names(self) -> tuple[str, ...]:
-        return self._class_names
 
     @property
     def val_images(self) -> BinImages:
