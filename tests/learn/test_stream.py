@@ -2,6 +2,7 @@
 and a network trained on them learns; a view pool reuses the stream's first batches, each image once a pass."""
 
 import dataclasses
+import zlib
 
 import numpy as np
 import pytest
@@ -10,7 +11,8 @@ from torch.utils.data import DataLoader
 
 from prlearn.errors import PrlearnError
 from prlearn.learn.stream import StreamDataModule, StreamedViews, StreamSettings, ViewPool, rank_batches, view_seed, worker_blocks
-from prlearn.render.sensor import SensorRanges
+from prlearn.render.sensor import SENSOR_STREAM, SensorRanges
+from prlearn.render.store import to_unit
 
 SETTINGS = StreamSettings(views_per_object=2, sensor_draws=2, batches_per_epoch=6, batches_per_block=2, spp=2)
 
@@ -129,6 +131,25 @@ def test_sensor_draws_stay_in_their_ranges_and_follow_the_views_seed():
     assert np.corrcoef(peak_dn, drawn["peak_fraction"])[0, 1] > 0.95  # auto exposure puts the peak there
     with pytest.raises(PrlearnError, match="stream.sensors.read_noise_e"):
         SensorRanges(read_noise_e=(10.0, 5.0))
+
+
+def test_stored_sensors_show_each_view_through_the_datasets_settings_in_order(stream_spec):
+    """sensor_source=stored: view i's images i * 2 + d are the dataset's sensor d (crisp, blurry) applied to its
+    radiance, with the noise Generator the module docstring names; nothing drawn from the ranges."""
+    settings = dataclasses.replace(SETTINGS, sensor_source="stored")
+    stream = StreamedViews(stream_spec, 0, settings, seed=2)
+    images, labels = stream.views_block(range(0, 1))
+    assert images.shape == (1, 2 * 2 * 2, 1, 24, 24) and labels[0].tolist() == [0] * 4 + [1] * 4
+    radiance, seeds = stream._lit_views(stream.objects[0], range(0, 1))
+    for d, sensor in enumerate(stream_spec.sensors):
+        rngs = [np.random.default_rng([int(s), SENSOR_STREAM, zlib.crc32(sensor.name.encode())]) for s in seeds]
+        expected = torch.from_numpy(to_unit(sensor.apply(radiance, rngs)))
+        assert torch.equal(images[0, d:4:2, 0], expected), sensor.name
+    assert torch.equal(images, StreamedViews(stream_spec, 0, settings, seed=2).views_block(range(0, 1))[0])
+    with pytest.raises(PrlearnError, match="stream.sensor_draws"):
+        StreamedViews(stream_spec, 0, dataclasses.replace(settings, sensor_draws=3), seed=2)
+    with pytest.raises(PrlearnError, match="stream.sensor_source"):
+        StreamSettings(sensor_source="drawn")
 
 
 def test_resuming_with_other_stream_settings_is_refused(stream_spec, dataset):

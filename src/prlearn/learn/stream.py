@@ -8,7 +8,10 @@ training phase range exactly as a stored training view's (``prlearn.render.views
 rendered by the batched renderer at ``spp`` samples per pixel, and each of its
 ``sensor_draws`` images gets its own sensor drawn from ``sensors`` (:class:`SensorRanges`)
 with the Generator ``default_rng([view seed, SENSOR_STREAM])``, which also draws the noise
-(:meth:`prlearn.render.sensor.SensorRanges.images`).
+(:meth:`prlearn.render.sensor.SensorRanges.images`). With ``sensor_source: stored`` the view
+is instead seen through each of the dataset's own sensor settings (crisp and blurry), one
+image each, as a stored view is, its noise from ``default_rng([view seed, SENSOR_STREAM,
+crc32(sensor name)])``.
 
 Shapes: with ``shape_variants`` = K > 1, view (g, o, j) shows shape variant (g * views_per_object
 + j) mod K of object o (``prlearn.catalog.variants``: variant 0 is the catalog's mesh, the
@@ -56,7 +59,7 @@ from prlearn.catalog import load_catalog, select_objects
 from prlearn.catalog.variants import class_variants
 from prlearn.errors import require
 from prlearn.learn.data import BinImages, CropSource, batch_loader, load_bin
-from prlearn.render.sensor import SensorRanges
+from prlearn.render.sensor import SENSOR_STREAM, SensorRanges
 from prlearn.render.spec import DatasetSpec
 from prlearn.render.store import StoredDataset, to_unit
 from prlearn.schema import plain
@@ -69,6 +72,8 @@ STREAM_TAG = 0x5743_5452  # "STRW"
 OUTLIER_WORD = 0x4F55_544C  # "OUTL"
 #: Last entropy word of the Generator that orders a pool's images in one pass.
 POOL_WORD = 0x504F_4F4C  # "POOL"
+#: Where a streamed image's sensor comes from (:attr:`StreamSettings.sensor_source`).
+SENSOR_SOURCES = ("ranges", "stored")
 
 
 @dataclass(frozen=True)
@@ -87,9 +92,12 @@ class StreamSettings:
     shape_warp: float = 0.04       # a variant's smooth displacement, RMS as a fraction of the bounding radius
     shape_appendage_width: float = 1.0   # a variant's booms and antennas widened by up to this factor (1: as built)
     shape_appendage_stowed: float = 0.0  # the probability that a variant leaves out each long boom or antenna
+    sensor_source: str = "ranges"  # ranges: each image's sensor drawn from `sensors`; stored: the dataset's settings
     sensors: SensorRanges = field(default_factory=SensorRanges)
 
     def __post_init__(self) -> None:
+        require(self.sensor_source in SENSOR_SOURCES,
+                f"stream.sensor_source: must be one of {SENSOR_SOURCES}, got {self.sensor_source!r}")
         for name in ("views_per_object", "sensor_draws", "batches_per_epoch", "batches_per_block", "spp",
                      "shape_variants"):
             require(getattr(self, name) >= 1, f"stream.{name}: must be >= 1, got {getattr(self, name)}")
@@ -137,6 +145,9 @@ class StreamedViews(IterableDataset):
                  outliers: torch.Tensor | None = None):
         super().__init__()
         require(bin_index < len(dataset.bins), f"bin: {bin_index} is not a bin of dataset {dataset.name}")
+        require(settings.sensor_source != "stored" or settings.sensor_draws == len(dataset.sensors),
+                f"stream.sensor_draws: {settings.sensor_draws}, but stream.sensor_source=stored sees each view through "
+                f"the dataset's {len(dataset.sensors)} sensor settings; set stream.sensor_draws={len(dataset.sensors)}")
         self.dataset, self.bin_index, self.settings, self.seed = dataset, bin_index, settings, seed
         self.normalize, self.rank, self.world, self.outliers = normalize, rank, world, outliers
         self.epoch = 0
@@ -193,7 +204,7 @@ class StreamedViews(IterableDataset):
         images, labels = [], []
         for obj in self.objects:  # [len(batches) * n * draws] images each, batch-major
             radiance, seeds = self._lit_views(obj, batches)
-            drawn = self.settings.sensors.images(radiance, seeds, draws)[0]
+            drawn = self.sensor_images(radiance, seeds)
             images.append(drawn.reshape(len(batches), n * draws, *radiance.shape[1:]))
             labels.append(np.full((len(batches), n * draws), self.labels[obj.name], dtype=np.int64))
         images = torch.from_numpy(to_unit(np.concatenate(images, axis=1)))  # [batches, objects * n * draws, H, W]
@@ -203,6 +214,15 @@ class StreamedViews(IterableDataset):
             with torch.no_grad():
                 flat = self.normalize(flat)
         return flat.reshape(len(batches), -1, *flat.shape[1:]), labels
+
+    def sensor_images(self, radiance: np.ndarray, seeds: np.ndarray) -> np.ndarray:
+        """``sensor_draws`` sensor images (uint16 DN) per clean radiance image [V, H, W], at rows i * draws + d:
+        drawn sensors, or the dataset's own settings in their order (``sensor_source``; module docstring)."""
+        if self.settings.sensor_source == "ranges":
+            return self.settings.sensors.images(radiance, seeds, self.settings.sensor_draws)[0]
+        per_sensor = [sensor.apply(radiance, [np.random.default_rng([int(s), SENSOR_STREAM, zlib.crc32(sensor.name.encode())])
+                                              for s in seeds]) for sensor in self.dataset.sensors]
+        return np.stack(per_sensor, axis=1).reshape(-1, *radiance.shape[1:])
 
     def with_outliers(self, g: int, images: torch.Tensor, labels: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Batch ``g``'s images and labels with its ``outliers_per_batch`` outlier images (label -1) appended."""
