@@ -12,7 +12,7 @@ defaults:
   - render: default
   - _self_
 
-dataset:                       # the main job's (experiment=quick) dataset: one rendering serves both
+dataset:                       # experiment=quick_stored's dataset (renders/quick): one rendering serves both
   name: quick
   images_per_object_per_bin: 1200
   splits: {train: 0.8, val: 0.1, test: 0.1}

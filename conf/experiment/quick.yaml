@@ -1,16 +1,18 @@
 # @package _global_
-# The main job's default: render + train 5 bins + evaluate + export in about 20-24 min on a 2-core CPU
-# (measured times: docs/recognition.md).
+# The main job: render + train 5 bins + evaluate + export in about 20-24 min on a 2-core CPU (measured times:
+# docs/recognition.md). Only the validation and test views are stored (quick_eval, quick_stored's by seed); each bin
+# trains on a pool of 26,880 views rendered once into RAM as crops, 2 x quick_stored's 13,440 training views in
+# about the time it takes to write those as PNGs, seen through the test sets' own crisp and blurry sensors.
+defaults:
+  - quick_stream
 experiment_name: quick
-dataset:
-  name: quick
-  images_per_object_per_bin: 1200  # 960 train / 120 val / 120 test per object and bin
-  splits: {train: 0.8, val: 0.1, test: 0.1}
-trainer:
-  max_epochs: 12                   # bin 0, from scratch (docs/recognition.md: views, then steps, limit accuracy)
-warm_epochs: 8                     # bins 1-4 start from the bin before and need fewer
-data:
-  batch_size: 256                  # 1.27 x the training images/s of 64 on 2 cores (docs/recognition.md, Recipes)
+stream:
+  pool_batches: 240                # 240 batches x 14 objects x 8 views: 26,880 views per bin
+  views_per_object: 8              # a batch: 14 objects x 8 views x 2 sensors + 16 outliers = 240 images
+  outliers_per_batch: 16           # 6.7 % of a batch, as quick_stored's 1,920 outliers among 28,800 images
+  batches_per_epoch: 120           # 28,800 images an epoch: quick_stored's steps per epoch at its batch of 256
+  sensor_source: stored            # crisp and blurry (experiment=quick_pool: randomised sensors)
+  spp: 16                          # the stored sets' samples per pixel (8 spp: 1 point lower in bin 4, measured)
 optim:
   optimizer:
-    lr: 6.0e-3                     # the recipe's 3e-3 at 64 images a batch, scaled by sqrt(256 / 64)
+    lr: 6.0e-3                     # the recipe's 3e-3 at 64 images a batch, scaled by sqrt(256 / 64), as quick_stored

@@ -1,9 +1,9 @@
 # @package _global_
 # The quick experiment on streamed training views with randomised sensors (data.source=stream): the stored
-# dataset holds only the validation and test views (the same images as experiment=quick's, by seed), so no
+# dataset holds only the validation and test views (the same images as experiment=quick_stored's, by seed), so no
 # training PNG is written. Same epochs and warm start as quick; see docs/recognition.md for what it costs and gains.
 defaults:
-  - quick
+  - quick_stored
 experiment_name: quick_stream
 dataset:
   name: quick_eval

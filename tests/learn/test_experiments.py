@@ -54,16 +54,44 @@ def test_experiment_builds_dataset_network_recipe_trainer_and_evaluation(experim
     assert evaluation.test == settings.dataset and evaluation.novel.catalog_path == "novel"
 
 
-def test_the_main_jobs_large_batch_and_scaled_rate_stay_out_of_the_streamed_experiments():
-    """experiment=quick trains 256 stored crops a step at sqrt(4) x the recipe's rate; the streamed experiments
-    inherit from it but step on 60-image batches, measured at the recipe's own rate (docs/recognition.md)."""
+def _stream_batch(settings) -> int:
+    st = settings.stream
+    return settings.model.num_classes * st.views_per_object * st.sensor_draws + st.outliers_per_batch
+
+
+def test_large_batches_train_at_the_scaled_rate_and_the_60_image_stream_batches_at_the_recipes():
+    """quick_stored steps on 256 stored crops and quick on 240-image pool batches, both at sqrt(4) x the recipe's
+    rate; the fresh-stream experiments step on 60-image batches, measured at the recipe's own rate
+    (docs/recognition.md, Recipes and the pool of views)."""
     recipe_lr = Recipe().optimizer["lr"]
+    stored = train_settings(composed("train", "experiment=quick_stored"))
+    assert stored.data.source == "stored" and stored.data.batch_size == 256
+    assert stored.recipe.optimizer["lr"] == pytest.approx(2 * recipe_lr)
     quick = train_settings(composed("train", "experiment=quick"))
-    assert quick.data.batch_size == 256 and quick.recipe.optimizer["lr"] == pytest.approx(2 * recipe_lr)
-    streamed = {e: train_settings(composed("train", f"experiment={e}")) for e in EXPERIMENTS}
+    assert quick.data.source == "stream" and quick.stream.pool_batches > 0 and _stream_batch(quick) == 240
+    assert quick.recipe.optimizer["lr"] == pytest.approx(2 * recipe_lr)
+    streamed = {e: train_settings(composed("train", f"experiment={e}")) for e in EXPERIMENTS if e != "quick"}
     streamed = {e: s for e, s in streamed.items() if s.data.source == "stream"}
     assert {"quick_stream", "quick_pool", "paper"} <= set(streamed)
-    assert all(s.recipe.optimizer["lr"] == recipe_lr for s in streamed.values())
+    assert all(_stream_batch(s) == 60 and s.recipe.optimizer["lr"] == recipe_lr for s in streamed.values())
+
+
+def test_the_main_job_trains_on_twice_the_stored_training_views_through_the_test_sets_sensors():
+    """experiment=quick: a pool of 2 x quick_stored's training views per bin at its samples per pixel, seen through
+    the stored crisp and blurry sensors, in quick_stored's steps per epoch and epochs; its stored validation and
+    test views are quick_stored's, by seed."""
+    quick = train_settings(composed("train", "experiment=quick"))
+    stored = train_settings(composed("train", "experiment=quick_stored"))
+    st, objects = quick.stream, quick.model.num_classes
+    train_views = round(stored.dataset.images_per_object_per_bin * stored.dataset.split_fractions[0])
+    assert st.pool_batches * st.views_per_object == 2 * train_views
+    assert st.sensor_source == "stored" and st.sensor_draws == len(quick.dataset.sensors) == 2
+    assert st.spp == stored.dataset.spp and quick.dataset.sensors == stored.dataset.sensors
+    stored_epoch = objects * train_views * 2 * (1 + 1 / 14)  # both sensors and the outliers (1,920 a bin)
+    assert st.batches_per_epoch * _stream_batch(quick) == pytest.approx(stored_epoch, rel=0.01)
+    assert [quick.epochs(k) for k in quick.bins] == [stored.epochs(k) for k in stored.bins]
+    assert quick.dataset.images_per_object_per_bin * quick.dataset.split_fractions[1] == \
+        stored.dataset.images_per_object_per_bin * stored.dataset.split_fractions[1]
 
 
 @pytest.mark.parametrize("trainer, expected", [
