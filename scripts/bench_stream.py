@@ -11,6 +11,8 @@ Prints one JSON line:
 - ``train_images_per_s``: training steps on crops (``scripts/bench_train.py``'s measurement);
 - ratios: each stream setting's views/s over the writer's (``views_vs_stored``) and its images/s
   over the training step's (``images_vs_training``; above 1 the stream keeps ahead of training);
+- ``stored_sensors``: the same per samples-per-pixel setting with ``stream.sensor_source=stored`` (each view
+  seen through the dataset's crisp and blurry settings, as the main job's pool renders it), with the same ratios;
 - ``shape_variants``: views/s at 8 spp with K meshes per object (``stream.shape_variants``, each
   variant its own render pass), and ``vs_one_mesh``, its ratio to K = 1.
 
@@ -69,6 +71,7 @@ def main() -> None:
     args = parser.parse_args()
     spec = DatasetSpec(name="quick")  # the quick experiment's camera (64 x 64), extents and the 14 objects
     stream = [stream_rate(spec, args.bin, StreamSettings(spp=spp), args.blocks) for spp in args.spp]
+    fixed = [stream_rate(spec, args.bin, StreamSettings(spp=spp, sensor_source="stored"), args.blocks) for spp in args.spp]
     variants = [{"shape_variants": k, **stream_rate(spec, args.bin, StreamSettings(spp=8, shape_variants=k), args.blocks)}
                 for k in args.variants]
     for row in variants:
@@ -76,10 +79,10 @@ def main() -> None:
     stored = stored_rate(spec, args.bin)
     module = default_module()
     training, _ = train_images_per_s(module, synthetic_bin(20_000), 64, 200, on_crops=True)
-    for row in stream:
+    for row in stream + fixed:
         row["views_vs_stored"] = round(row["views_per_s"] / stored, 2)
         row["images_vs_training"] = round(row["images_per_s"] / training, 2)
-    print(json.dumps({"stream": stream, "shape_variants": variants, "stored_views_per_s": round(stored, 1),
+    print(json.dumps({"stream": stream, "stored_sensors": fixed, "shape_variants": variants, "stored_views_per_s": round(stored, 1),
                       "train_images_per_s": round(training, 1), "bin": args.bin,
                       "views_per_object": StreamSettings().views_per_object, "sensor_draws": StreamSettings().sensor_draws,
                       "threads": torch.get_num_threads()}))
