@@ -1,7 +1,7 @@
 # @package _global_
 # The quick experiment on streamed training views with randomised sensors (data.source=stream): the stored
 # dataset holds only the validation and test views (the same images as experiment=quick_stored's, by seed), so no
-# training PNG is written. Same epochs and warm start as quick; see docs/recognition.md for what it costs and gains.
+# training PNG is written. Same epochs and warm start as quick_stored; see docs/recognition.md for what it costs and gains.
 defaults:
   - quick_stored
 experiment_name: quick_stream
