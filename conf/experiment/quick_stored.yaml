@@ -1,7 +1,7 @@
 # @package _global_
 # The quick recipe on a stored training set: 1,200 views per object and bin rendered to PNG (960 train / 120 val /
-# 120 test), the main job's configuration before it trained on a pool of views (experiment=quick); the dataset
-# renders/quick that the COI study also reads. Measured figures (runs final10, b256): docs/recognition.md.
+# 120 test), into renders/quick, the dataset the COI study also reads. experiment=quick trains on a pool of twice
+# these training views instead; docs/recognition.md measures both.
 experiment_name: quick_stored
 dataset:
   name: quick
