@@ -152,6 +152,25 @@ def test_stored_sensors_show_each_view_through_the_datasets_settings_in_order(st
         StreamSettings(sensor_source="drawn")
 
 
+def test_mixed_sensors_show_each_view_through_one_stored_setting_then_drawn_ones(stream_spec):
+    """sensor_source=mixed: view j of a batch is first seen through the dataset's setting j mod 2 (crisp, blurry in
+    turn) with the stored noise seeding, then through sensor_draws - 1 sensors drawn from the ranges."""
+    settings = dataclasses.replace(SETTINGS, sensor_source="mixed", sensor_draws=3)
+    stream = StreamedViews(stream_spec, 0, settings, seed=2)
+    images, _ = stream.views_block(range(0, 1))
+    assert images.shape == (1, 2 * 2 * 3, 1, 24, 24)
+    radiance, seeds = stream._lit_views(stream.objects[0], range(0, 1))
+    for j, sensor in enumerate(stream_spec.sensors):  # the object's two views: crisp, then blurry
+        rng = np.random.default_rng([int(seeds[j]), SENSOR_STREAM, zlib.crc32(sensor.name.encode())])
+        expected = torch.from_numpy(to_unit(sensor.apply(radiance[j:j + 1], [rng])))[0]
+        assert torch.equal(images[0, 3 * j, 0], expected), sensor.name
+    drawn = torch.from_numpy(to_unit(settings.sensors.images(radiance, seeds, 2)[0]))
+    assert torch.equal(images[0, [1, 2, 4, 5], 0], drawn)
+    assert torch.equal(images, StreamedViews(stream_spec, 0, settings, seed=2).views_block(range(0, 1))[0])
+    with pytest.raises(PrlearnError, match="stream.sensor_draws"):
+        StreamedViews(stream_spec, 0, dataclasses.replace(settings, sensor_draws=1), seed=2)
+
+
 def test_resuming_with_other_stream_settings_is_refused(stream_spec, dataset):
     module = StreamDataModule(stream_spec, dataset, 0, SETTINGS, ("crisp",))
     state = module.state_dict()

@@ -11,7 +11,10 @@ with the Generator ``default_rng([view seed, SENSOR_STREAM])``, which also draws
 (:meth:`prlearn.render.sensor.SensorRanges.images`). With ``sensor_source: stored`` the view
 is instead seen through each of the dataset's own sensor settings (crisp and blurry), one
 image each, as a stored view is, its noise from ``default_rng([view seed, SENSOR_STREAM,
-crc32(sensor name)])``.
+crc32(sensor name)])``. With ``sensor_source: mixed`` view j of a batch is seen through the
+dataset's setting j mod S (S settings: crisp and blurry in turn), noise seeded as with
+``stored``, and its other ``sensor_draws`` - 1 images through sensors drawn from the ranges, as
+with ``ranges``: the training set holds the test sensors and a spread around them.
 
 Shapes: with ``shape_variants`` = K > 1, view (g, o, j) shows shape variant (g * views_per_object
 + j) mod K of object o (``prlearn.catalog.variants``: variant 0 is the catalog's mesh, the
@@ -73,7 +76,7 @@ OUTLIER_WORD = 0x4F55_544C  # "OUTL"
 #: Last entropy word of the Generator that orders a pool's images in one pass.
 POOL_WORD = 0x504F_4F4C  # "POOL"
 #: Where a streamed image's sensor comes from (:attr:`StreamSettings.sensor_source`).
-SENSOR_SOURCES = ("ranges", "stored")
+SENSOR_SOURCES = ("ranges", "stored", "mixed")
 
 
 @dataclass(frozen=True)
@@ -92,7 +95,7 @@ class StreamSettings:
     shape_warp: float = 0.04       # a variant's smooth displacement, RMS as a fraction of the bounding radius
     shape_appendage_width: float = 1.0   # a variant's booms and antennas widened by up to this factor (1: as built)
     shape_appendage_stowed: float = 0.0  # the probability that a variant leaves out each long boom or antenna
-    sensor_source: str = "ranges"  # ranges: each image's sensor drawn from `sensors`; stored: the dataset's settings
+    sensor_source: str = "ranges"  # ranges: drawn from `sensors`; stored: the dataset's settings; mixed: one of each
     sensors: SensorRanges = field(default_factory=SensorRanges)
 
     def __post_init__(self) -> None:
@@ -145,6 +148,9 @@ class StreamedViews(IterableDataset):
                  outliers: torch.Tensor | None = None):
         super().__init__()
         require(bin_index < len(dataset.bins), f"bin: {bin_index} is not a bin of dataset {dataset.name}")
+        require(settings.sensor_source != "mixed" or settings.sensor_draws >= 2,
+                f"stream.sensor_draws: {settings.sensor_draws}, but stream.sensor_source=mixed sees each view through "
+                "one of the dataset's sensor settings and at least one drawn sensor; set stream.sensor_draws >= 2")
         require(settings.sensor_source != "stored" or settings.sensor_draws == len(dataset.sensors),
                 f"stream.sensor_draws: {settings.sensor_draws}, but stream.sensor_source=stored sees each view through "
                 f"the dataset's {len(dataset.sensors)} sensor settings; set stream.sensor_draws={len(dataset.sensors)}")
@@ -216,13 +222,32 @@ class StreamedViews(IterableDataset):
         return flat.reshape(len(batches), -1, *flat.shape[1:]), labels
 
     def sensor_images(self, radiance: np.ndarray, seeds: np.ndarray) -> np.ndarray:
-        """``sensor_draws`` sensor images (uint16 DN) per clean radiance image [V, H, W], at rows i * draws + d:
-        drawn sensors, or the dataset's own settings in their order (``sensor_source``; module docstring)."""
-        if self.settings.sensor_source == "ranges":
-            return self.settings.sensors.images(radiance, seeds, self.settings.sensor_draws)[0]
-        per_sensor = [sensor.apply(radiance, [np.random.default_rng([int(s), SENSOR_STREAM, zlib.crc32(sensor.name.encode())])
-                                              for s in seeds]) for sensor in self.dataset.sensors]
-        return np.stack(per_sensor, axis=1).reshape(-1, *radiance.shape[1:])
+        """``sensor_draws`` sensor images (uint16 DN) per clean radiance image [V, H, W] (batch-major, as
+        ``_lit_views`` returns them), at rows i * draws + d: drawn sensors, the dataset's own settings in their
+        order, or one of those followed by drawn ones (``sensor_source``; module docstring)."""
+        source, draws = self.settings.sensor_source, self.settings.sensor_draws
+        if source == "ranges":
+            return self.settings.sensors.images(radiance, seeds, draws)[0]
+        if source == "stored":
+            per_sensor = [self._stored_images(sensor, radiance, seeds) for sensor in self.dataset.sensors]
+            return np.stack(per_sensor, axis=1).reshape(-1, *radiance.shape[1:])
+        sensors = self.dataset.sensors
+        which = (np.arange(len(seeds)) % self.settings.views_per_object) % len(sensors)  # view j: setting j mod S
+        stored = np.empty(radiance.shape, dtype=np.uint16)
+        for k, sensor in enumerate(sensors):
+            rows = np.flatnonzero(which == k)
+            if len(rows):
+                stored[rows] = self._stored_images(sensor, radiance[rows], seeds[rows])
+        drawn = self.settings.sensors.images(radiance, seeds, draws - 1)[0].reshape(len(seeds), draws - 1,
+                                                                                     *radiance.shape[1:])
+        return np.concatenate([stored[:, None], drawn], axis=1).reshape(-1, *radiance.shape[1:])
+
+    @staticmethod
+    def _stored_images(sensor, radiance: np.ndarray, seeds: np.ndarray) -> np.ndarray:
+        """``sensor`` (a stored setting) applied to each view, its noise from ``[view seed, SENSOR_STREAM,
+        crc32(sensor name)]``."""
+        tag = zlib.crc32(sensor.name.encode())
+        return sensor.apply(radiance, [np.random.default_rng([int(s), SENSOR_STREAM, tag]) for s in seeds])
 
     def with_outliers(self, g: int, images: torch.Tensor, labels: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Batch ``g``'s images and labels with its ``outliers_per_batch`` outlier images (label -1) appended."""
