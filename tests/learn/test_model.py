@@ -52,6 +52,28 @@ def test_background_is_the_lower_pixel_quantile():
     assert torch.equal(norm.background(flat), expected)
 
 
+def test_noise_floor_measures_the_background_noise_and_removes_it_from_the_crop():
+    """model.noise_floor: sigma from two background quantiles is the read noise, also where the sensor's zero clips a
+    quarter of the sky; with it, the crops of one scene at
+    read noise 0.1 % and 1 % of full scale differ by under half of what they differ by without it."""
+    plain = InputNormalization(size=32, quantile=0.25, gamma=0.5, crop_scale=2.5)
+    floored = InputNormalization(size=32, quantile=0.25, gamma=0.5, crop_scale=2.5, noise_floor=3.0)
+    quiet, noisy = blob(bias=0.05, noise=0.001), blob(bias=0.05, noise=0.01, seed=1)
+    flat = noisy.reshape(1, -1)
+    background, sigma = floored.sky(flat)
+    assert torch.equal(background, plain.background(flat)) and sigma.item() == pytest.approx(0.01, rel=0.05)
+    clipped = blob(bias=0.0015, noise=0.00225).clamp(0, 1).reshape(1, -1)  # read noise 1.5 x the bias: 25 % at 0
+    assert floored.sky(clipped)[1].item() == pytest.approx(0.00225, rel=0.2)
+    gap = lambda norm: (norm(quiet) - norm(noisy)).abs().mean().item()  # noqa: E731
+    assert gap(floored) < 0.5 * gap(plain)
+    background = floored(noisy)[0, 0, :4, :4]  # a crop corner: sky only
+    assert (background < 0.05).all() and (plain(noisy)[0, 0, :4, :4].mean() > 0.05)
+    with pytest.raises(PrlearnError, match="model.noise_floor"):
+        ModelConfig(noise_floor=-1.0)
+    with pytest.raises(PrlearnError, match="model.background_quantile"):
+        InputNormalization(32, 0.45, 0.5, 2.5, noise_floor=3.0)
+
+
 def test_normalization_gives_one_scale_whatever_the_extent():
     norm = InputNormalization(size=32, quantile=0.25, gamma=1.0, crop_scale=2.5)
     small, large = norm(blob(sigma=3.0)), norm(blob(sigma=6.0))
@@ -156,3 +178,16 @@ def test_lit_radius_is_the_radius_of_gyration_of_the_lit_pixels():
     radius = InputNormalization(size=16, quantile=0.25, gamma=0.5, crop_scale=2.5).lit_radius_px(images)
     assert radius[0].item() == pytest.approx(12.0 / np.sqrt(2), rel=0.02)
     assert radius[1].item() == pytest.approx(0.0, abs=1e-3)
+
+
+def test_a_network_with_a_noise_floor_exports_to_onnx_with_the_same_logits(tmp_path):
+    from prlearn.geometry.phase import SEED_BINS
+    from prlearn.learn import PhaseBinnedRecognizer
+    from prlearn.learn.export import export_recognizer
+
+    torch.manual_seed(0)
+    config = ModelConfig(channels=(4, 4, 8, 8, 8), fc=(16, 16, 16), num_classes=3, head_pool=2, noise_floor=3.0)
+    recognizer = PhaseBinnedRecognizer([FiveConvNet(config).eval() for _ in SEED_BINS], SEED_BINS, ("a", "b", "c"))
+    images = torch.cat([blob(noise=0.002, seed=s) for s in range(4)]).clamp(0, 1).numpy()
+    report = export_recognizer(recognizer, tmp_path, images, np.array([10.0, 40.0, 70.0, 120.0], np.float32))
+    assert report["max_abs_logit_difference"] < 1e-4

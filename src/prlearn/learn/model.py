@@ -10,6 +10,7 @@ image divided by 65535 ([N, 1, H, W] float32, image rows first) and normalises i
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from statistics import NormalDist
 
 import torch
 from torch import nn
@@ -40,6 +41,7 @@ class ModelConfig:
     crop_supersample: int = 3    # anti-aliasing: samples per crop pixel along each axis
     orient: bool = True          # rotate the crop to the blob's major axis (roll invariance)
     mirror: bool = True          # with orient: also reflect it so the skew across that axis is positive
+    noise_floor: float = 0.0     # > 0: subtract the background's mean + this many noise sigmas (0: the quantile alone)
 
     def __post_init__(self) -> None:
         require(len(self.channels) == 5 and len(self.kernels) == 5,
@@ -55,6 +57,7 @@ class ModelConfig:
         require(self.gamma > 0, "model.gamma: must be > 0")
         require(self.crop_scale > 0, "model.crop_scale: must be > 0")
         require(self.crop_supersample >= 1, "model.crop_supersample: must be >= 1")
+        require(0.0 <= self.noise_floor <= 10.0, f"model.noise_floor: must be in [0, 10] sigmas, got {self.noise_floor}")
         require(self.orient or not self.mirror, "model.mirror: needs model.orient=true (it reflects the oriented crop)")
 
     def as_dict(self) -> dict:
@@ -77,11 +80,25 @@ MIN_CONTRAST = 16 / 65535
 RESOLVED_LIT_RADIUS_PX = 3.0
 
 
+#: The quantile that, with the background quantile below it, measures the background's noise (``noise_floor``): the
+#: frame's lower 45 % is sky while the object covers under 55 % of it, and an upper quantile stays clear of the values
+#: that a sensor's zero clips when its read noise is comparable to its bias.
+NOISE_QUANTILE = 0.45
+
+
 class InputNormalization(nn.Module):
     """Raw image in [0, 1] to a background-free, peak-normalised, scale-normalised crop.
 
     1. b = the per-image ``quantile`` of the pixel values (sensor bias and sky: the object
-       covers well under 75 % of the frame); y = clamp(x - b, 0) / max(x - b).
+       covers well under 75 % of the frame); y = clamp(x - b, 0) / max(x - b). With
+       ``noise_floor`` = k > 0, the background's noise is removed as well: its standard
+       deviation from two of its quantiles, sigma = (q_0.45 - b) / (z(quantile) - z(0.45)) for
+       Gaussian read noise (z(q) = -Phi^-1(q), the standard normal's), and y = clamp(x - f, 0) /
+       max(x - f) with the floor f = b + (z(quantile) + k) sigma, the background's mean plus
+       k sigma. The crop's ``gamma`` < 1 lifts faint pixels, so without this the noise floor
+       becomes a texture whose strength follows the camera's read noise and exposure
+       (sqrt(sigma / peak)), and a network that learned one camera reads another's as
+       another object (docs/recognition.md, "A noise floor in the normalisation").
     2. Blob moments over the pixels with y > ``threshold``: centroid (u_c, v_c) and radius
        of gyration r_g = sqrt(sum y |p - p_c|^2 / sum y) (pixels).
     3. With ``orient``, the crop's x axis along the blob's major axis (second-moment
@@ -105,9 +122,13 @@ class InputNormalization(nn.Module):
 
     def __init__(self, size: int, quantile: float, gamma: float, crop_scale: float, supersample: int = 1,
                  orient: bool = False, mirror: bool = False, threshold: float = 0.05, min_half_px: float = 2.0,
-                 eps: float = 1e-6):
+                 eps: float = 1e-6, noise_floor: float = 0.0):
         super().__init__()
-        self.orient, self.mirror = orient, mirror
+        self.orient, self.mirror, self.noise_floor = orient, mirror, noise_floor
+        require(noise_floor == 0 or quantile < NOISE_QUANTILE,
+                f"model.background_quantile: must be below {NOISE_QUANTILE} with model.noise_floor > 0, got {quantile}")
+        self.z_background = -NormalDist().inv_cdf(quantile) if noise_floor > 0 else 0.0
+        self.z_upper = -NormalDist().inv_cdf(NOISE_QUANTILE)
         self.size, self.quantile, self.gamma, self.crop_scale = size, quantile, gamma, crop_scale
         self.supersample, self.threshold, self.min_half_px, self.eps = supersample, threshold, min_half_px, eps
         fine = size * supersample
@@ -146,11 +167,16 @@ class InputNormalization(nn.Module):
         finite = torch.isfinite(flat)
         in_range = (finite & (flat >= 0.0) & (flat <= 1.0)).all(dim=1)
         flat = torch.where(finite, flat, torch.zeros_like(flat))  # keeps the arithmetic below finite
-        y = torch.clamp(flat - self.background(flat), min=0.0)
+        background, sigma = self.sky(flat)
+        y = torch.clamp(flat - background, min=0.0)
         peak = y.amax(dim=1, keepdim=True)
+        valid = in_range & (peak[:, 0] >= MIN_CONTRAST)
+        if sigma is not None:
+            y = torch.clamp(y - (self.z_background + self.noise_floor) * sigma, min=0.0)
+            peak = y.amax(dim=1, keepdim=True)
         y = y / (peak + self.eps)
         weight = y * (y > self.threshold).to(y.dtype)
-        return y, in_range & (peak[:, 0] >= MIN_CONTRAST), self.moments(weight, h, w)
+        return y, valid, self.moments(weight, h, w)
 
     def lit_radius_px(self, x: torch.Tensor) -> torch.Tensor:
         """The blob's radius of gyration r_g [N] (pixels; step 2 of the class docstring) of images [N, 1, H, W].
@@ -161,13 +187,28 @@ class InputNormalization(nn.Module):
         """
         return self.blob(x)[2][2].reshape(-1)
 
-    def background(self, flat: torch.Tensor) -> torch.Tensor:
+    def background(self, flat: torch.Tensor, pixels: int | None = None) -> torch.Tensor:
         """The lower ``quantile`` [N, 1] of each row of pixels [N, P]: the (k+1)-th smallest, k = floor(q (P - 1)).
 
+        ``pixels``: the frame's pixel count P when ``flat`` holds only its lowest values (at least k + 1 of them).
         The maximum of an unsorted top-k is exact and 5x faster than a sort (it exports as ONNX TopK).
         """
-        k = int(self.quantile * (flat.shape[1] - 1))
+        k = int(self.quantile * ((pixels or flat.shape[1]) - 1))
         return torch.topk(flat, k + 1, dim=1, largest=False, sorted=False).values.amax(dim=1, keepdim=True)
+
+    def sky(self, flat: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """The background quantile b [N, 1] of rows of pixels [N, P] and, with ``noise_floor``, the sky's noise
+        standard deviation [N, 1] (step 1 of the class docstring; None without): exact for Gaussian noise on a
+        frame the object covers under 55 % of, with under ``quantile`` of its pixels clipped at zero.
+
+        b is taken from the lowest 45 % of the pixels, which the upper quantile's top-k already holds.
+        """
+        if self.noise_floor == 0:
+            return self.background(flat), None
+        k = int(NOISE_QUANTILE * (flat.shape[1] - 1))
+        lowest = torch.topk(flat, k + 1, dim=1, largest=False, sorted=False).values
+        background = self.background(lowest, flat.shape[1])
+        return background, (lowest.amax(dim=1, keepdim=True) - background) / (self.z_background - self.z_upper)
 
     def moments(self, weight: torch.Tensor, h: int, w: int) -> tuple[torch.Tensor, ...]:
         """Centroid (u_c, v_c), radius of gyration r_g, major axis (cos, sin) and handedness [N, 1] of weights [N, h * w].
@@ -259,7 +300,7 @@ class FiveConvNet(nn.Module):
                 layers.append(nn.MaxPool2d(2))
         self.normalize = InputNormalization(config.input_size, config.background_quantile, config.gamma,
                                             config.crop_scale, config.crop_supersample, config.orient,
-                                            config.mirror)
+                                            config.mirror, noise_floor=config.noise_floor)
         pool = config.input_size // 4 // config.head_pool  # a fixed kernel exports to ONNX with dynamic shapes
         self.features = nn.Sequential(*layers, nn.AvgPool2d(pool) if pool > 1 else nn.Identity(), nn.Flatten())
         widths = (c[-1] * config.head_pool**2, *config.fc)
