@@ -2,7 +2,8 @@
 # The main job: render + train 5 bins + evaluate + export in about 20-24 min on a 2-core CPU (measured times:
 # docs/recognition.md). Only the validation and test views are stored (quick_eval, quick_stored's by seed); each bin
 # trains on a pool of 26,880 views rendered once into RAM as crops (about a minute a bin), 2 x quick_stored's 13,440
-# training views, seen through the test sets' own crisp and blurry sensors.
+# training views, seen through the test sets' own crisp and blurry sensors; the networks subtract the background's
+# noise floor, so a camera with another read noise or exposure reads as the same objects (model.noise_floor).
 defaults:
   - quick_stream
 experiment_name: quick
@@ -16,3 +17,5 @@ stream:
 optim:
   optimizer:
     lr: 6.0e-3                     # the recipe's 3e-3 at 64 images a batch, scaled by sqrt(256 / 64), as quick_stored
+model:
+  noise_floor: 3.0                 # background mean + 3 sigma subtracted before the crop (0: the quantile alone)

@@ -78,14 +78,15 @@ def test_large_batches_train_at_the_scaled_rate_and_the_60_image_stream_batches_
 
 def test_the_main_job_trains_on_twice_the_stored_training_views_through_the_test_sets_sensors():
     """experiment=quick: a pool of 2 x quick_stored's training views per bin at its samples per pixel, seen through
-    the stored crisp and blurry sensors, in quick_stored's steps per epoch and epochs; its stored validation and
-    test views are quick_stored's, by seed."""
+    the stored crisp and blurry sensors, in quick_stored's steps per epoch and epochs, its networks flooring the sky's
+    noise; its stored validation and test views are quick_stored's, by seed."""
     quick = train_settings(composed("train", "experiment=quick"))
     stored = train_settings(composed("train", "experiment=quick_stored"))
     st, objects = quick.stream, quick.model.num_classes
     train_views = round(stored.dataset.images_per_object_per_bin * stored.dataset.split_fractions[0])
     assert st.pool_batches * st.views_per_object == 2 * train_views
     assert st.sensor_source == "stored" and st.sensor_draws == len(quick.dataset.sensors) == 2
+    assert quick.model.noise_floor == 3.0 and stored.model.noise_floor == 0.0  # quick_stored: the former input
     assert st.spp == stored.dataset.spp and quick.dataset.sensors == stored.dataset.sensors
     stored_epoch = objects * train_views * 2 * (1 + 1 / 14)  # both sensors and the outliers (1,920 a bin)
     assert st.batches_per_epoch * _stream_batch(quick) == pytest.approx(stored_epoch, rel=0.01)
