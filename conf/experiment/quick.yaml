@@ -12,7 +12,7 @@ stream:
   views_per_object: 8              # a batch: 14 objects x 8 views x 2 sensors + 16 outliers = 240 images
   outliers_per_batch: 16           # 6.7 % of a batch, as quick_stored's 1,920 outliers among 28,800 images
   batches_per_epoch: 120           # 28,800 images an epoch: quick_stored's steps per epoch at its batch of 256
-  sensor_source: stored            # crisp and blurry (experiment=quick_pool: randomised sensors)
+  sensor_source: stored            # crisp and blurry (mixed: one of them and a drawn sensor a view; ranges: drawn)
   spp: 16                          # the stored sets' samples per pixel (8 spp: 1 point lower in bin 4, measured)
 optim:
   optimizer:
