@@ -16,6 +16,8 @@ that takes for the whole bin, outside the timed steps. ``per_step_normalisation_
 times the same steps with every batch passed through the recipe's augmentation and
 normalised in the step, as a recipe with augmentation trains (the default's augmentation is
 off, so this adds the normalisation alone); ``speedup_over_per_step_normalisation`` is the ratio.
+``crop_seconds_noise_floor`` crops the same bin with ``model.noise_floor: 3`` (the main job's input, one top-k
+more a batch), and ``noise_floor_crop_cost`` is its ratio to ``crop_seconds``.
 
     python scripts/bench_train.py [--batch-size N] [--steps 200] [--bin-images 100000]
 """
@@ -34,7 +36,7 @@ import torch
 import yaml
 
 from prlearn.learn.data import BinImages, CropImages, batch_loader
-from prlearn.learn.model import ModelConfig, training_flops_per_image
+from prlearn.learn.model import FiveConvNet, ModelConfig, training_flops_per_image
 from prlearn.learn.module import Recipe, RecognizerModule
 
 CONF = Path(__file__).resolve().parent.parent / "conf"
@@ -70,6 +72,13 @@ def synthetic_bin(count: int, seed: int = 0) -> BinImages:
     zeros = np.zeros(count)
     return BinImages(paths=[Path("synthetic.png")] * count, labels=rng.integers(0, 14, count), phase_deg=zeros,
                      extent_px=zeros, objects=zeros, sensors=zeros, bins=zeros, images=images)
+
+
+def crop_seconds_of(net: FiveConvNet, data: BinImages) -> float:
+    """Seconds to crop the whole bin with ``net``'s normalisation, as training on crops does once per bin."""
+    start = time.perf_counter()
+    CropImages.of(data, net.normalize)
+    return time.perf_counter() - start
 
 
 def train_images_per_s(module: RecognizerModule, data: BinImages, batch_size: int, steps: int,
@@ -113,6 +122,7 @@ def main() -> None:
     on_crops = module.recipe.augment.is_identity
     rate, crop_seconds = train_images_per_s(module, data, args.batch_size, args.steps, on_crops)
     per_step, _ = train_images_per_s(default_module(), data, args.batch_size, args.steps, on_crops=False)
+    floored = crop_seconds_of(FiveConvNet(ModelConfig(noise_floor=3.0)), data)
     limit = max(before, matmul_gflops())  # the machine's speed drifts: the higher of before and after
     flops = training_flops_per_image(module.model_config)
     achieved = rate * flops / 1e9
@@ -124,6 +134,8 @@ def main() -> None:
         "fraction_of_matmul": round(achieved / limit, 3),
         "trains_on_crops": on_crops,
         "crop_seconds": round(crop_seconds, 2),
+        "crop_seconds_noise_floor": round(floored, 2),
+        "noise_floor_crop_cost": round(floored / crop_seconds, 3),
         "per_step_normalisation_images_per_s": round(per_step, 1),
         "speedup_over_per_step_normalisation": round(rate / per_step, 3),
         "threads": torch.get_num_threads(),
