@@ -1,5 +1,5 @@
 # @package _global_
-# The main job: render + train 5 bins + evaluate + export in about 20-24 min on a 2-core CPU (measured times:
+# The main job: render + train 5 bins + evaluate + export in about 18-24 min on a 2-core CPU (measured times:
 # docs/recognition.md). Only the validation and test views are stored (quick_eval, quick_stored's by seed); each bin
 # trains on a pool of 26,880 views rendered once into RAM as crops (about a minute a bin), 2 x quick_stored's 13,440
 # training views, seen through the test sets' own crisp and blurry sensors; the networks subtract the background's
