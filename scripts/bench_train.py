@@ -74,11 +74,11 @@ def synthetic_bin(count: int, seed: int = 0) -> BinImages:
                      extent_px=zeros, objects=zeros, sensors=zeros, bins=zeros, images=images)
 
 
-def crop_seconds_of(net: FiveConvNet, data: BinImages) -> float:
-    """Seconds to crop the whole bin with ``net``'s normalisation, as training on crops does once per bin."""
+def timed_crops(data: BinImages, normalize: torch.nn.Module) -> tuple[CropImages, float]:
+    """The whole bin's crops by ``normalize``, made once as training on crops does, and the seconds they took."""
     start = time.perf_counter()
-    CropImages.of(data, net.normalize)
-    return time.perf_counter() - start
+    crops = CropImages.of(data, normalize)
+    return crops, time.perf_counter() - start
 
 
 def train_images_per_s(module: RecognizerModule, data: BinImages, batch_size: int, steps: int,
@@ -90,9 +90,7 @@ def train_images_per_s(module: RecognizerModule, data: BinImages, batch_size: in
     every batch in the step.
     """
     optimizer = module.make_optimizer()
-    start = time.perf_counter()
-    train = CropImages.of(data, module.net.normalize) if on_crops else data
-    crop_seconds = time.perf_counter() - start if on_crops else 0.0
+    train, crop_seconds = timed_crops(data, module.net.normalize) if on_crops else (data, 0.0)
     batches = (batch for _ in range(steps + 5) for batch in batch_loader(train, batch_size, shuffle=True))
     module.train()
     for step in range(steps + 5):
@@ -122,7 +120,7 @@ def main() -> None:
     on_crops = module.recipe.augment.is_identity
     rate, crop_seconds = train_images_per_s(module, data, args.batch_size, args.steps, on_crops)
     per_step, _ = train_images_per_s(default_module(), data, args.batch_size, args.steps, on_crops=False)
-    floored = crop_seconds_of(FiveConvNet(ModelConfig(noise_floor=3.0)), data)
+    floored = timed_crops(data, FiveConvNet(ModelConfig(noise_floor=3.0)).normalize)[1]
     limit = max(before, matmul_gflops())  # the machine's speed drifts: the higher of before and after
     flops = training_flops_per_image(module.model_config)
     achieved = rate * flops / 1e9

@@ -62,7 +62,7 @@ from prlearn.catalog import load_catalog, select_objects
 from prlearn.catalog.variants import class_variants
 from prlearn.errors import require
 from prlearn.learn.data import BinImages, CropSource, batch_loader, load_bin
-from prlearn.render.sensor import SENSOR_STREAM, SensorRanges
+from prlearn.render.sensor import SENSOR_STREAM, SensorModel, SensorRanges
 from prlearn.render.spec import DatasetSpec
 from prlearn.render.store import StoredDataset, to_unit
 from prlearn.schema import plain
@@ -243,7 +243,7 @@ class StreamedViews(IterableDataset):
         return np.concatenate([stored[:, None], drawn], axis=1).reshape(-1, *radiance.shape[1:])
 
     @staticmethod
-    def _stored_images(sensor, radiance: np.ndarray, seeds: np.ndarray) -> np.ndarray:
+    def _stored_images(sensor: SensorModel, radiance: np.ndarray, seeds: np.ndarray) -> np.ndarray:
         """``sensor`` (a stored setting) applied to each view, its noise from ``[view seed, SENSOR_STREAM,
         crc32(sensor name)]``."""
         tag = zlib.crc32(sensor.name.encode())
