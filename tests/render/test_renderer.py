@@ -116,3 +116,25 @@ def test_reference_coverage_counts_either_side_of_a_face(variant):
     a, b = (ReferenceRenderer(o, CAM, 16).render(views).coverage for o in (outward, inward))
     np.testing.assert_allclose(a, b, atol=1e-6)
     assert 0.9 * np.pi * 36 < a.sum() < 1.1 * np.pi * 36  # a disc of 6 px radius
+
+
+def test_rays_go_to_each_views_square_around_its_bounding_sphere_row_by_row():
+    from prlearn.render.raycast import footprint_pixels
+
+    d = CAM.range_for_extent(1.0, 10.0)
+    pos = np.array([[0.0, 0.0, d], [0.3 * d, -0.3 * d, d], [0.0, 0.0, d / 8]])  # centred, at a corner, larger than the frame
+    views = _views(pos, [[0.0, 0.0, -1.0]] * 3)
+    view_idx, pixels = footprint_pixels(CAM, views, 0.5)
+    centre = CAM.project(views.pos_cam)
+    radius = CAM.extent_px(0.5, np.linalg.norm(views.pos_cam, axis=1)) / 2.0 + 1.5
+    np.testing.assert_array_equal(np.unique(view_idx), [0, 1, 2])
+    assert np.all(np.diff(view_idx) >= 0)  # views in order
+    for i in range(3):
+        mine = pixels[view_idx == i]
+        assert np.all(np.diff(mine) > 0)  # row-major, each pixel once
+        u, v = mine % CAM.width, mine // CAM.width
+        lo = np.clip(np.floor(centre[i] - radius[i]), 0, CAM.width - 1)
+        hi = np.clip(np.ceil(centre[i] + radius[i]), 0, CAM.width - 1)
+        assert (u.min(), v.min(), u.max(), v.max()) == (lo[0], lo[1], hi[0], hi[1])
+        assert len(mine) == (hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1)
+    assert len(pixels[view_idx == 2]) == CAM.width * CAM.height  # clipped to the frame

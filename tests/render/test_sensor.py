@@ -3,7 +3,7 @@ import pytest
 
 from prlearn.errors import PrlearnError
 from prlearn.render.dataset import sensor_rng
-from prlearn.render.sensor import SensorModel
+from prlearn.render.sensor import SensorModel, blur_each, gaussian_kernel
 
 
 def _scene():
@@ -44,3 +44,25 @@ def test_bad_sensor_settings_name_the_field():
         SensorModel("x", psf_sigma_px=-1.0)
     with pytest.raises(PrlearnError, match="exposure"):
         SensorModel("x", exposure="bright")
+
+
+@pytest.mark.parametrize("sigma", [0.0, 1e-20, 0.3, 1.1, 2.5, 6.0])
+def test_per_image_blur_equals_scipys_gaussian_filter_bit_for_bit(sigma):
+    rng = np.random.default_rng(3)
+    radiance = np.zeros((4, 40, 48))
+    radiance[0, 10:22, 14:30] = rng.random((12, 16))  # inside the frame
+    radiance[1, 0:6, 40:48] = rng.random((6, 8))      # against two edges: the constant mode's zeros matter
+    radiance[2, 20, 5] = 1.0                          # one pixel
+    # radiance[3] stays dark
+    source = np.array([0, 1, 2, 3, 0, 1])
+    sigmas = np.array([sigma, sigma, sigma, sigma, 0.8, 1.7])
+    out = blur_each(radiance, sigmas, source)
+    for k, (i, s) in enumerate(zip(source, sigmas)):
+        np.testing.assert_array_equal(out[k], SensorModel("x", psf_sigma_px=s).blur(radiance[i][None])[0])
+    assert out[3].max() == 0.0
+
+
+def test_gaussian_kernel_is_normalised_and_truncated_at_four_sigma():
+    kernel = gaussian_kernel(1.5)
+    assert len(kernel) == 2 * 6 + 1 and kernel.sum() == pytest.approx(1.0)
+    np.testing.assert_array_equal(kernel, kernel[::-1])

@@ -51,6 +51,7 @@ import logging
 import time
 import zlib
 from collections.abc import Callable, Iterator
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -207,19 +208,20 @@ class StreamedViews(IterableDataset):
         if self._renderers is None:
             self._setup()
         n, draws = self.settings.views_per_object, self.settings.sensor_draws
-        images, labels = [], []
-        for obj in self.objects:  # [len(batches) * n * draws] images each, batch-major
-            radiance, seeds = self._lit_views(obj, batches)
-            drawn = self.sensor_images(radiance, seeds)
-            images.append(drawn.reshape(len(batches), n * draws, *radiance.shape[1:]))
-            labels.append(np.full((len(batches), n * draws), self.labels[obj.name], dtype=np.int64))
-        images = torch.from_numpy(to_unit(np.concatenate(images, axis=1)))  # [batches, objects * n * draws, H, W]
-        labels = torch.from_numpy(np.concatenate(labels, axis=1))
-        flat = images.reshape(-1, 1, *images.shape[2:])
+        pending, labels = [], []
+        # One object's sensor images are made in a second thread while the next object renders: NumPy, SciPy
+        # and Dr.Jit's kernel release the GIL, and an image depends on its own view alone.
+        with ThreadPoolExecutor(max_workers=1) as sensor_thread:
+            for obj in self.objects:  # [len(batches) * n * draws] images each, batch-major
+                pending.append(sensor_thread.submit(self.sensor_images, *self._lit_views(obj, batches)))
+                labels.append(np.full((len(batches), n * draws), self.labels[obj.name], dtype=np.int64))
+            images = [p.result() for p in pending]
+        images = np.concatenate([x.reshape(len(batches), n * draws, *x.shape[1:]) for x in images], axis=1)
+        flat = torch.from_numpy(to_unit(images)).reshape(-1, 1, *images.shape[2:])  # [batches * B, 1, H, W]
         if self.normalize is not None:
             with torch.no_grad():
                 flat = self.normalize(flat)
-        return flat.reshape(len(batches), -1, *flat.shape[1:]), labels
+        return flat.reshape(len(batches), -1, *flat.shape[1:]), torch.from_numpy(np.concatenate(labels, axis=1))
 
     def sensor_images(self, radiance: np.ndarray, seeds: np.ndarray) -> np.ndarray:
         """``sensor_draws`` sensor images (uint16 DN) per clean radiance image [V, H, W] (batch-major, as

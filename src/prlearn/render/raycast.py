@@ -49,12 +49,13 @@ def footprint_pixels(camera: PinholeCamera, views: ViewBatch, bounding_radius_m:
     radius = camera.extent_px(bounding_radius_m, np.linalg.norm(views.pos_cam, axis=1)) / 2.0 + 1.5
     lo = np.clip(np.floor(center - radius[:, None]), 0, [camera.width - 1, camera.height - 1]).astype(int)
     hi = np.clip(np.ceil(center + radius[:, None]), 0, [camera.width - 1, camera.height - 1]).astype(int)
-    views_idx, pixels = [], []
-    for i, ((u0, v0), (u1, v1)) in enumerate(zip(lo, hi)):
-        uu, vv = np.meshgrid(np.arange(u0, u1 + 1), np.arange(v0, v1 + 1))
-        pixels.append((vv * camera.width + uu).ravel())
-        views_idx.append(np.full(pixels[-1].size, i))
-    return np.concatenate(views_idx), np.concatenate(pixels)
+    columns = hi[:, 0] - lo[:, 0] + 1
+    counts = columns * (hi[:, 1] - lo[:, 1] + 1)
+    views_idx = np.repeat(np.arange(len(lo)), counts)
+    local = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)  # row-major within the square
+    u = lo[views_idx, 0] + local % columns[views_idx]
+    v = lo[views_idx, 1] + local // columns[views_idx]
+    return views_idx, v * camera.width + u
 
 
 def render_views_batched(scene: mi.Scene, camera: PinholeCamera, views: ViewBatch, spp: int,

@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.ndimage import gaussian_filter
+from scipy.ndimage import correlate1d, gaussian_filter
 
 from prlearn.errors import require
 from prlearn.files import check_name
@@ -85,9 +85,47 @@ def auto_exposure(blurred: np.ndarray, peak_fraction, full_well_e: float) -> np.
     return np.where(peak > 0, peak_fraction * full_well_e / np.maximum(peak, 1e-300), 0.0)
 
 
+def gaussian_kernel(sigma: float, truncate: float = 4.0) -> np.ndarray:
+    """The sampled, normalised Gaussian exp(-x^2 / (2 sigma^2)) / sum on x = -r..r, r = int(truncate sigma + 0.5):
+    the kernel of ``scipy.ndimage.gaussian_filter`` (symmetric, so correlation and convolution agree)."""
+    x = np.arange(-int(truncate * sigma + 0.5), int(truncate * sigma + 0.5) + 1)
+    phi = np.exp(-0.5 / (sigma * sigma) * x**2)
+    return phi / phi.sum()
+
+
+def blur_each(radiance: np.ndarray, sigma: np.ndarray, source: np.ndarray) -> np.ndarray:
+    """Images [K, H, W]: image k is ``radiance[source[k]]`` (float64 [N, H, W]) blurred by a Gaussian PSF of
+    ``sigma[k]`` px, zero outside the frame.
+
+    Equal to ``gaussian_filter(radiance[source[k]], sigma[k], mode='constant')`` bit for bit
+    (the same kernel, correlated along rows and then columns), but computed on the window of
+    the source's nonzero pixels grown by the kernel's radius: outside it the result is 0, and
+    inside it the pixels left out are zeros, as the constant mode's padding is. An object of
+    8-48 px in a larger frame makes the window a small part of it.
+    """
+    h, w = radiance.shape[1:]
+    rows, cols = radiance.any(axis=2), radiance.any(axis=1)
+    out = np.zeros((len(source), h, w))
+    for k, (i, s) in enumerate(zip(source, sigma)):
+        ys, xs = np.flatnonzero(rows[i]), np.flatnonzero(cols[i])
+        if not len(ys):
+            continue
+        if s <= 0:
+            out[k] = radiance[i]
+            continue
+        kernel = gaussian_kernel(float(s))
+        r = len(kernel) // 2
+        y0, y1, x0, x1 = max(ys[0] - r, 0), min(ys[-1] + r + 1, h), max(xs[0] - r, 0), min(xs[-1] + r + 1, w)
+        along_rows = correlate1d(radiance[i, y0:y1, x0:x1], kernel, axis=0, mode="constant")
+        out[k, y0:y1, x0:x1] = correlate1d(along_rows, kernel, axis=1, mode="constant")
+    return out
+
+
 def quantise(electrons: np.ndarray, gain: float, bias_dn, max_dn: int) -> np.ndarray:
     """DN = round(e / gain + bias), clipped to [0, max_dn] (float values, ready for uint16)."""
-    return np.clip(np.rint(electrons / gain + bias_dn), 0, max_dn)
+    dn = electrons / gain
+    dn += bias_dn
+    return np.clip(np.rint(dn, out=dn), 0, max_dn, out=dn)
 
 
 #: The fields of :class:`SensorRanges` drawn per image, in the order their uniform numbers are drawn.
@@ -145,13 +183,15 @@ class SensorRanges:
         drawn = [self.draw(rng, draws) for rng in rngs]
         p = {name: np.concatenate([d[name] for d in drawn]) for name in RANGED}
         z = np.concatenate([rng.standard_normal((draws, h, w), dtype=np.float32) for rng in rngs])
-        source = radiance.astype(np.float64)
-        blurred = np.stack([gaussian_filter(source[k // draws], p["psf_sigma_px"][k], mode="constant")
-                            for k in range(n * draws)])
+        blurred = blur_each(radiance.astype(np.float64), p["psf_sigma_px"], np.arange(n * draws) // draws)
         scale = auto_exposure(blurred, p["peak_fraction"], self.full_well_e)
-        e = blurred * scale[:, None, None] + p["background_e"][:, None, None]
+        e = blurred  # electrons, in place: k L + stray light
+        e *= scale[:, None, None]
+        e += p["background_e"][:, None, None]
         read = p["read_noise_e"][:, None, None]
-        signal = e + z * np.sqrt(e + read**2)
+        signal = np.sqrt(e + read**2)
+        signal *= z
+        signal += e  # e + z sqrt(e + read^2)
         for k in np.flatnonzero((e < POISSON_BELOW).any(axis=(1, 2))):
             low = e[k] < POISSON_BELOW
             signal[k][low] = rngs[k // draws].poisson(e[k][low]) + z[k][low] * read[k, 0, 0]
