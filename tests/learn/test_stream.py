@@ -10,16 +10,7 @@ import torch
 from torch.utils.data import DataLoader
 
 from prlearn.errors import PrlearnError
-from prlearn.learn.stream import (
-    PSF_WORD,
-    StreamDataModule,
-    StreamedViews,
-    StreamSettings,
-    ViewPool,
-    rank_batches,
-    view_seed,
-    worker_blocks,
-)
+from prlearn.learn.stream import StreamDataModule, StreamedViews, StreamSettings, ViewPool, rank_batches, view_seed, worker_blocks
 from prlearn.render.sensor import SENSOR_STREAM, SensorRanges
 from prlearn.render.store import to_unit
 
@@ -178,33 +169,6 @@ def test_mixed_sensors_show_each_view_through_one_stored_setting_then_drawn_ones
     assert torch.equal(images, StreamedViews(stream_spec, 0, settings, seed=2).views_block(range(0, 1))[0])
     with pytest.raises(PrlearnError, match="stream.sensor_draws"):
         StreamedViews(stream_spec, 0, dataclasses.replace(settings, sensor_draws=1), seed=2)
-
-
-def test_stored_psf_scale_widens_or_narrows_each_stored_image_by_its_own_seeded_factor(stream_spec):
-    """stored_psf_scale=(lo, hi): a stored setting's image is its radiance blurred by the setting's PSF width times a
-    log-uniform factor from [lo, hi] (Generator [view seed, SENSOR_STREAM, crc32(name), PSF_WORD]), then exposed and
-    noised as the setting is; (1, 1) leaves the images as they are."""
-    settings = dataclasses.replace(SETTINGS, sensor_source="stored", stored_psf_scale=(0.5, 2.0))
-    stream = StreamedViews(stream_spec, 0, settings, seed=2)
-    images, _ = stream.views_block(range(0, 1))
-    radiance, seeds = stream._lit_views(stream.objects[0], range(0, 1))
-    factors = []
-    for j in range(2):
-        for d, sensor in enumerate(stream_spec.sensors):
-            tag = zlib.crc32(sensor.name.encode())
-            u = np.random.default_rng([int(seeds[j]), SENSOR_STREAM, tag, PSF_WORD]).random()
-            factors.append(np.exp(np.log(0.5) + u * np.log(4.0)))
-            widened = dataclasses.replace(sensor, psf_sigma_px=sensor.psf_sigma_px * factors[-1])
-            rng = np.random.default_rng([int(seeds[j]), SENSOR_STREAM, tag])
-            expected = torch.from_numpy(to_unit(widened.apply(radiance[j:j + 1], [rng])))[0]
-            assert torch.equal(images[0, 2 * j + d, 0], expected), (j, sensor.name)
-    assert all(0.5 <= f <= 2.0 for f in factors) and len(set(factors)) == 4
-    plain_stream = StreamedViews(stream_spec, 0, dataclasses.replace(settings, stored_psf_scale=(1.0, 1.0)), seed=2)
-    assert torch.equal(plain_stream.views_block(range(0, 1))[0],
-                       StreamedViews(stream_spec, 0, dataclasses.replace(SETTINGS, sensor_source="stored"),
-                                     seed=2).views_block(range(0, 1))[0])
-    with pytest.raises(PrlearnError, match="stream.stored_psf_scale"):
-        dataclasses.replace(settings, stored_psf_scale=(1.2, 2.0))
 
 
 def test_resuming_with_other_stream_settings_is_refused(stream_spec, dataset):

@@ -14,11 +14,7 @@ image each, as a stored view is, its noise from ``default_rng([view seed, SENSOR
 crc32(sensor name)])``. With ``sensor_source: mixed`` view j of a batch is seen through the
 dataset's setting j mod S (S settings: crisp and blurry in turn), noise seeded as with
 ``stored``, and its other ``sensor_draws`` - 1 images through sensors drawn from the ranges, as
-with ``ranges``: the training set holds the test sensors and a spread around them. With
-``stored_psf_scale`` = (lo, hi) other than (1, 1), an image through a stored setting has that
-setting's PSF width times a factor drawn log-uniformly from [lo, hi] by ``default_rng([view
-seed, SENSOR_STREAM, crc32(sensor name), PSF_WORD])``: the settings' noise and exposure, a
-spread of optics around each.
+with ``ranges``: the training set holds the test sensors and a spread around them.
 
 Shapes: with ``shape_variants`` = K > 1, view (g, o, j) shows shape variant (g * views_per_object
 + j) mod K of object o (``prlearn.catalog.variants``: variant 0 is the catalog's mesh, the
@@ -67,7 +63,7 @@ from prlearn.catalog import load_catalog, select_objects
 from prlearn.catalog.variants import class_variants
 from prlearn.errors import require
 from prlearn.learn.data import BinImages, CropSource, batch_loader, load_bin
-from prlearn.render.sensor import SENSOR_STREAM, SensorModel, SensorRanges, blur_each
+from prlearn.render.sensor import SENSOR_STREAM, SensorModel, SensorRanges
 from prlearn.render.spec import DatasetSpec
 from prlearn.render.store import StoredDataset, to_unit
 from prlearn.schema import plain
@@ -80,8 +76,6 @@ STREAM_TAG = 0x5743_5452  # "STRW"
 OUTLIER_WORD = 0x4F55_544C  # "OUTL"
 #: Last entropy word of the Generator that orders a pool's images in one pass.
 POOL_WORD = 0x504F_4F4C  # "POOL"
-#: Last entropy word of the Generator that scales a stored sensor setting's PSF (:attr:`StreamSettings.stored_psf_scale`).
-PSF_WORD = 0x5053_4657  # "PSFW"
 #: Where a streamed image's sensor comes from (:attr:`StreamSettings.sensor_source`).
 SENSOR_SOURCES = ("ranges", "stored", "mixed")
 
@@ -103,7 +97,6 @@ class StreamSettings:
     shape_appendage_width: float = 1.0   # a variant's booms and antennas widened by up to this factor (1: as built)
     shape_appendage_stowed: float = 0.0  # the probability that a variant leaves out each long boom or antenna
     sensor_source: str = "ranges"  # ranges: drawn from `sensors`; stored: the dataset's settings; mixed: one of each
-    stored_psf_scale: tuple[float, float] = (1.0, 1.0)  # a stored setting's PSF width times a log-uniform draw from this
     sensors: SensorRanges = field(default_factory=SensorRanges)
 
     def __post_init__(self) -> None:
@@ -114,8 +107,6 @@ class StreamSettings:
             require(getattr(self, name) >= 1, f"stream.{name}: must be >= 1, got {getattr(self, name)}")
         for name in ("outliers_per_batch", "pool_batches"):
             require(getattr(self, name) >= 0, f"stream.{name}: must be >= 0, got {getattr(self, name)}")
-        lo, hi = self.stored_psf_scale
-        require(0.0 < lo <= 1.0 <= hi, f"stream.stored_psf_scale: need 0 < min <= 1 <= max, got [{lo}, {hi}]")
         require(0.0 <= self.shape_stretch < 0.5, f"stream.shape_stretch: must be in [0, 0.5), got {self.shape_stretch}")
         require(0.0 <= self.shape_warp <= 0.2, f"stream.shape_warp: must be in [0, 0.2], got {self.shape_warp}")
         require(1.0 <= self.shape_appendage_width <= 10.0,
@@ -253,18 +244,12 @@ class StreamedViews(IterableDataset):
                                                                                      *radiance.shape[1:])
         return np.concatenate([stored[:, None], drawn], axis=1).reshape(-1, *radiance.shape[1:])
 
-    def _stored_images(self, sensor: SensorModel, radiance: np.ndarray, seeds: np.ndarray) -> np.ndarray:
+    @staticmethod
+    def _stored_images(sensor: SensorModel, radiance: np.ndarray, seeds: np.ndarray) -> np.ndarray:
         """``sensor`` (a stored setting) applied to each view, its noise from ``[view seed, SENSOR_STREAM,
-        crc32(sensor name)]``; with ``stored_psf_scale`` its PSF width times a factor per view, drawn log-uniformly
-        by ``[view seed, SENSOR_STREAM, crc32(sensor name), PSF_WORD]``."""
+        crc32(sensor name)]``."""
         tag = zlib.crc32(sensor.name.encode())
-        rngs = [np.random.default_rng([int(s), SENSOR_STREAM, tag]) for s in seeds]
-        lo, hi = self.settings.stored_psf_scale
-        if lo == hi == 1.0:
-            return sensor.apply(radiance, rngs)
-        u = np.array([np.random.default_rng([int(s), SENSOR_STREAM, tag, PSF_WORD]).random() for s in seeds])
-        sigma = sensor.psf_sigma_px * np.exp(np.log(lo) + u * (np.log(hi) - np.log(lo)))
-        return sensor.record(blur_each(radiance.astype(np.float64), sigma, np.arange(len(seeds))), rngs)
+        return sensor.apply(radiance, [np.random.default_rng([int(s), SENSOR_STREAM, tag]) for s in seeds])
 
     def with_outliers(self, g: int, images: torch.Tensor, labels: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Batch ``g``'s images and labels with its ``outliers_per_batch`` outlier images (label -1) appended."""

@@ -69,11 +69,7 @@ class SensorModel:
 
     def apply(self, radiance: np.ndarray, rngs: list[np.random.Generator]) -> np.ndarray:
         """Sensor images (uint16 DN) [N, H, W] from clean radiance [N, H, W], one Generator per image."""
-        return self.record(self.blur(radiance), rngs)
-
-    def record(self, blurred: np.ndarray, rngs: list[np.random.Generator]) -> np.ndarray:
-        """Stages 2-5 (exposure, noise, quantisation) of images [N, H, W] already through the optics."""
-        expected = self.electrons(blurred)
+        expected = self.electrons(self.blur(radiance))
         out = np.empty(expected.shape, dtype=np.uint16)
         gain = self.full_well_e / self.max_dn
         for i, rng in enumerate(rngs):
