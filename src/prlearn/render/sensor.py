@@ -3,7 +3,8 @@
 Applied after rendering, so one rendering serves every sensor setting (crisp, blurry, ...):
 
 1. Optics: Gaussian point-spread function of standard deviation ``psf_sigma_px``
-   (``scipy.ndimage.gaussian_filter``; zero outside the frame, i.e. ``mode='constant'``).
+   (``scipy.ndimage.gaussian_filter``; zero outside the frame, i.e. ``mode='constant'``;
+   :func:`blur_each` gives each image its own width, with the same result).
 2. Exposure: electrons e = k * L. With ``exposure='auto'`` k puts the brightest blurred
    pixel at ``peak_fraction`` of the full well (an auto-exposing navigation camera);
    a number is a fixed k in electrons per unit radiance (W m^-2 sr^-1 at unit irradiance).
@@ -88,7 +89,8 @@ def auto_exposure(blurred: np.ndarray, peak_fraction, full_well_e: float) -> np.
 def gaussian_kernel(sigma: float, truncate: float = 4.0) -> np.ndarray:
     """The sampled, normalised Gaussian exp(-x^2 / (2 sigma^2)) / sum on x = -r..r, r = int(truncate sigma + 0.5):
     the kernel of ``scipy.ndimage.gaussian_filter`` (symmetric, so correlation and convolution agree)."""
-    x = np.arange(-int(truncate * sigma + 0.5), int(truncate * sigma + 0.5) + 1)
+    radius = int(truncate * sigma + 0.5)
+    x = np.arange(-radius, radius + 1)
     phi = np.exp(-0.5 / (sigma * sigma) * x**2)
     return phi / phi.sum()
 
