@@ -16,7 +16,11 @@ Prints one JSON line:
 - ``shape_variants``: views/s at 8 spp with K meshes per object (``stream.shape_variants``, each
   variant its own render pass), and ``vs_one_mesh``, its ratio to K = 1.
 
-    python scripts/bench_stream.py [--spp 2 4 8 16] [--variants 1 4 8] [--blocks 3] [--bin 2]
+Every rate is the median of ``--repeats`` rounds, each measuring the writer and then every
+stream setting in turn: this 2-core machine's speed drifts by up to a quarter within minutes,
+and interleaving lets a drift reach the writer and the stream alike, so the ratios hold.
+
+    python scripts/bench_stream.py [--spp 2 4 8 16] [--variants 1 4 8] [--blocks 3] [--bin 2] [--repeats 3]
 """
 
 from __future__ import annotations
@@ -29,6 +33,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import torch
 
 from prlearn.learn.model import FiveConvNet
@@ -62,27 +67,42 @@ def stored_rate(spec: DatasetSpec, bin_index: int) -> float:
         return report.rendered / (time.perf_counter() - start)
 
 
+def median_row(rows: list[dict]) -> dict:
+    """The repeat of median views/s (the lower middle one of an even count: always a measured row)."""
+    return sorted(rows, key=lambda row: row["views_per_s"])[(len(rows) - 1) // 2]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--spp", type=int, nargs="+", default=[2, 4, 8, 16])
     parser.add_argument("--variants", type=int, nargs="+", default=[1, 4, 8])
     parser.add_argument("--blocks", type=int, default=3)
     parser.add_argument("--bin", type=int, default=2)
+    parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     spec = DatasetSpec(name="quick")  # the quick experiment's camera (64 x 64), extents and the 14 objects
-    stream = [stream_rate(spec, args.bin, StreamSettings(spp=spp), args.blocks) for spp in args.spp]
-    fixed = [stream_rate(spec, args.bin, StreamSettings(spp=spp, sensor_source="stored"), args.blocks) for spp in args.spp]
-    variants = [{"shape_variants": k, **stream_rate(spec, args.bin, StreamSettings(spp=8, shape_variants=k), args.blocks)}
-                for k in args.variants]
+    configs = ([StreamSettings(spp=spp) for spp in args.spp]
+               + [StreamSettings(spp=spp, sensor_source="stored") for spp in args.spp]
+               + [StreamSettings(spp=8, shape_variants=k) for k in args.variants])
+    measured, writer = [[] for _ in configs], []
+    for _ in range(args.repeats):  # the writer and every setting in turn, so a drift of the machine reaches them all
+        writer.append(stored_rate(spec, args.bin))
+        for rows, settings in zip(measured, configs):
+            rows.append(stream_rate(spec, args.bin, settings, args.blocks))
+    rows = [median_row(r) for r in measured]
+    n = len(args.spp)
+    stream, fixed = rows[:n], rows[n:2 * n]
+    variants = [{"shape_variants": k, **row} for k, row in zip(args.variants, rows[2 * n:])]
     for row in variants:
         row["vs_one_mesh"] = round(row["views_per_s"] / variants[0]["views_per_s"], 2)
-    stored = stored_rate(spec, args.bin)
+    stored = float(np.median(writer))
     module = default_module()
     training, _ = train_images_per_s(module, synthetic_bin(20_000), 64, 200, on_crops=True)
     for row in stream + fixed:
         row["views_vs_stored"] = round(row["views_per_s"] / stored, 2)
         row["images_vs_training"] = round(row["images_per_s"] / training, 2)
     print(json.dumps({"stream": stream, "stored_sensors": fixed, "shape_variants": variants, "stored_views_per_s": round(stored, 1),
+                      "stored_views_per_s_repeats": [round(w, 1) for w in writer], "repeats": args.repeats,
                       "train_images_per_s": round(training, 1), "bin": args.bin,
                       "views_per_object": StreamSettings().views_per_object, "sensor_draws": StreamSettings().sensor_draws,
                       "threads": torch.get_num_threads()}))
