@@ -32,8 +32,8 @@ import tempfile
 import time
 from dataclasses import replace
 from pathlib import Path
+from statistics import median_low
 
-import numpy as np
 import torch
 
 from prlearn.learn.model import FiveConvNet
@@ -95,7 +95,7 @@ def main() -> None:
     variants = [{"shape_variants": k, **row} for k, row in zip(args.variants, rows[2 * n:])]
     for row in variants:
         row["vs_one_mesh"] = round(row["views_per_s"] / variants[0]["views_per_s"], 2)
-    stored = float(np.median(writer))
+    stored = median_low(writer)  # as median_row: a measured rate
     module = default_module()
     training, _ = train_images_per_s(module, synthetic_bin(20_000), 64, 200, on_crops=True)
     for row in stream + fixed:
