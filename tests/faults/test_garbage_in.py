@@ -18,12 +18,12 @@ from prlearn.learn.export import export_recognizer
 SIZE = 32
 
 
-def _image(seed: int = 0) -> np.ndarray:
-    """A plausible stored image / 65535: bias, a bright Gaussian blob, read noise."""
+def _image(seed: int = 0, peak: float = 0.6, size: int = SIZE) -> np.ndarray:
+    """A plausible stored image / 65535: bias 100 DN, a Gaussian blob of ``peak``, read noise 20 DN."""
     rng = np.random.default_rng(seed)
-    v, u = np.mgrid[0:SIZE, 0:SIZE]
-    blob = 0.6 * np.exp(-((u - 15.3) ** 2 + (v - 16.8) ** 2) / (2 * 3.0**2))
-    return np.clip(100 / 65535 + blob + rng.normal(0, 20 / 65535, (SIZE, SIZE)), 0, 1).astype(np.float32)
+    v, u = np.mgrid[0:size, 0:size]
+    blob = peak * np.exp(-((u - 15.3) ** 2 + (v - 16.8) ** 2) / (2 * 3.0**2))
+    return np.clip(100 / 65535 + blob + rng.normal(0, 20 / 65535, (size, size)), 0, 1).astype(np.float32)
 
 
 def _garbage(kind: str) -> np.ndarray:
@@ -60,18 +60,19 @@ GARBAGE = ["one NaN pixel", "all NaN", "+inf pixel", "-inf pixel", "blank", "con
 BAD_PHASES = [float("nan"), float("inf"), -float("inf"), -5.0, 134.5, 180.0, 1e9]
 
 
-def tiny_recognizer() -> PhaseBinnedRecognizer:
+def tiny_recognizer(noise_floor: float = 0.0) -> PhaseBinnedRecognizer:
     """Five untrained tiny bin networks (3 classes) behind the seed's phase bins."""
     torch.manual_seed(0)
-    config = ModelConfig(channels=(4, 4, 8, 8, 8), fc=(16, 16, 16), num_classes=3, head_pool=2)
+    config = ModelConfig(channels=(4, 4, 8, 8, 8), fc=(16, 16, 16), num_classes=3, head_pool=2,
+                         noise_floor=noise_floor)
     nets = [FiveConvNet(config).eval() for _ in SEED_BINS]
     return PhaseBinnedRecognizer(nets, SEED_BINS, ("a", "b", "c")).eval()
 
 
-def export_tiny(out):
+def export_tiny(out, noise_floor: float = 0.0):
     """``tiny_recognizer`` exported to ``out`` (bin<k>.onnx, recognizer.onnx); returns ``out``."""
     images = np.stack([_image(s) for s in range(4)])[:, None]
-    export_recognizer(tiny_recognizer(), out, images, np.array([10.0, 40.0, 70.0, 120.0], np.float32))
+    export_recognizer(tiny_recognizer(noise_floor), out, images, np.array([10.0, 40.0, 70.0, 120.0], np.float32))
     return out
 
 
@@ -114,6 +115,35 @@ def test_combined_onnx_flags_garbage_images(onnx_dir, kind):
 def test_single_bin_onnx_flags_garbage_images(onnx_dir, kind):
     session = ort.InferenceSession(str(onnx_dir / "bin2.onnx"), providers=["CPUExecutionProvider"])
     _assert_flagged(session.run(["logits"], {"image": _batch(kind)})[0], [1])
+
+
+@pytest.mark.parametrize("size", [32, 64, 256])
+def test_with_a_noise_floor_a_frame_of_sky_alone_is_flagged_and_a_faint_object_is_not(tmp_path, size):
+    """model.noise_floor: a frame of bias and read noise alone (its brightest pixel about 4-5 sigma above the sky) is
+    NaN through PyTorch at every frame size and through both ONNX graphs (exported for 32 px frames); an object
+    peaking 10 sigma above the sky keeps its logits. (Without the floor no sky sigma is measured, and only the 16 DN
+    contrast applies.)"""
+    sky = [_image(s, peak=0.0, size=size) for s in range(10, 14)]
+    faint = _image(20, peak=200 / 65535, size=size)
+    images = np.stack([_image(2, size=size), *sky, faint])[:, None]
+    bad = list(range(1, 1 + len(sky)))
+    recognizer = tiny_recognizer(noise_floor=3.0)
+    with torch.no_grad():
+        logits = recognizer(torch.from_numpy(images), torch.full((len(images),), 40.0)).numpy()
+    outputs = [logits]
+    if size == SIZE:
+        onnx = export_tiny(tmp_path, noise_floor=3.0)
+        combined = ort.InferenceSession(str(onnx / "recognizer.onnx"), providers=["CPUExecutionProvider"])
+        single = ort.InferenceSession(str(onnx / "bin2.onnx"), providers=["CPUExecutionProvider"])
+        phase = np.full(len(images), 40.0, np.float32)
+        outputs += [combined.run(["logits"], {"image": images, "phase_deg": phase})[0],
+                    single.run(["logits"], {"image": images})[0]]
+    for out in outputs:
+        for i in range(len(images)):
+            assert np.isnan(out[i]).all() if i in bad else np.isfinite(out[i]).all(), i
+    with torch.no_grad():
+        plain = tiny_recognizer()(torch.from_numpy(images), torch.full((len(images),), 40.0)).numpy()
+    assert np.isfinite(plain).all()
 
 
 @pytest.mark.parametrize("phase", BAD_PHASES)

@@ -73,6 +73,12 @@ class ModelConfig:
 #: object in it; a stored image of a lit object peaks at 15-95 % of full scale (``prlearn.render.sensor``).
 MIN_CONTRAST = 16 / 65535
 
+#: With ``noise_floor``, the least peak above the sky's mean, in sky noise sigmas, of an image with an object in it:
+#: the brightest of a frame's sky pixels lies about 4 sigma above the mean at 64 x 64 pixels and 5 sigma at 1024 x
+#: 1024 (Gaussian tail), so a frame of sky alone is rejected, while a stored image of a lit object, its peak at
+#: 15-95 % of full scale, lies hundreds of sigmas above it.
+DETECTION_SIGMA = 6.0
+
 
 #: The lit blob's radius of gyration (px) from which an image shows shape (:meth:`InputNormalization.lit_radius_px`):
 #: below it the blob is a glint or a sliver, magnified by the crop into little more than the PSF (docs/recognition.md,
@@ -117,7 +123,9 @@ class InputNormalization(nn.Module):
 
     :meth:`crop_and_validity` also says which images can be recognised at all: every pixel
     finite and in [0, 1] (the input convention), and a peak at least :data:`MIN_CONTRAST`
-    above the background (a blank or constant frame has no object to recognise).
+    above the background (a blank or constant frame has no object to recognise); with
+    ``noise_floor``, also at least :data:`DETECTION_SIGMA` sky sigmas above the sky's mean (a
+    frame of sky noise alone has none either).
     """
 
     def __init__(self, size: int, quantile: float, gamma: float, crop_scale: float, supersample: int = 1,
@@ -172,6 +180,7 @@ class InputNormalization(nn.Module):
         peak = y.amax(dim=1, keepdim=True)
         valid = in_range & (peak[:, 0] >= MIN_CONTRAST)
         if sigma is not None:
+            valid = valid & (peak[:, 0] >= (self.z_background + DETECTION_SIGMA) * sigma[:, 0])
             y = torch.clamp(y - (self.z_background + self.noise_floor) * sigma, min=0.0)
             peak = y.amax(dim=1, keepdim=True)
         y = y / (peak + self.eps)
