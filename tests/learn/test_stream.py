@@ -239,6 +239,19 @@ def test_a_pool_trains_on_the_streams_first_batches_each_image_once_a_pass_and_r
     assert [row for x, _ in resumed for row in _rows(x)] == [row for row, _ in seen[24:]]
 
 
+def test_a_pool_of_several_blocks_holds_the_streams_batches_in_order(stream_spec):
+    """Blocks of 2 batches and a last one of 1, filled into the pool's tensors in place: images and labels are the
+    stream's batches 0-2, row for row."""
+    settings = StreamSettings(views_per_object=1, sensor_draws=2, batches_per_epoch=3, batches_per_block=2, spp=2,
+                              pool_batches=3)
+    stream = StreamedViews(stream_spec, 0, settings, seed=0)
+    blocks = [stream.views_block(range(0, 2)), stream.views_block(range(2, 3))]
+    pool = ViewPool(StreamedViews(stream_spec, 0, settings, seed=0))
+    pool.build()
+    assert torch.equal(pool.images, torch.cat([x.reshape(-1, *x.shape[2:]) for x, _ in blocks]))
+    assert torch.equal(pool.labels, torch.cat([y.reshape(-1) for _, y in blocks]))
+
+
 def test_ranks_pool_disjoint_shares_of_the_stream(stream_spec):
     settings = StreamSettings(views_per_object=1, sensor_draws=1, batches_per_epoch=2, batches_per_block=2, spp=2,
                               pool_batches=4)

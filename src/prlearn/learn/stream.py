@@ -323,21 +323,26 @@ class ViewPool(IterableDataset):
         return len(self.stream)
 
     def build(self) -> None:
-        """Render the pool (once; the scenes are built on first use)."""
+        """Render the pool (once; the scenes are built on first use) into tensors allocated once, after the first
+        block gives the batch's size: the pool's memory is the pool itself, not its blocks and then their copy."""
         if self.images is not None:
             return
-        per_block, images, labels = self.stream.settings.batches_per_block, [], []
+        per_block, filled = self.stream.settings.batches_per_block, 0
         blocks = [self.batches[k:k + per_block] for k in range(0, len(self.batches), per_block)]
         step = max(1, round(len(blocks) * self.log_every))
         start = time.perf_counter()
         for k, block in enumerate(blocks, 1):
             x, y = self.stream.views_block(block)
-            images.append(x.reshape(-1, *x.shape[2:]))
-            labels.append(y.reshape(-1))
+            x, y = x.reshape(-1, *x.shape[2:]), y.reshape(-1)
+            if k == 1:
+                total = len(self.batches) * (len(y) // len(block))
+                images, labels = x.new_empty((total, *x.shape[1:])), y.new_empty(total)
+            images[filled:filled + len(y)], labels[filled:filled + len(y)] = x, y
+            filled += len(y)
             if k % step == 0 or k == len(blocks):
                 log.info("bin %d: view pool %d of %d batches rendered (%.0f s)", self.stream.bin_index,
                          min(k * per_block, len(self.batches)), len(self.batches), time.perf_counter() - start)
-        self.images, self.labels = torch.cat(images), torch.cat(labels)
+        self.images, self.labels = images, labels
 
     def order(self, positions: range) -> np.ndarray:
         """Pool indices of the images at ``positions`` of the sequence pass 0, pass 1, ... (one permutation each)."""
