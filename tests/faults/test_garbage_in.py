@@ -119,7 +119,7 @@ def test_single_bin_onnx_flags_garbage_images(onnx_dir, kind):
 
 @pytest.mark.parametrize("size", [32, 64, 256])
 def test_with_a_noise_floor_a_frame_of_sky_alone_is_flagged_and_a_faint_object_is_not(tmp_path, size):
-    """model.noise_floor: a frame of bias and read noise alone (its brightest pixel about 4-5 sigma above the sky) is
+    """model.noise_floor: a frame of bias and read noise alone (its brightest pixel about 3-5 sigma above the sky's mean) is
     NaN through PyTorch at every frame size and through both ONNX graphs (exported for 32 px frames); an object
     peaking 10 sigma above the sky keeps its logits. (Without the floor no sky sigma is measured, and only the 16 DN
     contrast applies.)"""
