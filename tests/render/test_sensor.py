@@ -2,8 +2,7 @@ import numpy as np
 import pytest
 
 from prlearn.errors import PrlearnError
-from prlearn.render.dataset import sensor_rng
-from prlearn.render.sensor import SensorModel, blur_each, gaussian_kernel
+from prlearn.render.sensor import SensorModel, blur_each, gaussian_kernel, sensor_rng
 
 
 def _scene():

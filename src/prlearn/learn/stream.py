@@ -63,7 +63,7 @@ from prlearn.catalog import load_catalog, select_objects
 from prlearn.catalog.variants import class_variants
 from prlearn.errors import require
 from prlearn.learn.data import BinImages, CropSource, batch_loader, load_bin
-from prlearn.render.sensor import SENSOR_STREAM, SensorModel, SensorRanges
+from prlearn.render.sensor import SENSOR_STREAM, SensorModel, SensorRanges, sensor_rng
 from prlearn.render.spec import DatasetSpec
 from prlearn.render.store import StoredDataset, to_unit
 from prlearn.schema import plain
@@ -248,8 +248,7 @@ class StreamedViews(IterableDataset):
     def _stored_images(sensor: SensorModel, radiance: np.ndarray, seeds: np.ndarray) -> np.ndarray:
         """``sensor`` (a stored setting) applied to each view, its noise from ``[view seed, SENSOR_STREAM,
         crc32(sensor name)]``."""
-        tag = zlib.crc32(sensor.name.encode())
-        return sensor.apply(radiance, [np.random.default_rng([int(s), SENSOR_STREAM, tag]) for s in seeds])
+        return sensor.apply(radiance, [sensor_rng(s, sensor.name, SENSOR_STREAM) for s in seeds])
 
     def with_outliers(self, g: int, images: torch.Tensor, labels: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Batch ``g``'s images and labels with its ``outliers_per_batch`` outlier images (label -1) appended."""

@@ -9,7 +9,7 @@ import importlib
 _WHERE = {
     "DatasetSpec": "spec", "SensorModel": "sensor", "StoredDataset": "store", "to_unit": "store",
     "MANIFEST_COLUMNS": "dataset", "ensure_dataset": "dataset", "image_seed": "dataset",
-    "render_dataset": "dataset", "sensor_rng": "dataset", "resolve_variant": "variant", "use_variant": "variant",
+    "render_dataset": "dataset", "sensor_rng": "sensor", "resolve_variant": "variant", "use_variant": "variant",
 }
 
 __all__ = sorted(_WHERE)

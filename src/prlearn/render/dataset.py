@@ -49,6 +49,7 @@ from prlearn.render.materials import bsdf_dict
 from prlearn.render.raycast import RenderedViews, render_views_batched
 from prlearn.render.reference import ReferenceRenderer
 from prlearn.render.scene import object_scene
+from prlearn.render.sensor import sensor_rng
 from prlearn.render.spec import SPLITS, DatasetSpec
 from prlearn.render.tracks import TRACK_COLUMNS, Track, draw_track
 from prlearn.render.variant import is_vectorized, use_variant
@@ -102,11 +103,6 @@ def render_lit(n: int, seed_of: Callable[[int, int], int], render: Callable[[lis
         rendered.radiance[rows], rendered.coverage[rows] = again.radiance, again.coverage
     raise PrlearnError(f"{describe(int(dark[0]))} sees no lit surface in {MAX_ATTEMPTS} draws; "
                        "is its whole phase range behind the object?")
-
-
-def sensor_rng(seed: int, sensor_name: str) -> np.random.Generator:
-    """The Generator of one image's sensor noise for one sensor setting."""
-    return np.random.default_rng([seed, zlib.crc32(sensor_name.encode())])
 
 
 def plan(spec: DatasetSpec, catalog: list[CatalogObject],

@@ -12,12 +12,13 @@ Applied after rendering, so one rendering serves every sensor setting (crisp, bl
 5. Quantisation: DN = round(e / gain + ``bias_dn``), gain = full_well / (2^bits - 1),
    clipped to [0, 2^bits - 1] and stored as uint16.
 
-Noise is drawn from a Generator the caller seeds per image (see
-``prlearn.render.dataset.sensor_rng``), so a test set's noise is reproducible.
+Noise is drawn from a Generator the caller seeds per image (:func:`sensor_rng`), so a test
+set's noise is reproducible.
 """
 
 from __future__ import annotations
 
+import zlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,6 +26,12 @@ from scipy.ndimage import correlate1d, gaussian_filter
 
 from prlearn.errors import require
 from prlearn.files import check_name
+
+
+def sensor_rng(seed: int, sensor_name: str, *words: int) -> np.random.Generator:
+    """The Generator of one image's noise through the sensor setting ``sensor_name``:
+    ``default_rng([seed, *words, crc32(sensor_name)])``; ``words`` keep apart streams that share seeds."""
+    return np.random.default_rng([int(seed), *words, zlib.crc32(sensor_name.encode())])
 
 
 @dataclass(frozen=True)
