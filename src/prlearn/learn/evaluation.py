@@ -308,6 +308,64 @@ def _figures(out: Path, confusion: np.ndarray, names: tuple[str, ...], tables: d
             str(plot_novelty(energy_known, energy_novel, out / "novelty.png"))]
 
 
+def _accuracy_tables(recognizer: PhaseBinnedRecognizer, data: dict[str, BinImages], correct: dict[str, np.ndarray],
+                     settings: EvalSettings, min_extent_px: float) -> dict[str, list[dict]]:
+    """The accuracy tables of the test and extent sets: by bin, object, extent and lit radius."""
+    test = data["test"]
+    lit = lit_radius_px(recognizer, test, settings.batch_size)
+    return {"accuracy_by_bin": accuracy_by_bin(test, correct["test"], min_extent_px),
+            "accuracy_by_object": accuracy_by_object(test, correct["test"]),
+            "accuracy_vs_extent": _accuracy_by_extent(data["extent"], correct["extent"], settings.extent_bin_px),
+            "accuracy_by_lit_radius": accuracy_by_lit_radius(test, correct["test"], lit,
+                                                             settings.lit_radius_edges_px, min_extent_px)}
+
+
+def _novelty_report(recognizer: PhaseBinnedRecognizer, predict: Predictor, sets: dict[str, Path],
+                    data: dict[str, BinImages], logits: dict[str, np.ndarray], correct: np.ndarray,
+                    settings: EvalSettings, progress: bool) -> tuple[dict, dict]:
+    """Every novelty score's results (:func:`_novelty`: the known test images against the novel ones, the
+    per-bin scores referred to the bins' own test-set images) and the report's ``novelty`` section, which adds
+    the image counts and the energy thresholds at 95 % recall."""
+    sensors, batch = settings.sensors, settings.batch_size
+    train = mahalanobis_fit_images(sets["test"], len(recognizer.bins), sensors, recognizer.class_names,
+                                   settings.mahalanobis_fit_images)
+    known_m, novel_m = mahalanobis_scores(recognizer, train, [data["test"], data["novel"]])
+    references = logit_score_references(recognizer, predict, sets["test"], sensors, batch, progress)
+    routed = {key: recognizer.route(data[key].phase_deg) for key in ("test", "novel")}
+    known_extra = {"mahalanobis": known_m, **per_bin_scores(references, logits["test"], routed["test"])}
+    novel_extra = {"mahalanobis": novel_m, **per_bin_scores(references, logits["novel"], routed["novel"])}
+    scores = _novelty(logits["test"], logits["novel"], known_extra, novel_extra, data["novel"].objects, correct)
+    return scores, {"known_images": len(data["test"]), "novel_images": len(data["novel"]),
+                    "novel_objects": sorted(set(data["novel"].objects)),
+                    "energy_threshold_at_95_recall_by_bin": references["energy"].thresholds(0.95), **scores}
+
+
+def _track_report(recognizer: PhaseBinnedRecognizer, predict: Predictor, settings: EvalSettings, out: Path,
+                  progress: bool, overwrite: bool) -> dict:
+    """The ``tracks`` section (:func:`prlearn.learn.track_evaluation.evaluate_tracks`), every frame through
+    ``predict`` and its lit radius measured by the recogniser's own input normalisation."""
+    batch = settings.batch_size
+
+    def logits_of(images: BinImages, what: str) -> np.ndarray:
+        return predict_all(predict, images, batch, progress, what)
+
+    def radius_of(images: BinImages, what: str) -> np.ndarray:
+        return lit_radius_px(recognizer, images, batch)[:, None]
+
+    return evaluate_tracks(logits_of, settings.tracks, recognizer.class_names, settings.sensors, out, progress,
+                           radius_of, overwrite)
+
+
+def _load_sets(sets: dict[str, Path], sensors: tuple[str, ...], names: tuple[str, ...]) -> dict[str, BinImages]:
+    """The test split of every evaluation set, labelled by the run's classes; the known sets (test, extent)
+    must hold the run's objects only."""
+    data = {key: load_bin(path, None, "test", sensors, classes=names) for key, path in sets.items()}
+    for key in ("test", "extent"):
+        unknown = sorted(set(data[key].objects[data[key].labels < 0]))
+        require(not unknown, f"{sets[key]}: objects {unknown} are not among the run's classes {list(names)}")
+    return data
+
+
 def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "checkpoint", progress: bool = True,
                  min_extent_px: float = 16.0, routing: str | None = None, overwrite: bool = False) -> dict:
     """Evaluate a run (see the module docstring); writes ``RUN/eval/`` and returns the report.
@@ -324,31 +382,16 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
     sets = settings.render(progress, overwrite)
     sensors, batch = settings.sensors, settings.batch_size
     names = recognizer.class_names
-    data = {key: load_bin(path, None, "test", sensors, classes=names) for key, path in sets.items()}
-    for key in ("test", "extent"):
-        unknown = sorted(set(data[key].objects[data[key].labels < 0]))
-        require(not unknown, f"{sets[key]}: objects {unknown} are not among the run's classes {list(names)}")
+    data = _load_sets(sets, sensors, names)
     logits = {key: predict_all(predict, d, batch, progress, f"eval {key}") for key, d in data.items()}
     correct = {key: logits[key].argmax(1) == data[key].labels for key in ("test", "extent")}
-    tables = {"accuracy_by_bin": accuracy_by_bin(data["test"], correct["test"], min_extent_px),
-              "accuracy_by_object": accuracy_by_object(data["test"], correct["test"]),
-              "accuracy_vs_extent": _accuracy_by_extent(data["extent"], correct["extent"], settings.extent_bin_px)}
-    tables["accuracy_by_lit_radius"] = accuracy_by_lit_radius(
-        data["test"], correct["test"], lit_radius_px(recognizer, data["test"], batch), settings.lit_radius_edges_px,
-        min_extent_px)
+    tables = _accuracy_tables(recognizer, data, correct, settings, min_extent_px)
     confusion = metrics.confusion_matrix(data["test"].labels, logits["test"].argmax(1), len(names))
     out = run_dir / "eval"
     out.mkdir(parents=True, exist_ok=True)
     _write_tables(out, tables, confusion, names)
-    train = mahalanobis_fit_images(sets["test"], len(recognizer.bins), sensors, names, settings.mahalanobis_fit_images)
-    known_m, novel_m = mahalanobis_scores(recognizer, train, [data["test"], data["novel"]])
-    references = logit_score_references(recognizer, predict, sets["test"], sensors, batch, progress)
-    routed = {key: recognizer.route(data[key].phase_deg) for key in ("test", "novel")}
-    known_extra = {"mahalanobis": known_m, **per_bin_scores(references, logits["test"], routed["test"])}
-    novel_extra = {"mahalanobis": novel_m, **per_bin_scores(references, logits["novel"], routed["novel"])}
-    novelty = _novelty(logits["test"], logits["novel"], known_extra, novel_extra, data["novel"].objects,
-                       correct["test"])
-    write_csv(out / "novelty_by_object.csv", _novelty_table(novelty), ["score", "object", "auroc"])
+    scores, novelty = _novelty_report(recognizer, predict, sets, data, logits, correct["test"], settings, progress)
+    write_csv(out / "novelty_by_object.csv", _novelty_table(scores), ["score", "object", "auroc"])
     report = {
         "run_dir": str(run_dir), "source": source, "test_images": len(data["test"]),
         "routing": recognizer.routing if source == "checkpoint" else onnx_routing(run_dir / "onnx" / "recognizer.onnx"),
@@ -357,10 +400,7 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
         "expected_calibration_error": metrics.expected_calibration_error(metrics.softmax(logits["test"]),
                                                                          data["test"].labels),
         "temperatures": [float(net.temperature) for net in recognizer.networks],
-        "novelty": {"known_images": len(data["test"]), "novel_images": len(data["novel"]),
-                    "novel_objects": sorted(set(data["novel"].objects)),
-                    "energy_threshold_at_95_recall_by_bin": references["energy"].thresholds(0.95),
-                    **novelty},
+        "novelty": novelty,
         "figures": _figures(out, confusion, names, tables, logits["test"], logits["novel"]),
     }
     if settings.sensor_sweep is not None:
@@ -369,12 +409,7 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
         report["sensor_sweep"] = rows
         report["figures"].append(str(plot_sensor_sweep(rows, out / "sensor_sweep.png")))
     if settings.tracks is not None:
-        def logits_of(images: BinImages, what: str) -> np.ndarray:
-            return predict_all(predict, images, batch, progress, what)
-        def radius_of(images: BinImages, what: str) -> np.ndarray:
-            return lit_radius_px(recognizer, images, batch)[:, None]
-        report["tracks"] = evaluate_tracks(logits_of, settings.tracks, names, sensors, out, progress, radius_of,
-                                           overwrite)
+        report["tracks"] = _track_report(recognizer, predict, settings, out, progress, overwrite)
         report["figures"] += report["tracks"].pop("figures")
     report["resources"] = {"seconds": round(time.perf_counter() - start, 1), "peak_rss_mib": peak_rss_mib()}
     write_json(out / "report.json", report)
