@@ -74,8 +74,8 @@ class ModelConfig:
 MIN_CONTRAST = 16 / 65535
 
 #: With ``noise_floor``, the least peak above the sky's mean, in sky noise sigmas, of an image with an object in it:
-#: the brightest of a frame's sky pixels lies about 4 sigma above the mean at 64 x 64 pixels and 5 sigma at 1024 x
-#: 1024 (Gaussian tail), so a frame of sky alone is rejected, while a stored image of a lit object, its peak at
+#: the brightest of a frame's sky pixels lies 3-5 sigma above the mean at 32-256 px (measured) and about 5 sigma at
+#: 1024 x 1024 (Gaussian tail), so a frame of sky alone is rejected, while a stored image of a lit object, its peak at
 #: 15-95 % of full scale, lies tens to hundreds of sigmas above it (docs/robustness.md).
 DETECTION_SIGMA = 6.0
 
