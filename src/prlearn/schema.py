@@ -25,8 +25,10 @@ def build(cls, values: dict, where: str):
 
     Each value is checked against its field's annotation first (:func:`conforms`), so
     ``spp=abc`` fails as ``<where>.spp: must be an integer, got 'abc'`` rather than deep in
-    the code that uses it. YAML lists become tuples: the library's dataclasses are frozen
-    and hold tuples.
+    the code that uses it. YAML lists become tuples (the library's dataclasses are frozen
+    and hold tuples) and integers given for a number become floats (:func:`canonical`), so
+    ``noise_floor: 3`` and ``noise_floor: 3.0`` make one config, one checkpoint and one ONNX
+    metadata text.
     """
     require(isinstance(values, dict), f"{where}: must be a mapping")
     known = {f.name for f in dataclasses.fields(cls)}
@@ -37,9 +39,25 @@ def build(cls, values: dict, where: str):
         hint = hints.get(key, Any)
         require(conforms(value, hint), f"{where}.{key}: must be {describe(hint)}, got {value!r}")
     try:
-        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
+        return cls(**{k: canonical(v, hints.get(k, Any)) for k, v in values.items()})
     except (TypeError, ValueError) as exc:
         raise PrlearnError(f"{where}: {exc}") from None
+
+
+def canonical(value, hint):
+    """A value that :func:`conforms` to ``hint`` in the form the dataclasses hold: lists as tuples, and an
+    integer as a float where the annotation takes a float but no integer (``float``, ``float | None``, the
+    items of ``tuple[float, ...]``)."""
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if isinstance(value, list | tuple):
+        if origin is tuple and args and args[-1] is not Ellipsis and len(args) == len(value):
+            return tuple(canonical(v, a) for v, a in zip(value, args))
+        item = args[0] if origin in (tuple, list) and args else Any
+        return tuple(canonical(v, item) for v in value)
+    takes = set(args) if origin in (typing.Union, types.UnionType) else {hint}
+    if float in takes and int not in takes and isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    return value
 
 
 def check_types(values: dict, hints: dict, where: str = "") -> None:
