@@ -186,20 +186,26 @@ def test_resuming_with_other_stream_settings_is_refused(stream_spec, dataset):
 
 
 def test_a_network_trained_on_the_stream_alone_learns(tmp_path):
+    """One bin trained on streamed views alone recognises the stored test images of its bin above chance."""
+    from prlearn.learn.checkpoints import load_bin_network
+    from prlearn.learn.data import load_bin
+    from prlearn.learn.model import ModelConfig
+    from prlearn.learn.run import checkpoint_path
     from prlearn.render.store import StoredDataset
-    from prlearn.tasks.evaluation import run_evaluate
     from prlearn.tasks.learning import run_train
     from tests.composed import composed
 
-    cfg = composed("train", "experiment=smoke", "data.source=stream", f"paths.renders={tmp_path}/renders",
+    cfg = composed("train", "experiment=smoke", "data.source=stream", "bin=0", f"paths.renders={tmp_path}/renders",
                    "dataset.name=smoke_eval", "dataset.splits={train:0.0,val:0.5,test:0.5}",
-                   "dataset.images_per_object_per_bin=8", "progress=false",
-                   "eval.extent_sweep.images_per_object_per_bin=2", "eval.novelty.images_per_object_per_bin=2")
+                   "dataset.images_per_object_per_bin=8", "progress=false")
     run = run_train(cfg, tmp_path / "run")
     store = StoredDataset.open(tmp_path / "renders" / "smoke_eval")
     assert not (store.manifest["split"] == "train").any()  # no training PNG was written
-    report = run_evaluate(run, progress=False)
-    assert report["accuracy"] > 2.0 / 6  # chance is 1/6
+    net, _ = load_bin_network(checkpoint_path(run, 0), ModelConfig.from_dict(cfg["model"]), 0)
+    test = load_bin(store, 0, "test", ("crisp", "blurry"))
+    with torch.no_grad():
+        predicted = net(torch.from_numpy(test.unit_images())).argmax(1).numpy()
+    assert (predicted == test.labels).mean() > 2.0 / 6  # chance is 1/6
 
 
 def test_the_data_module_streams_the_epoch_the_trainer_is_at(stream_spec, dataset):
