@@ -10,6 +10,8 @@ routing: null          # null: the run's (config.yaml); blend | operational (prl
 progress: true
 tracks: null           # changes to the run's track evaluation (the tracks group), e.g. 'tracks={novel_seed: 7007}'
 overwrite: false       # true: render the test-only sets (extent, novelty, sensor sweep, tracks) again; never the run's own
+out: null              # null: RUN/eval; a folder: the report, tables and figures there, RUN/eval left as it is
+                       # (e.g. out=RUN/eval_6s with 'tracks={name: sparse, frame_interval_s: 6.0}')
 paths:
   renders: null        # null: where the run's datasets were rendered (its config.yaml); a folder: datasets there
 

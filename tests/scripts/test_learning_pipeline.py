@@ -191,12 +191,19 @@ def test_warm_started_bin_begins_from_the_previous_bins_weights(smoke_run):
 
 
 def test_evaluation_takes_other_track_settings_beside_the_runs(smoke_run):
+    """Other track settings render sets of their own, and with ``out`` the report goes beside the run's own."""
     tmp, run, _ = smoke_run
-    report = run_evaluate(run, progress=False, renders=tmp / "renders",
+    own = {f.name: f.read_bytes() for f in (run / "eval").iterdir()}
+    with pytest.raises(PrlearnError, match=r"^out: must be a folder or null, got 3$"):
+        run_evaluate(run, progress=False, renders=tmp / "renders", out=3)
+    report = run_evaluate(run, progress=False, renders=tmp / "renders", out=tmp / "eval_long",
                           tracks={"name": "long", "frames": 6, "frames_reported": 6, "novel_seed": 7007})
     assert report["tracks"]["frames"] == 6 and len(report["tracks"]["accuracy_by_frames"]["all"]) == 6
     assert (tmp / "renders" / "smoke_long").is_dir() and (tmp / "renders" / "smoke_novel_long").is_dir()
     assert (tmp / "renders" / "smoke_tracks").is_dir()  # the run's own track sets are kept as they were
+    written = json.loads((tmp / "eval_long" / "report.json").read_text())
+    assert written["tracks"]["frames"] == 6 and (tmp / "eval_long" / "track_fusion.json").is_file()
+    assert {f.name: f.read_bytes() for f in (run / "eval").iterdir()} == own  # RUN/eval as it was
 
 
 def test_evaluate_overwrite_renders_the_test_only_sets_again_never_the_runs_own(smoke_run):

@@ -41,6 +41,7 @@ from prlearn.learn.data import BinImages, load_bin
 from prlearn.learn.novelty import BinReference, ClassGaussians, embed_all
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
 from prlearn.learn.robustness import SensorSweep, sweep_table
+from prlearn.learn.run import eval_dir
 from prlearn.learn.track_evaluation import TrackEval, evaluate_tracks
 from prlearn.render.dataset import ensure_dataset
 from prlearn.render.spec import DatasetSpec
@@ -367,8 +368,9 @@ def _load_sets(sets: dict[str, Path], sensors: tuple[str, ...], names: tuple[str
 
 
 def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "checkpoint", progress: bool = True,
-                 min_extent_px: float = 16.0, routing: str | None = None, overwrite: bool = False) -> dict:
-    """Evaluate a run (see the module docstring); writes ``RUN/eval/`` and returns the report.
+                 min_extent_px: float = 16.0, routing: str | None = None, overwrite: bool = False,
+                 out: str | Path | None = None) -> dict:
+    """Evaluate a run (see the module docstring); writes ``out`` (None: ``RUN/eval/``) and returns the report.
 
     ``routing`` applies to ``source=checkpoint`` (None: the run's); an ONNX model has its own.
     ``overwrite``: the test-only sets (extent, novelty, sensor sweep, tracks) are rendered again, as
@@ -387,7 +389,7 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
     correct = {key: logits[key].argmax(1) == data[key].labels for key in ("test", "extent")}
     tables = _accuracy_tables(recognizer, data, correct, settings, min_extent_px)
     confusion = metrics.confusion_matrix(data["test"].labels, logits["test"].argmax(1), len(names))
-    out = run_dir / "eval"
+    out = eval_dir(run_dir) if out is None else Path(out)
     out.mkdir(parents=True, exist_ok=True)
     _write_tables(out, tables, confusion, names)
     scores, novelty = _novelty_report(recognizer, predict, sets, data, logits, correct["test"], settings, progress)

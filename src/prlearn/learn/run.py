@@ -44,6 +44,11 @@ def calibration_path(run_dir: Path, bin_index: int) -> Path:
     return bin_dir(run_dir, bin_index) / "calibration.json"
 
 
+def eval_dir(run_dir: Path) -> Path:
+    """Where ``scripts/evaluate.py`` writes a run's report by default (``out=`` another folder: beside it)."""
+    return Path(run_dir) / "eval"
+
+
 def save_run_config(run_dir: Path, config: dict) -> None:
     atomic_write_text(Path(run_dir) / "config.yaml", yaml.safe_dump(config, sort_keys=False))
 

@@ -14,11 +14,15 @@ from prlearn.learn.run import load_run_config
 
 
 def run_evaluate(run_dir: str | Path, source: str = "checkpoint", progress: bool = True, routing: str | None = None,
-                 renders: str | Path | None = None, tracks: dict | None = None, overwrite: bool = False) -> dict:
+                 renders: str | Path | None = None, tracks: dict | None = None, overwrite: bool = False,
+                 out: str | Path | None = None) -> dict:
     """Evaluate a trained run into ``RUN/eval/`` (``renders``: where its datasets are; None: the run's;
     ``tracks``: keys of the ``tracks`` group that replace the run's, e.g. another ``novel_seed``;
-    ``overwrite``: its test-only sets rendered again, ``prlearn.learn.evaluation.evaluate_run``)."""
+    ``overwrite``: its test-only sets rendered again, ``prlearn.learn.evaluation.evaluate_run``;
+    ``out``: another folder for the report, so an evaluation with other settings leaves ``RUN/eval/`` as it was)."""
     require(isinstance(overwrite, bool), f"overwrite: must be true or false, got {overwrite!r}")
+    require(out is None or (isinstance(out, str | Path) and str(out).strip() != ""),
+            f"out: must be a folder or null, got {out!r}")
     cfg = load_run_config(Path(run_dir))
     from prlearn.config.learning import eval_settings  # the learning layer, once the run is known to exist
     from prlearn.learn.evaluation import evaluate_run
@@ -26,7 +30,8 @@ def run_evaluate(run_dir: str | Path, source: str = "checkpoint", progress: bool
     if tracks:
         cfg = {**cfg, "tracks": {**(cfg.get("tracks") or {}), **tracks}}
     settings = eval_settings(cfg, renders)
-    return evaluate_run(run_dir, settings, source=source, progress=progress, routing=routing, overwrite=overwrite)
+    return evaluate_run(run_dir, settings, source=source, progress=progress, routing=routing, overwrite=overwrite,
+                        out=out)
 
 
 def run_export(run_dir: str | Path, routing: str | None = None, renders: str | Path | None = None) -> dict:

@@ -9,7 +9,7 @@ from prlearn.config import dataset_spec, with_renders
 from prlearn.errors import require
 from prlearn.files import check_name, read_json, write_csv, write_json
 from prlearn.learn.checkpoints import load_recognizer
-from prlearn.learn.run import load_run_config
+from prlearn.learn.run import eval_dir, load_run_config
 from prlearn.learn.transfer import evaluate_transfer
 from prlearn.schema import check_types
 
@@ -28,7 +28,7 @@ def _objects(cfg: dict, classes: tuple[str, ...]) -> list[str]:
 def _own_accuracy(run_dir: Path) -> dict[tuple[str, str], float]:
     """(object, sensor) -> the run's accuracy on its own test images (``RUN/eval/report.json``; empty before
     ``scripts/evaluate.py`` has run)."""
-    path = run_dir / "eval" / "report.json"
+    path = eval_dir(run_dir) / "report.json"
     rows = read_json(path).get("accuracy_by_object", []) if path.is_file() else []
     return {(r["object"], r["sensor"]): r["accuracy"] for r in rows}
 
