@@ -1,8 +1,8 @@
 """Evaluate and export a trained run (``scripts/evaluate.py``, ``export_onnx.py``; ``pipeline.py`` after training).
 
-Both read and write only the run folder (``prlearn.learn.run``). The run folder and the arguments are checked
-before the learning layer is imported: torch, Lightning and torchmetrics take seconds to load, and a mistyped
-``run_dir`` should fail at once.
+Both read only the run folder (``prlearn.learn.run``) and write into it (an evaluation's ``out``: another
+folder). The run folder and the arguments are checked before the learning layer is imported: torch, Lightning and
+torchmetrics take seconds to load, and a mistyped ``run_dir`` should fail at once.
 """
 
 from __future__ import annotations
