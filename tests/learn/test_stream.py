@@ -282,3 +282,19 @@ def test_the_data_module_trains_on_the_pool_when_asked(stream_spec, dataset):
     assert loader.num_workers == 0 and isinstance(loader.dataset, ViewPool)
     pooled = {row for x, _ in loader for row in _rows(x)}
     assert pooled == set(_rows(torch.cat([x for x, _ in StreamedViews(stream_spec, 0, settings).block(range(2))])))
+
+
+def test_a_pool_stops_rendering_at_the_next_block_once_the_run_is_terminated(stream_spec):
+    """A SIGTERM (Lightning's flag) while the pool renders stops it before the next block, not after the whole pool."""
+    from lightning.pytorch.utilities.exceptions import SIGTERMException
+
+    settings = StreamSettings(views_per_object=2, sensor_draws=1, batches_per_epoch=2, batches_per_block=1, spp=2,
+                              pool_batches=3)
+    asked = []
+    pool = ViewPool(StreamedViews(stream_spec, 0, settings, seed=0), interrupted=lambda: asked.append(1) or len(asked) > 1)
+    with pytest.raises(SIGTERMException, match=r"bin 0: terminated while its view pool was rendered \(1 of 3 batches\)"):
+        pool.build()
+    assert len(asked) == 2 and pool.images is None  # one block rendered, then stopped; nothing half-built is kept
+    whole = ViewPool(StreamedViews(stream_spec, 0, settings, seed=0))
+    whole.build()
+    assert len(whole.labels) == 3 * len(next(iter(StreamedViews(stream_spec, 0, settings, seed=0)))[1])

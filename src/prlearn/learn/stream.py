@@ -57,6 +57,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from lightning.pytorch.utilities.exceptions import SIGTERMException
 from torch.utils.data import DataLoader, IterableDataset, get_worker_info
 
 from prlearn.catalog import load_catalog, select_objects
@@ -306,13 +307,15 @@ class ViewPool(IterableDataset):
     taken in turn from the pool's images in the order of pass 0's permutation, then pass 1's,
     and so on (module docstring); batch i of epoch e gets the outliers of the stream's global
     batch ``rank_batches(e, ...)[i]``. ``log_every``: a progress line after that share of
-    the pool is rendered. Set :attr:`epoch` before iterating.
+    the pool is rendered. ``interrupted``: asked before each block; when it holds, rendering stops with
+    Lightning's ``SIGTERMException``, as a fit stops at its next step (the pool takes minutes to render, and a
+    terminated run should not finish it first). Set :attr:`epoch` before iterating.
     """
 
-    def __init__(self, stream: StreamedViews, log_every: float = 0.25):
+    def __init__(self, stream: StreamedViews, log_every: float = 0.25, interrupted: Callable[[], bool] = lambda: False):
         super().__init__()
         s = stream.settings
-        self.stream, self.log_every, self.epoch = stream, log_every, 0
+        self.stream, self.log_every, self.epoch, self.interrupted = stream, log_every, 0, interrupted
         self.batches = rank_batches(0, s.pool_batches, stream.rank, stream.world)
         require(len(self.batches) > 0, f"stream.pool_batches: {s.pool_batches} leaves rank {stream.rank} of "
                 f"{stream.world} no batch; use at least {stream.world}")
@@ -331,6 +334,9 @@ class ViewPool(IterableDataset):
         step = max(1, round(len(blocks) * self.log_every))
         start = time.perf_counter()
         for k, block in enumerate(blocks, 1):
+            if self.interrupted():
+                raise SIGTERMException(f"bin {self.stream.bin_index}: terminated while its view pool was rendered "
+                                       f"({(k - 1) * per_block} of {len(self.batches)} batches)")
             x, y = self.stream.views_block(block)
             x, y = x.reshape(-1, *x.shape[2:]), y.reshape(-1)
             if k == 1:
@@ -410,7 +416,8 @@ class StreamDataModule(CropSource):
         if self._stream is None or self._stream_key != key:
             stream = StreamedViews(self.spec, self.bin_index, self.settings, self.seed, self.normalize, rank,
                                    world, self._outlier_batch_images())
-            self._stream = ViewPool(stream) if self.settings.pool_batches else stream
+            terminated = lambda: bool(getattr(trainer, "received_sigterm", False))  # noqa: E731 (Lightning's SIGTERM flag)
+            self._stream = ViewPool(stream, interrupted=terminated) if self.settings.pool_batches else stream
             self._stream_key = key
         self._stream.epoch = epoch
         return self._stream
