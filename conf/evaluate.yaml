@@ -9,6 +9,7 @@ source: checkpoint     # checkpoint: the best checkpoint per bin; onnx: RUN/onnx
 routing: null          # null: the run's (config.yaml); blend | operational (prlearn.learn.recognizer)
 progress: true
 tracks: null           # changes to the run's track evaluation (the tracks group), e.g. 'tracks={novel_seed: 7007}'
+sensor_sweep: null     # changes to the run's eval.sensor_sweep, e.g. 'sensor_sweep={name: sensors_b, seed: 4104}'
 overwrite: false       # true: render the test-only sets (extent, novelty, sensor sweep, tracks) again; never the run's own
 out: null              # null: RUN/eval; a folder: the report, tables and figures there, RUN/eval left as it is
                        # (e.g. out=RUN/eval_6s with 'tracks={name: sparse, frame_interval_s: 6.0}')

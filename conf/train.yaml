@@ -55,6 +55,7 @@ eval:                        # scripts/evaluate.py
   lit_radius_edges_px: [0, 1, 2, 3, 5, 8]   # accuracy_by_lit_radius: ranges of the lit blob's radius of gyration
   mahalanobis_fit_images: 4000  # per bin: training images the Mahalanobis Gaussians are fit to (null: all)
   sensor_sweep:              # accuracy versus the sensor (prlearn.learn.robustness), a test-only dataset
+    name: sensors            # rendered into <dataset.name>_<name>
     images_per_object_per_bin: 20
     seed: 4004
     nominal: crisp           # the sensor setting each parameter is varied around, alone

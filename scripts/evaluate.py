@@ -1,5 +1,5 @@
 """Evaluate a trained run: ``python scripts/evaluate.py run_dir=RUN [source=checkpoint|onnx] [paths.renders=DIR]
-['tracks={frames: 30, novel_seed: 7007}'] [out=DIR]``.
+['tracks={frames: 30, novel_seed: 7007}'] ['sensor_sweep={name: sensors_b, seed: 4104}'] [out=DIR]``.
 
 Writes ``RUN/eval/report.json`` (accuracy per bin and sensor, ECE, novelty AUROC, and under
 ``tracks`` the fused tracks), ``accuracy_by_bin.csv``, ``accuracy_by_object.csv``,
@@ -22,7 +22,7 @@ from prlearn.tasks.evaluation import run_evaluate
 def main(cfg: DictConfig) -> None:
     c = plain(cfg)
     report = run_evaluate(c["run_dir"], c["source"], c["progress"], c["routing"], c["paths"]["renders"], c["tracks"],
-                          c["overwrite"], c["out"])
+                          c["overwrite"], c["out"], c["sensor_sweep"])
     print("\n".join(summary_lines(report)))
 
 

@@ -190,17 +190,26 @@ def test_warm_started_bin_begins_from_the_previous_bins_weights(smoke_run):
     assert (w1[key] - w0[key]).norm() < 0.5 * (fresh - w0[key]).norm()
 
 
-def test_evaluation_takes_other_track_settings_beside_the_runs(smoke_run):
-    """Other track settings render sets of their own, and with ``out`` the report goes beside the run's own."""
+def test_evaluation_takes_other_track_and_sweep_settings_beside_the_runs(smoke_run):
+    """Other track and sensor-sweep settings render sets of their own, and with ``out`` the report goes beside the
+    run's own."""
     tmp, run, _ = smoke_run
     own = {f.name: f.read_bytes() for f in (run / "eval").iterdir()}
+    own_sweep = (tmp / "renders" / "smoke_sensors" / "config.yaml").read_text()
     with pytest.raises(PrlearnError, match=r"^out: must be a folder or null, got 3$"):
         run_evaluate(run, progress=False, renders=tmp / "renders", out=3)
+    with pytest.raises(PrlearnError, match=r"^eval.sensor_sweep.name: must be a word .*got 'a/b'$"):
+        run_evaluate(run, progress=False, renders=tmp / "renders", out=tmp / "eval_long", sensor_sweep={"name": "a/b"})
     report = run_evaluate(run, progress=False, renders=tmp / "renders", out=tmp / "eval_long",
-                          tracks={"name": "long", "frames": 6, "frames_reported": 6, "novel_seed": 7007})
+                          tracks={"name": "long", "frames": 6, "frames_reported": 6, "novel_seed": 7007},
+                          sensor_sweep={"name": "sensors_b", "seed": 4104, "images_per_object_per_bin": 3})
     assert report["tracks"]["frames"] == 6 and len(report["tracks"]["accuracy_by_frames"]["all"]) == 6
     assert (tmp / "renders" / "smoke_long").is_dir() and (tmp / "renders" / "smoke_novel_long").is_dir()
     assert (tmp / "renders" / "smoke_tracks").is_dir()  # the run's own track sets are kept as they were
+    assert "seed: 4104" in (tmp / "renders" / "smoke_sensors_b" / "config.yaml").read_text()
+    assert (tmp / "renders" / "smoke_sensors" / "config.yaml").read_text() == own_sweep
+    nominal = [r for r in report["sensor_sweep"] if r["sensor"] == "psf_sigma_px_0p5" and r["bin"] == "all"]
+    assert nominal[0]["count"] == 6 * 5 * 3  # 6 objects x 5 bins x 3 images
     written = json.loads((tmp / "eval_long" / "report.json").read_text())
     assert written["tracks"]["frames"] == 6 and (tmp / "eval_long" / "track_fusion.json").is_file()
     assert {f.name: f.read_bytes() for f in (run / "eval").iterdir()} == own  # RUN/eval as it was

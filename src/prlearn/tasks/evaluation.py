@@ -15,11 +15,12 @@ from prlearn.learn.run import load_run_config
 
 def run_evaluate(run_dir: str | Path, source: str = "checkpoint", progress: bool = True, routing: str | None = None,
                  renders: str | Path | None = None, tracks: dict | None = None, overwrite: bool = False,
-                 out: str | Path | None = None) -> dict:
+                 out: str | Path | None = None, sensor_sweep: dict | None = None) -> dict:
     """Evaluate a trained run into ``RUN/eval/`` (``renders``: where its datasets are; None: the run's;
     ``tracks``: keys of the ``tracks`` group that replace the run's, e.g. another ``novel_seed``;
     ``overwrite``: its test-only sets rendered again, ``prlearn.learn.evaluation.evaluate_run``;
-    ``out``: another folder for the report, so an evaluation with other settings leaves ``RUN/eval/`` as it was)."""
+    ``out``: another folder for the report, so an evaluation with other settings leaves ``RUN/eval/`` as it was;
+    ``sensor_sweep``: keys of ``eval.sensor_sweep`` that replace the run's, e.g. another ``seed`` and ``name``)."""
     require(isinstance(overwrite, bool), f"overwrite: must be true or false, got {overwrite!r}")
     require(out is None or (isinstance(out, str | Path) and str(out).strip() != ""),
             f"out: must be a folder or null, got {out!r}")
@@ -29,6 +30,10 @@ def run_evaluate(run_dir: str | Path, source: str = "checkpoint", progress: bool
 
     if tracks:
         cfg = {**cfg, "tracks": {**(cfg.get("tracks") or {}), **tracks}}
+    if sensor_sweep:
+        own = cfg["eval"].get("sensor_sweep")
+        require(own is not None, "sensor_sweep: the run has no eval.sensor_sweep to change")
+        cfg = {**cfg, "eval": {**cfg["eval"], "sensor_sweep": {**own, **sensor_sweep}}}
     settings = eval_settings(cfg, renders)
     return evaluate_run(run_dir, settings, source=source, progress=progress, routing=routing, overwrite=overwrite,
                         out=out)
