@@ -1,4 +1,4 @@
-# python scripts/transfer.py run_dir=RUN catalog.path=FILE [objects=[bennu,dawn]] [images_per_object_per_bin=N]
+# python scripts/transfer.py run_dir=RUN catalog.path=FILE [objects=[bennu,dawn]] [images_per_object_per_bin=N] ['tracks={}']
 # A trained run on renders of other meshes of its own objects: a user catalog whose entries replace built-ins by name
 # (for example real shape models), rendered like the run's dataset; accuracy per object and bin, share flagged novel.
 defaults:
@@ -13,5 +13,8 @@ images_per_object_per_bin: 40    # test images per object and bin (each rendered
 seed: 4004                       # a seed the run's own datasets do not use
 min_extent_px: 16.0
 overwrite: false                 # true: render the other meshes again (after the catalog file was edited)
+tracks: null                     # a mapping: also tracks of the other meshes, sampled and fused as the run's
+                                 # evaluation does (RUN/eval/track_fusion.json), with these tracks keys changed:
+                                 # 'tracks={}' (the run's own), 'tracks={frame_interval_s: 6.0, name: tracks_6s}'
 task_name: transfer
 progress: true

@@ -1,10 +1,13 @@
-"""Recognition beyond the catalog: ``python scripts/transfer.py run_dir=RUN catalog.path=FILE [objects=[...]]``.
+"""Recognition beyond the catalog: ``python scripts/transfer.py run_dir=RUN catalog.path=FILE [objects=[...]]
+['tracks={}']``.
 
 Renders the catalog file's meshes of the run's objects like the run's dataset (test only) and
 writes ``accuracy_by_bin.csv``, ``accuracy_by_object.csv``, ``by_object_and_bin.csv`` and
 ``taken_for.csv`` (the classes each object's images are predicted as) and ``report.json`` (with the
 share of images flagged novel) into the run folder; beside each object's accuracy, the run's accuracy
-on its own test images of that object (when it has been evaluated).
+on its own test images of that object (when it has been evaluated). With ``'tracks={}'`` (or changes to the
+run's tracks keys, e.g. ``'tracks={frame_interval_s: 6.0, name: tracks_6s}'``) also tracks of those meshes, fused
+as the run's evaluation fitted: ``tracks_accuracy_by_frames.csv``, ``tracks_accuracy_by_object.csv``.
 """
 
 from pathlib import Path
@@ -32,6 +35,13 @@ def main(cfg: DictConfig) -> None:
     for name in dict.fromkeys(row["object"] for row in report["taken_for"]):
         taken = ", ".join(f"{r['taken_for']} {r['share']:.0%}" for r in report["taken_for"] if r["object"] == name)
         print(f"  {name} taken for: {taken}")
+    if "tracks" in report:
+        tracks = report["tracks"]
+        n = tracks["frames_reported"]
+        print(f"{tracks['tracks']} tracks: accuracy after 1 / {n} frames "
+              f"{tracks['accuracy_by_frames']['all'][0]:.3f} / {tracks['accuracy_by_frames']['all'][n - 1]:.3f}")
+        for row in tracks["accuracy_by_object"]:
+            print(f"  {row['object']}: {row['accuracy_single_frame']:.3f} / {row[f'accuracy_{n}_frames']:.3f}")
     print(f"results in {out}")
 
 

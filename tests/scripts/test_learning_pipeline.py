@@ -279,3 +279,37 @@ def test_transfer_scores_the_run_on_a_user_catalog_of_its_objects(smoke_run):
     with pytest.raises(PrlearnError, match=refusal):
         run_transfer(cfg, out)  # ... and is told, not given the old renders
     assert run_transfer({**cfg, "overwrite": True}, out)["images"] == report["images"]
+
+
+def test_transfer_fuses_tracks_of_the_other_meshes_with_the_runs_fusion(smoke_run):
+    """``tracks={}``: tracks of the user catalog's meshes, sampled like the run's, fused as its evaluation fitted."""
+    import shutil
+
+    from prlearn.catalog import load_catalog
+    from prlearn.tasks.transfer import run_transfer
+
+    tmp, run, _ = smoke_run
+    bennu = next(o for o in load_catalog() if o.name == "bennu").mesh
+    bennu.export(tmp / "bennu_again.obj")
+    (tmp / "again.yaml").write_text("include_builtin: false\nobjects:\n"
+                                    "  - {name: bennu, kind: asteroid, mesh: bennu_again.obj}\n")
+    cfg = composed("transfer", f"run_dir={run}", f"catalog.path={tmp / 'again.yaml'}", f"paths.renders={tmp}/renders",
+                   "images_per_object_per_bin=1", "progress=false", "tracks={}")
+    refusal = r"^tracks: must be null or a mapping of tracks keys to change \(\{\}: the run's own\), got 'yes'$"
+    with pytest.raises(PrlearnError, match=refusal):
+        run_transfer({**cfg, "tracks": "yes"}, tmp / "transfer_tracks")
+    unevaluated = tmp / "unevaluated"
+    shutil.copytree(run, unevaluated, ignore=shutil.ignore_patterns("eval"))
+    with pytest.raises(PrlearnError, match=r"track_fusion.json: missing; evaluate the run with its tracks first"):
+        run_transfer({**cfg, "run_dir": str(unevaluated)}, tmp / "transfer_tracks")
+    assert not (tmp / "renders" / "smoke_again").exists()  # refused before anything was rendered
+    report = run_transfer(cfg, tmp / "transfer_tracks")
+    tracks, fitted = report["tracks"], json.loads((run / "eval" / "track_fusion.json").read_text())
+    assert tracks["tracks"] == 1 * 5 * 2 * 2  # 1 object x 5 bins x 2 tracks x 2 sensors, all of them test tracks
+    assert tracks["fusion"] == {"model": fitted["model"], "correlation": fitted["correlation"]}
+    assert len(tracks["accuracy_by_frames"]["all"]) == tracks["frames"] == 4
+    (row,) = tracks["accuracy_by_object"]
+    assert row["object"] == "bennu" and row["accuracy_single_frame"] == tracks["accuracy_by_frames"]["all"][0]
+    assert row[f"accuracy_{tracks['frames_reported']}_frames"] == tracks["accuracy_by_frames"]["all"][-1]
+    assert "again.yaml" in (tmp / "renders" / "smoke_again_tracks" / "config.yaml").read_text()
+    assert (tmp / "transfer_tracks" / "tracks_accuracy_by_frames.csv").is_file()

@@ -136,18 +136,28 @@ def track_eval(run_cfg: dict) -> TrackEval | None:
     when ``tracks.enabled`` is false: ``<name>_tracks`` of the run's objects (validation and test tracks) and
     ``<name>_novel_tracks`` of the held-out objects (``tracks.name`` replaces ``tracks``), test-only, each
     rendered like the run's dataset."""
-    config = build(TrackEvalConfig, dict(run_cfg.get("tracks") or {}), "tracks")  # missing keys: their defaults
+    config = track_config(run_cfg)
     if not config.enabled:
         return None
-    sampling = build(TrackSampling, {k: getattr(config, k) for k in defaults_of(TrackSampling())}, "tracks")
     name, val = run_cfg["dataset"]["name"], config.val_fraction
-    known = dataset_spec(run_cfg, "tracks", name=f"{name}_{config.name}", splits={"train": 0.0, "val": val, "test": 1 - val},
-                         images_per_object_per_bin=config.tracks_per_object_per_bin, seed=config.seed)
-    novel = dataset_spec(run_cfg, "tracks", name=f"{name}_novel_{config.name}", splits={"train": 0.0, "val": 0.0, "test": 1.0},
-                         objects=[], catalog_path="novel", images_per_object_per_bin=config.novel_tracks_per_object_per_bin,
-                         seed=config.novel_seed)
-    return TrackEval(build(DatasetSpec, {**_fields(known), "tracks": sampling}, "tracks"),
-                     build(DatasetSpec, {**_fields(novel), "tracks": sampling}, "tracks"), config)
+    known = track_spec(run_cfg, config, name=f"{name}_{config.name}", splits={"train": 0.0, "val": val, "test": 1 - val},
+                       images_per_object_per_bin=config.tracks_per_object_per_bin, seed=config.seed)
+    novel = track_spec(run_cfg, config, name=f"{name}_novel_{config.name}",
+                       splits={"train": 0.0, "val": 0.0, "test": 1.0}, objects=[], catalog_path="novel",
+                       images_per_object_per_bin=config.novel_tracks_per_object_per_bin, seed=config.novel_seed)
+    return TrackEval(known, novel, config)
+
+
+def track_config(run_cfg: dict, changes: dict | None = None) -> TrackEvalConfig:
+    """A run's ``tracks`` group (missing keys: their defaults), with ``changes`` replacing some of its keys."""
+    return build(TrackEvalConfig, {**dict(run_cfg.get("tracks") or {}), **(changes or {})}, "tracks")
+
+
+def track_spec(run_cfg: dict, config: TrackEvalConfig, **fields) -> DatasetSpec:
+    """A track set rendered like the run's dataset (``fields``: the dataset fields that differ, e.g. its name,
+    splits, objects, catalog and seed), its tracks sampled as ``config`` says."""
+    sampling = build(TrackSampling, {k: getattr(config, k) for k in defaults_of(TrackSampling())}, "tracks")
+    return build(DatasetSpec, {**_fields(dataset_spec(run_cfg, "tracks", **fields)), "tracks": sampling}, "tracks")
 
 
 def _fields(spec: DatasetSpec) -> dict:

@@ -7,7 +7,8 @@ test-only dataset, and the run's recogniser is scored on them: accuracy per bin 
 the share of images its energy score flags as novel at the threshold that keeps 95 % of
 the run's own validation images (``prlearn.learn.novelty.BinReference``, per routed bin), and
 which classes each object is taken for (``taken_for``: where the other meshes look like other
-objects of the catalog rather than like their own).
+objects of the catalog rather than like their own). Optionally also tracks of the other meshes
+(:func:`evaluate_track_transfer`), fused as the run's own evaluation fuses its tracks.
 """
 
 from __future__ import annotations
@@ -27,6 +28,9 @@ from prlearn.learn.evaluation import (
     predict_all,
     torch_predictor,
 )
+from prlearn.learn.fusion import TrackFusion
+from prlearn.learn.recognizer import PhaseBinnedRecognizer
+from prlearn.learn.track_evaluation import accuracy_by_frames, frames_to_decision, load_track_frames, track_logits
 from prlearn.render.dataset import ensure_dataset
 from prlearn.render.spec import DatasetSpec
 
@@ -79,4 +83,34 @@ def evaluate_transfer(run_dir: Path, spec: DatasetSpec, reference: DatasetSpec, 
                               for o in objects for k in np.unique(data.bins)
                               if (sel := (data.objects == o) & (data.bins == k)).any()],
         "taken_for": taken_for(data.objects, logits.argmax(1), names),
+    }
+
+
+def evaluate_track_transfer(recognizer: PhaseBinnedRecognizer, spec: DatasetSpec, sensors: tuple[str, ...],
+                            fusion: TrackFusion, frames: int, error_rate: float, batch_size: int = 512,
+                            progress: bool = True, overwrite: bool = False) -> dict:
+    """Score the run on ``spec``'s test tracks (rendered on first use) with the run's own ``fusion``.
+
+    Returns ``accuracy_by_frames`` (after 1 .. T frames, per bin and overall; the fusion's correlation correction
+    changes the confidence, not the most probable class), accuracy per object after one frame and after
+    ``frames``, and the sequential ``decision`` at posterior 1 - ``error_rate``
+    (:func:`prlearn.learn.track_evaluation.frames_to_decision`).
+    """
+    names, predict = recognizer.class_names, torch_predictor(recognizer)
+    tracks = track_logits(lambda data, what: predict_all(predict, data, batch_size, progress, what),
+                          load_track_frames(ensure_dataset(spec, progress, overwrite), "test", sensors, names))
+    unknown = sorted(set(tracks.objects[tracks.labels < 0]))
+    require(not unknown, f"{spec.path}: objects {unknown} are not among the run's classes {list(names)}")
+    require(frames <= tracks.logits.shape[1], f"tracks.frames_reported: {frames} is more than the tracks' "
+            f"{tracks.logits.shape[1]} frames")
+    single = tracks.logits[:, 0].argmax(-1) == tracks.labels
+    fused = fusion.posterior(tracks.logits)[:, frames - 1].argmax(-1) == tracks.labels
+    return {
+        "tracks": len(tracks), "frames": int(tracks.logits.shape[1]), "frames_reported": frames,
+        "fusion": {"model": fusion.model, "correlation": fusion.correlation},
+        "accuracy_by_frames": accuracy_by_frames(fusion, tracks),
+        "accuracy_by_object": [{"object": str(o), "tracks": int(sel.sum()), "accuracy_single_frame":
+                                float(single[sel].mean()), f"accuracy_{frames}_frames": float(fused[sel].mean())}
+                               for o in dict.fromkeys(tracks.objects) if (sel := tracks.objects == o).any()],
+        "decision": frames_to_decision(fusion, tracks, error_rate),
     }

@@ -1,4 +1,5 @@
-"""What ``scripts/transfer.py`` writes: a trained run scored on renders of other meshes of its objects."""
+"""What ``scripts/transfer.py`` writes: a trained run scored on renders of other meshes of its objects (images, and
+with ``tracks`` also tracks, fused with the fusion the run's evaluation fitted)."""
 
 from __future__ import annotations
 
@@ -6,11 +7,15 @@ from pathlib import Path
 
 from prlearn.catalog import load_catalog
 from prlearn.config import dataset_spec, with_renders
+from prlearn.config.learning import track_config, track_spec
 from prlearn.errors import require
 from prlearn.files import check_name, read_json, write_csv, write_json
 from prlearn.learn.checkpoints import load_recognizer
+from prlearn.learn.fusion import TrackFusion
 from prlearn.learn.run import eval_dir, load_run_config
-from prlearn.learn.transfer import evaluate_transfer
+from prlearn.learn.track_evaluation import TrackEvalConfig
+from prlearn.learn.transfer import evaluate_track_transfer, evaluate_transfer
+from prlearn.render.spec import DatasetSpec
 from prlearn.schema import check_types
 
 
@@ -46,6 +51,7 @@ def run_transfer(cfg: dict, out: Path) -> dict:
     spec = dataset_spec(with_renders(run_cfg, cfg["paths"]["renders"]), "transfer", name=name, splits=test_only,
                         catalog_path=str(catalog.resolve()), objects=objects, seed=cfg["seed"],
                         images_per_object_per_bin=cfg["images_per_object_per_bin"])
+    plan = _track_plan(cfg, run_cfg, objects, catalog, name)
     report = evaluate_transfer(Path(cfg["run_dir"]), spec, dataset_spec(run_cfg), tuple(run_cfg["data"]["sensors"]),
                                min_extent_px=cfg["min_extent_px"], progress=cfg["progress"],
                                overwrite=cfg["overwrite"])
@@ -55,5 +61,37 @@ def run_transfer(cfg: dict, out: Path) -> dict:
     report = {"run_dir": cfg["run_dir"], "catalog": str(catalog), "dataset": str(spec.path), **report}
     for table in ("accuracy_by_bin", "accuracy_by_object", "by_object_and_bin", "taken_for"):
         write_csv(out / f"{table}.csv", report[table], list(report[table][0]))
+    if plan is not None:
+        track_set, fusion, config = plan
+        report["tracks"] = {"dataset": str(track_set.path), **evaluate_track_transfer(
+            load_recognizer(Path(cfg["run_dir"])), track_set, tuple(run_cfg["data"]["sensors"]), fusion,
+            config.frames_reported, config.error_rate, progress=cfg["progress"], overwrite=cfg["overwrite"])}
+        rows = [{"bin": k, "frames": i + 1, "accuracy": a}
+                for k, values in report["tracks"]["accuracy_by_frames"].items() for i, a in enumerate(values)]
+        write_csv(out / "tracks_accuracy_by_frames.csv", rows, list(rows[0]))
+        write_csv(out / "tracks_accuracy_by_object.csv", report["tracks"]["accuracy_by_object"],
+                  list(report["tracks"]["accuracy_by_object"][0]))
     write_json(out / "report.json", report)
     return report
+
+
+
+def _track_plan(cfg: dict, run_cfg: dict, objects: list[str], catalog: Path,
+                name: str) -> tuple[DatasetSpec, TrackFusion, TrackEvalConfig] | None:
+    """Tracks of the other meshes (test-only, the transfer's seed), sampled as the run's ``tracks`` group says with
+    ``cfg["tracks"]``'s changes (``{}``: none), and the run's fitted fusion (``RUN/eval/track_fusion.json``); None
+    when ``tracks`` is null. Checked before anything is rendered."""
+    changes = cfg["tracks"]
+    if changes is None:
+        return None
+    require(isinstance(changes, dict), f"tracks: must be null or a mapping of tracks keys to change ({{}}: the "
+            f"run's own), got {changes!r}")
+    config = track_config(run_cfg, changes)
+    fitted = eval_dir(Path(cfg["run_dir"])) / "track_fusion.json"
+    require(fitted.is_file(), f"{fitted}: missing; evaluate the run with its tracks first (scripts/evaluate.py), "
+            "which fits the fusion on its own validation tracks")
+    fusion = read_json(fitted)
+    spec = track_spec(with_renders(run_cfg, cfg["paths"]["renders"]), config, name=f"{name}_{config.name}",
+                      splits={"train": 0.0, "val": 0.0, "test": 1.0}, catalog_path=str(catalog.resolve()),
+                      objects=objects, seed=cfg["seed"], images_per_object_per_bin=config.tracks_per_object_per_bin)
+    return spec, TrackFusion(fusion["correlation"], fusion["model"]), config
