@@ -104,3 +104,23 @@ def test_track_logits_saved_for_other_fusion_rules_load_back_unchanged(tmp_path)
     for name, tracks in sets.items():
         for field in ("logits", "labels", "bins", "objects", "sensors", "extent_px", "spin_rate_deg_s"):
             assert np.array_equal(getattr(loaded[name], field), getattr(tracks, field))
+
+
+def test_the_fitted_novelty_gate_flags_a_track_above_its_bins_threshold(tmp_path):
+    import json
+
+    from prlearn.errors import PrlearnError
+    from prlearn.learn.track_evaluation import read_fitted_fusion
+
+    fit = {"model": "ar1", "correlation": 0.5, "threshold": 0.99, "novelty_score": "track_nll", "frames": 2,
+           "novelty_threshold_at_95_recall_by_bin": [0.5, 2.0]}
+    (tmp_path / "track_fusion.json").write_text(json.dumps(fit))
+    fusion, gate = read_fitted_fusion(tmp_path / "track_fusion.json")
+    assert (fusion.model, fusion.correlation, gate.frames) == ("ar1", 0.5, 2)
+    sure, unsure = [6.0, 0.0, 0.0], [0.0, 0.0, 0.0]  # track_nll after two frames: ~0.005 / ln 3 = 1.10
+    tracks = _tracks([0, 0, 0], [[sure, sure, unsure], [unsure, unsure, sure], [unsure, unsure, sure]], [0, 0, 1])
+    assert gate.flags(fusion, tracks).tolist() == [False, True, False]  # the third: under bin 1's threshold of 2
+    assert gate.flags(fusion, tracks.subset(np.array([1, 2]))).tolist() == [True, False]
+    (tmp_path / "old.json").write_text(json.dumps({"model": "ar1", "correlation": 0.5}))
+    with pytest.raises(PrlearnError, match=r"old.json: missing \['novelty_score', .*evaluate the run again"):
+        read_fitted_fusion(tmp_path / "old.json")

@@ -313,3 +313,6 @@ def test_transfer_fuses_tracks_of_the_other_meshes_with_the_runs_fusion(smoke_ru
     assert row[f"accuracy_{tracks['frames_reported']}_frames"] == tracks["accuracy_by_frames"]["all"][-1]
     assert "again.yaml" in (tmp / "renders" / "smoke_again_tracks" / "config.yaml").read_text()
     assert (tmp / "transfer_tracks" / "tracks_accuracy_by_frames.csv").is_file()
+    assert tracks["novelty_score"] == fitted["novelty_score"] and 0.0 <= row["flagged_novel"] <= 1.0
+    gated = tracks["decision_not_flagged"]  # the decision over the tracks the novelty gate lets pass
+    assert gated is None or sum(gated["count_by_frames"]) <= sum(tracks["decision"]["count_by_frames"])

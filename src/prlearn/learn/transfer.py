@@ -30,7 +30,13 @@ from prlearn.learn.evaluation import (
 )
 from prlearn.learn.fusion import TrackFusion
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
-from prlearn.learn.track_evaluation import accuracy_by_frames, frames_to_decision, load_track_frames, track_logits
+from prlearn.learn.track_evaluation import (
+    NoveltyGate,
+    accuracy_by_frames,
+    frames_to_decision,
+    load_track_frames,
+    track_logits,
+)
 from prlearn.render.dataset import ensure_dataset
 from prlearn.render.spec import DatasetSpec
 
@@ -87,14 +93,16 @@ def evaluate_transfer(run_dir: Path, spec: DatasetSpec, reference: DatasetSpec, 
 
 
 def evaluate_track_transfer(recognizer: PhaseBinnedRecognizer, spec: DatasetSpec, sensors: tuple[str, ...],
-                            fusion: TrackFusion, frames: int, error_rate: float, batch_size: int = 512,
-                            progress: bool = True, overwrite: bool = False) -> dict:
-    """Score the run on ``spec``'s test tracks (rendered on first use) with the run's own ``fusion``.
+                            fusion: TrackFusion, gate: NoveltyGate, frames: int, error_rate: float,
+                            batch_size: int = 512, progress: bool = True, overwrite: bool = False) -> dict:
+    """Score the run on ``spec``'s test tracks (rendered on first use) with the run's own ``fusion`` and track
+    novelty ``gate`` (:func:`prlearn.learn.track_evaluation.read_fitted_fusion`).
 
     Returns ``accuracy_by_frames`` (after 1 .. T frames, per bin and overall; the fusion's correlation correction
     changes the confidence, not the most probable class), accuracy per object after one frame and after
-    ``frames``, and the sequential ``decision`` at posterior 1 - ``error_rate``
-    (:func:`prlearn.learn.track_evaluation.frames_to_decision`).
+    ``frames``, the share the gate calls novel, overall and per object, and the sequential ``decision`` at
+    posterior 1 - ``error_rate`` (:func:`prlearn.learn.track_evaluation.frames_to_decision`) over all tracks and
+    (``decision_not_flagged``) over those the gate lets pass.
     """
     names, predict = recognizer.class_names, torch_predictor(recognizer)
     tracks = track_logits(lambda data, what: predict_all(predict, data, batch_size, progress, what),
@@ -103,14 +111,18 @@ def evaluate_track_transfer(recognizer: PhaseBinnedRecognizer, spec: DatasetSpec
     require(not unknown, f"{spec.path}: objects {unknown} are not among the run's classes {list(names)}")
     require(frames <= tracks.logits.shape[1], f"tracks.frames_reported: {frames} is more than the tracks' "
             f"{tracks.logits.shape[1]} frames")
+    flagged = gate.flags(fusion, tracks)
     single = tracks.logits[:, 0].argmax(-1) == tracks.labels
     fused = fusion.posterior(tracks.logits)[:, frames - 1].argmax(-1) == tracks.labels
     return {
         "tracks": len(tracks), "frames": int(tracks.logits.shape[1]), "frames_reported": frames,
-        "fusion": {"model": fusion.model, "correlation": fusion.correlation},
-        "accuracy_by_frames": accuracy_by_frames(fusion, tracks),
+        "fusion": {"model": fusion.model, "correlation": fusion.correlation}, "novelty_score": gate.score,
+        "accuracy_by_frames": accuracy_by_frames(fusion, tracks), "flagged_novel": float(flagged.mean()),
         "accuracy_by_object": [{"object": str(o), "tracks": int(sel.sum()), "accuracy_single_frame":
-                                float(single[sel].mean()), f"accuracy_{frames}_frames": float(fused[sel].mean())}
+                                float(single[sel].mean()), f"accuracy_{frames}_frames": float(fused[sel].mean()),
+                                "flagged_novel": float(flagged[sel].mean())}
                                for o in dict.fromkeys(tracks.objects) if (sel := tracks.objects == o).any()],
         "decision": frames_to_decision(fusion, tracks, error_rate),
+        "decision_not_flagged": frames_to_decision(fusion, tracks.subset(~flagged), error_rate) if (~flagged).any()
+        else None,
     }

@@ -13,7 +13,7 @@ from prlearn.files import check_name, read_json, write_csv, write_json
 from prlearn.learn.checkpoints import load_recognizer
 from prlearn.learn.fusion import TrackFusion
 from prlearn.learn.run import eval_dir, load_run_config
-from prlearn.learn.track_evaluation import TrackEvalConfig
+from prlearn.learn.track_evaluation import NoveltyGate, TrackEvalConfig, read_fitted_fusion
 from prlearn.learn.transfer import evaluate_track_transfer, evaluate_transfer
 from prlearn.render.spec import DatasetSpec
 from prlearn.schema import check_types
@@ -62,9 +62,9 @@ def run_transfer(cfg: dict, out: Path) -> dict:
     for table in ("accuracy_by_bin", "accuracy_by_object", "by_object_and_bin", "taken_for"):
         write_csv(out / f"{table}.csv", report[table], list(report[table][0]))
     if plan is not None:
-        track_set, fusion, config = plan
+        track_set, fusion, config, gate = plan
         report["tracks"] = {"dataset": str(track_set.path), **evaluate_track_transfer(
-            load_recognizer(Path(cfg["run_dir"])), track_set, tuple(run_cfg["data"]["sensors"]), fusion,
+            load_recognizer(Path(cfg["run_dir"])), track_set, tuple(run_cfg["data"]["sensors"]), fusion, gate,
             config.frames_reported, config.error_rate, progress=cfg["progress"], overwrite=cfg["overwrite"])}
         rows = [{"bin": k, "frames": i + 1, "accuracy": a}
                 for k, values in report["tracks"]["accuracy_by_frames"].items() for i, a in enumerate(values)]
@@ -77,10 +77,10 @@ def run_transfer(cfg: dict, out: Path) -> dict:
 
 
 def _track_plan(cfg: dict, run_cfg: dict, objects: list[str], catalog: Path,
-                name: str) -> tuple[DatasetSpec, TrackFusion, TrackEvalConfig] | None:
+                name: str) -> tuple[DatasetSpec, TrackFusion, TrackEvalConfig, NoveltyGate] | None:
     """Tracks of the other meshes (test-only, the transfer's seed), sampled as the run's ``tracks`` group says with
-    ``cfg["tracks"]``'s changes (``{}``: none), and the run's fitted fusion (``RUN/eval/track_fusion.json``); None
-    when ``tracks`` is null. Checked before anything is rendered."""
+    ``cfg["tracks"]``'s changes (``{}``: none), and the run's fitted fusion and novelty gate
+    (``RUN/eval/track_fusion.json``); None when ``tracks`` is null. Checked before anything is rendered."""
     changes = cfg["tracks"]
     if changes is None:
         return None
@@ -90,8 +90,8 @@ def _track_plan(cfg: dict, run_cfg: dict, objects: list[str], catalog: Path,
     fitted = eval_dir(Path(cfg["run_dir"])) / "track_fusion.json"
     require(fitted.is_file(), f"{fitted}: missing; evaluate the run with its tracks first (scripts/evaluate.py), "
             "which fits the fusion on its own validation tracks")
-    fusion = read_json(fitted)
+    fusion, gate = read_fitted_fusion(fitted)
     spec = track_spec(with_renders(run_cfg, cfg["paths"]["renders"]), config, name=f"{name}_{config.name}",
                       splits={"train": 0.0, "val": 0.0, "test": 1.0}, catalog_path=str(catalog.resolve()),
                       objects=objects, seed=cfg["seed"], images_per_object_per_bin=config.tracks_per_object_per_bin)
-    return spec, TrackFusion(fusion["correlation"], fusion["model"]), config
+    return spec, fusion, config, gate
