@@ -286,6 +286,7 @@ def test_transfer_fuses_tracks_of_the_other_meshes_with_the_runs_fusion(smoke_ru
     import shutil
 
     from prlearn.catalog import load_catalog
+    from prlearn.learn.track_evaluation import load_track_logits
     from prlearn.tasks.transfer import run_transfer
 
     tmp, run, _ = smoke_run
@@ -313,6 +314,8 @@ def test_transfer_fuses_tracks_of_the_other_meshes_with_the_runs_fusion(smoke_ru
     assert row[f"accuracy_{tracks['frames_reported']}_frames"] == tracks["accuracy_by_frames"]["all"][-1]
     assert "again.yaml" in (tmp / "renders" / "smoke_again_tracks" / "config.yaml").read_text()
     assert (tmp / "transfer_tracks" / "tracks_accuracy_by_frames.csv").is_file()
+    saved = load_track_logits(tmp / "transfer_tracks" / "track_logits.npz")["test"]  # for other fusion rules
+    assert saved.logits.shape[:2] == (tracks["tracks"], 4) and set(saved.objects) == {"bennu"}
     assert tracks["novelty_score"] == fitted["novelty_score"] and 0.0 <= row["flagged_novel"] <= 1.0
     gated = tracks["decision_not_flagged"]  # the decision over the tracks the novelty gate lets pass
     assert gated is None or sum(gated["count_by_frames"]) <= sum(tracks["decision"]["count_by_frames"])

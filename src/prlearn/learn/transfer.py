@@ -35,6 +35,7 @@ from prlearn.learn.track_evaluation import (
     accuracy_by_frames,
     frames_to_decision,
     load_track_frames,
+    save_track_logits,
     track_logits,
 )
 from prlearn.render.dataset import ensure_dataset
@@ -93,10 +94,11 @@ def evaluate_transfer(run_dir: Path, spec: DatasetSpec, reference: DatasetSpec, 
 
 
 def evaluate_track_transfer(recognizer: PhaseBinnedRecognizer, spec: DatasetSpec, sensors: tuple[str, ...],
-                            fusion: TrackFusion, gate: NoveltyGate, frames: int, error_rate: float,
+                            fusion: TrackFusion, gate: NoveltyGate, frames: int, error_rate: float, out: Path,
                             batch_size: int = 512, progress: bool = True, overwrite: bool = False) -> dict:
     """Score the run on ``spec``'s test tracks (rendered on first use) with the run's own ``fusion`` and track
-    novelty ``gate`` (:func:`prlearn.learn.track_evaluation.read_fitted_fusion`).
+    novelty ``gate`` (:func:`prlearn.learn.track_evaluation.read_fitted_fusion`); the per-frame logits go to
+    ``out/track_logits.npz`` (set ``test``, :func:`~prlearn.learn.track_evaluation.save_track_logits`).
 
     Returns ``accuracy_by_frames`` (after 1 .. T frames, per bin and overall; the fusion's correlation correction
     changes the confidence, not the most probable class), accuracy per object after one frame and after
@@ -111,6 +113,7 @@ def evaluate_track_transfer(recognizer: PhaseBinnedRecognizer, spec: DatasetSpec
     require(not unknown, f"{spec.path}: objects {unknown} are not among the run's classes {list(names)}")
     require(frames <= tracks.logits.shape[1], f"tracks.frames_reported: {frames} is more than the tracks' "
             f"{tracks.logits.shape[1]} frames")
+    save_track_logits(out / "track_logits.npz", {"test": tracks})
     flagged = gate.flags(fusion, tracks)
     single = tracks.logits[:, 0].argmax(-1) == tracks.labels
     fused = fusion.posterior(tracks.logits)[:, frames - 1].argmax(-1) == tracks.labels

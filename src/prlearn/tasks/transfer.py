@@ -65,7 +65,7 @@ def run_transfer(cfg: dict, out: Path) -> dict:
         track_set, fusion, config, gate = plan
         report["tracks"] = {"dataset": str(track_set.path), **evaluate_track_transfer(
             load_recognizer(Path(cfg["run_dir"])), track_set, tuple(run_cfg["data"]["sensors"]), fusion, gate,
-            config.frames_reported, config.error_rate, progress=cfg["progress"], overwrite=cfg["overwrite"])}
+            config.frames_reported, config.error_rate, out, progress=cfg["progress"], overwrite=cfg["overwrite"])}
         rows = [{"bin": k, "frames": i + 1, "accuracy": a}
                 for k, values in report["tracks"]["accuracy_by_frames"].items() for i, a in enumerate(values)]
         write_csv(out / "tracks_accuracy_by_frames.csv", rows, list(rows[0]))
