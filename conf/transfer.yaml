@@ -16,5 +16,7 @@ overwrite: false                 # true: render the other meshes again (after th
 tracks: null                     # a mapping: also tracks of the other meshes, sampled and fused as the run's
                                  # evaluation does (RUN/eval/track_fusion.json), with these tracks keys changed:
                                  # 'tracks={}' (the run's own), 'tracks={frame_interval_s: 6.0, name: tracks_6s}'
+fusion: null                     # the track_fusion.json to fuse with (null: RUN/eval's); tracks at another cadence
+                                 # take the fit made at theirs, e.g. fusion=RUN/eval_6s/track_fusion.json
 task_name: transfer
 progress: true

@@ -303,8 +303,10 @@ def test_transfer_fuses_tracks_of_the_other_meshes_with_the_runs_fusion(smoke_ru
     shutil.copytree(run, unevaluated, ignore=shutil.ignore_patterns("eval"))
     with pytest.raises(PrlearnError, match=r"track_fusion.json: missing; evaluate the run with its tracks first"):
         run_transfer({**cfg, "run_dir": str(unevaluated)}, tmp / "transfer_tracks")
+    with pytest.raises(PrlearnError, match=r"nosuch.json: missing; evaluate the run with its tracks first"):
+        run_transfer({**cfg, "fusion": str(tmp / "nosuch.json")}, tmp / "transfer_tracks")
     assert not (tmp / "renders" / "smoke_again").exists()  # refused before anything was rendered
-    report = run_transfer(cfg, tmp / "transfer_tracks")
+    report = run_transfer({**cfg, "fusion": str(run / "eval" / "track_fusion.json")}, tmp / "transfer_tracks")
     tracks, fitted = report["tracks"], json.loads((run / "eval" / "track_fusion.json").read_text())
     assert tracks["tracks"] == 1 * 5 * 2 * 2  # 1 object x 5 bins x 2 tracks x 2 sensors, all of them test tracks
     assert tracks["fusion"] == {"model": fitted["model"], "correlation": fitted["correlation"]}

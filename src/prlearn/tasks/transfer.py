@@ -41,7 +41,7 @@ def _own_accuracy(run_dir: Path) -> dict[tuple[str, str], float]:
 def run_transfer(cfg: dict, out: Path) -> dict:
     """Render the other meshes like the run's dataset (test only), score the run on them; returns the report."""
     check_types(cfg, {"run_dir": str, "objects": list[str], "images_per_object_per_bin": int, "seed": int,
-                      "min_extent_px": float, "progress": bool, "overwrite": bool})
+                      "min_extent_px": float, "progress": bool, "overwrite": bool, "fusion": str | None})
     require(cfg["images_per_object_per_bin"] >= 1, "images_per_object_per_bin: must be >= 1")
     run_cfg = load_run_config(Path(cfg["run_dir"]))
     objects = _objects(cfg, load_recognizer(Path(cfg["run_dir"])).class_names)
@@ -79,15 +79,15 @@ def run_transfer(cfg: dict, out: Path) -> dict:
 def _track_plan(cfg: dict, run_cfg: dict, objects: list[str], catalog: Path,
                 name: str) -> tuple[DatasetSpec, TrackFusion, TrackEvalConfig, NoveltyGate] | None:
     """Tracks of the other meshes (test-only, the transfer's seed), sampled as the run's ``tracks`` group says with
-    ``cfg["tracks"]``'s changes (``{}``: none), and the run's fitted fusion and novelty gate
-    (``RUN/eval/track_fusion.json``); None when ``tracks`` is null. Checked before anything is rendered."""
+    ``cfg["tracks"]``'s changes (``{}``: none), and the fitted fusion and novelty gate of ``cfg["fusion"]`` (null:
+    the run's, ``RUN/eval/track_fusion.json``); None when ``tracks`` is null. Checked before anything is rendered."""
     changes = cfg["tracks"]
     if changes is None:
         return None
     require(isinstance(changes, dict), f"tracks: must be null or a mapping of tracks keys to change ({{}}: the "
             f"run's own), got {changes!r}")
     config = track_config(run_cfg, changes)
-    fitted = eval_dir(Path(cfg["run_dir"])) / "track_fusion.json"
+    fitted = Path(cfg["fusion"]) if cfg["fusion"] else eval_dir(Path(cfg["run_dir"])) / "track_fusion.json"
     require(fitted.is_file(), f"{fitted}: missing; evaluate the run with its tracks first (scripts/evaluate.py), "
             "which fits the fusion on its own validation tracks")
     fusion, gate = read_fitted_fusion(fitted)
