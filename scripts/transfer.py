@@ -7,7 +7,8 @@ writes ``accuracy_by_bin.csv``, ``accuracy_by_object.csv``, ``by_object_and_bin.
 share of images flagged novel) into the run folder; beside each object's accuracy, the run's accuracy
 on its own test images of that object (when it has been evaluated). With ``'tracks={}'`` (or changes to the
 run's tracks keys, e.g. ``'tracks={frame_interval_s: 6.0, name: tracks_6s}'``) also tracks of those meshes, fused
-as the run's evaluation fitted: ``tracks_accuracy_by_frames.csv``, ``tracks_accuracy_by_object.csv``.
+as the run's evaluation fitted (``fusion=FILE``: another evaluation's fit, as for another cadence):
+``tracks_accuracy_by_frames.csv``, ``tracks_accuracy_by_object.csv``, ``tracks_accuracy.png``, ``track_logits.npz``.
 """
 
 from pathlib import Path

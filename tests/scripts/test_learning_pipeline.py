@@ -316,6 +316,7 @@ def test_transfer_fuses_tracks_of_the_other_meshes_with_the_runs_fusion(smoke_ru
     assert row[f"accuracy_{tracks['frames_reported']}_frames"] == tracks["accuracy_by_frames"]["all"][-1]
     assert "again.yaml" in (tmp / "renders" / "smoke_again_tracks" / "config.yaml").read_text()
     assert (tmp / "transfer_tracks" / "tracks_accuracy_by_frames.csv").is_file()
+    assert Path(tracks["figure"]) == tmp / "transfer_tracks" / "tracks_accuracy.png" and Path(tracks["figure"]).is_file()
     saved = load_track_logits(tmp / "transfer_tracks" / "track_logits.npz")["test"]  # for other fusion rules
     assert saved.logits.shape[:2] == (tracks["tracks"], 4) and set(saved.objects) == {"bennu"}
     assert tracks["novelty_score"] == fitted["novelty_score"] and 0.0 <= row["flagged_novel"] <= 1.0

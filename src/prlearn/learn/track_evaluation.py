@@ -204,6 +204,15 @@ def accuracy_by_frames(fusion: TrackFusion, tracks: TrackLogits) -> dict[str, li
     return out
 
 
+#: The columns of ``tracks_accuracy_by_frames.csv``.
+BY_FRAMES_COLUMNS = ["bin", "frames", "accuracy"]
+
+
+def by_frames_rows(by_frames: dict[str, list[float]]) -> list[dict]:
+    """:func:`accuracy_by_frames` as table rows (bin, frames fused, accuracy), ``bin`` "all" first."""
+    return [{"bin": k, "frames": i + 1, "accuracy": a} for k, values in by_frames.items() for i, a in enumerate(values)]
+
+
 def accuracy_by_motion(fusion: TrackFusion, tracks: TrackLogits, frames: int) -> dict[str, list[dict]]:
     """Accuracy of single frames and of ``frames`` fused, by the track's first-frame extent and by its spin rate:
     what limits a track (small images; slow spin, so the same view frame after frame)."""
@@ -330,9 +339,7 @@ def evaluate_tracks(logits_of: FrameLogits, settings: TrackEval, classes: tuple[
 def _write_outputs(out: Path, report: dict, fusion: TrackFusion, val: TrackLogits, known: TrackLogits,
                    novel: TrackLogits) -> None:
     save_track_logits(out / "track_logits.npz", {"val": val, "test": known, "novel": novel})
-    rows = [{"bin": k, "frames": i + 1, "accuracy": a}
-            for k, values in report["accuracy_by_frames"].items() for i, a in enumerate(values)]
-    write_csv(out / "tracks_accuracy_by_frames.csv", rows, list(rows[0]))
+    write_csv(out / "tracks_accuracy_by_frames.csv", by_frames_rows(report["accuracy_by_frames"]), BY_FRAMES_COLUMNS)
     score = report["novelty_score"].removesuffix("_per_bin")
     val_scores = fusion.novelty(val.logits)[score][:, report["frames_reported"] - 1]
     num_bins = int(val.bins.max()) + 1

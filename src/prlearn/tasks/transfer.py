@@ -13,10 +13,17 @@ from prlearn.files import check_name, read_json, write_csv, write_json
 from prlearn.learn.checkpoints import load_recognizer
 from prlearn.learn.fusion import TrackFusion
 from prlearn.learn.run import eval_dir, load_run_config
-from prlearn.learn.track_evaluation import NoveltyGate, TrackEvalConfig, read_fitted_fusion
+from prlearn.learn.track_evaluation import (
+    BY_FRAMES_COLUMNS,
+    NoveltyGate,
+    TrackEvalConfig,
+    by_frames_rows,
+    read_fitted_fusion,
+)
 from prlearn.learn.transfer import evaluate_track_transfer, evaluate_transfer
 from prlearn.render.spec import DatasetSpec
 from prlearn.schema import check_types
+from prlearn.viz.recognition import plot_track_accuracy
 
 
 def _objects(cfg: dict, classes: tuple[str, ...]) -> list[str]:
@@ -66,14 +73,17 @@ def run_transfer(cfg: dict, out: Path) -> dict:
         report["tracks"] = {"dataset": str(track_set.path), **evaluate_track_transfer(
             load_recognizer(Path(cfg["run_dir"])), track_set, tuple(run_cfg["data"]["sensors"]), fusion, gate,
             config.frames_reported, config.error_rate, out, progress=cfg["progress"], overwrite=cfg["overwrite"])}
-        rows = [{"bin": k, "frames": i + 1, "accuracy": a}
-                for k, values in report["tracks"]["accuracy_by_frames"].items() for i, a in enumerate(values)]
-        write_csv(out / "tracks_accuracy_by_frames.csv", rows, list(rows[0]))
-        write_csv(out / "tracks_accuracy_by_object.csv", report["tracks"]["accuracy_by_object"],
-                  list(report["tracks"]["accuracy_by_object"][0]))
+        _write_track_outputs(out, report["tracks"], f"Tracks of {catalog.name}")
     write_json(out / "report.json", report)
     return report
 
+
+def _write_track_outputs(out: Path, tracks: dict, title: str) -> None:
+    """``tracks_accuracy_by_frames.csv``, ``tracks_accuracy_by_object.csv`` and ``tracks_accuracy.png`` (its path
+    added to ``tracks`` as ``figure``)."""
+    write_csv(out / "tracks_accuracy_by_frames.csv", by_frames_rows(tracks["accuracy_by_frames"]), BY_FRAMES_COLUMNS)
+    write_csv(out / "tracks_accuracy_by_object.csv", tracks["accuracy_by_object"], list(tracks["accuracy_by_object"][0]))
+    tracks["figure"] = str(plot_track_accuracy(tracks["accuracy_by_frames"], out / "tracks_accuracy.png", title))
 
 
 def _track_plan(cfg: dict, run_cfg: dict, objects: list[str], catalog: Path,

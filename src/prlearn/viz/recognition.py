@@ -109,7 +109,7 @@ def plot_sensor_sweep(rows: list[dict], path: Path) -> Path:
     return save_figure(fig, path)
 
 
-def plot_track_accuracy(by_frames: dict[str, list[float]], path: Path) -> Path:
+def plot_track_accuracy(by_frames: dict[str, list[float]], path: Path, title: str = "Recognition over a track") -> Path:
     """Accuracy of the fused track posterior against the number of frames fused, per bin and overall."""
     fig, ax = plt.subplots(figsize=(6.5, 4))
     for key, values in by_frames.items():
@@ -123,7 +123,7 @@ def plot_track_accuracy(by_frames: dict[str, list[float]], path: Path) -> Path:
     ax.set_ylabel("test tracks correct (%)")
     ax.grid(alpha=0.3)
     ax.legend()
-    ax.set_title("Recognition over a track")
+    ax.set_title(title)
     return save_figure(fig, path)
 
 
