@@ -19,7 +19,6 @@ import numpy as np
 
 from prlearn.errors import require
 from prlearn.learn import metrics
-from prlearn.learn.checkpoints import load_recognizer
 from prlearn.learn.data import load_bin
 from prlearn.learn.evaluation import (
     accuracy_by_bin,
@@ -61,17 +60,16 @@ def taken_for(objects: np.ndarray, predicted: np.ndarray, class_names: tuple[str
     return rows
 
 
-def evaluate_transfer(run_dir: Path, spec: DatasetSpec, reference: DatasetSpec, sensors: tuple[str, ...],
-                      batch_size: int = 512, min_extent_px: float = 16.0, progress: bool = True,
+def evaluate_transfer(recognizer: PhaseBinnedRecognizer, spec: DatasetSpec, reference: DatasetSpec,
+                      sensors: tuple[str, ...], batch_size: int = 512, min_extent_px: float = 16.0, progress: bool = True,
                       overwrite: bool = False) -> dict:
-    """Score the run on ``spec``'s test images (rendered on first use; ``overwrite``: rendered again, as after
-    the catalog file was edited); ``reference``: the run's own dataset.
+    """Score a run's ``recognizer`` on ``spec``'s test images (rendered on first use; ``overwrite``: rendered again,
+    as after the catalog file was edited); ``reference``: the run's own dataset.
 
     Returns accuracy overall, by bin (``accuracy_by_bin``), by object and by object x bin,
     ``flagged_novel`` (share of images above the run's energy threshold), overall and by object, and
     ``taken_for`` (:func:`taken_for`).
     """
-    recognizer = load_recognizer(Path(run_dir))
     names, predict = recognizer.class_names, torch_predictor(recognizer)
     data = load_bin(ensure_dataset(spec, progress, overwrite), None, "test", sensors, classes=names)
     unknown = sorted(set(data.objects[data.labels < 0]))

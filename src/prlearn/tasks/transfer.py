@@ -51,7 +51,8 @@ def run_transfer(cfg: dict, out: Path) -> dict:
                       "min_extent_px": float, "progress": bool, "overwrite": bool, "fusion": str | None})
     require(cfg["images_per_object_per_bin"] >= 1, "images_per_object_per_bin: must be >= 1")
     run_cfg = load_run_config(Path(cfg["run_dir"]))
-    objects = _objects(cfg, load_recognizer(Path(cfg["run_dir"])).class_names)
+    recognizer = load_recognizer(Path(cfg["run_dir"]))
+    objects = _objects(cfg, recognizer.class_names)
     catalog = Path(cfg["catalog"]["path"])
     name = check_name(f"{run_cfg['dataset']['name']}_{catalog.stem}", "catalog.path", "dataset name")
     test_only = {"train": 0.0, "val": 0.0, "test": 1.0}
@@ -59,7 +60,7 @@ def run_transfer(cfg: dict, out: Path) -> dict:
                         catalog_path=str(catalog.resolve()), objects=objects, seed=cfg["seed"],
                         images_per_object_per_bin=cfg["images_per_object_per_bin"])
     plan = _track_plan(cfg, run_cfg, objects, catalog, name)
-    report = evaluate_transfer(Path(cfg["run_dir"]), spec, dataset_spec(run_cfg), tuple(run_cfg["data"]["sensors"]),
+    report = evaluate_transfer(recognizer, spec, dataset_spec(run_cfg), tuple(run_cfg["data"]["sensors"]),
                                min_extent_px=cfg["min_extent_px"], progress=cfg["progress"],
                                overwrite=cfg["overwrite"])
     own = _own_accuracy(Path(cfg["run_dir"]))
@@ -71,7 +72,7 @@ def run_transfer(cfg: dict, out: Path) -> dict:
     if plan is not None:
         track_set, fusion, config, gate = plan
         report["tracks"] = {"dataset": str(track_set.path), **evaluate_track_transfer(
-            load_recognizer(Path(cfg["run_dir"])), track_set, tuple(run_cfg["data"]["sensors"]), fusion, gate,
+            recognizer, track_set, tuple(run_cfg["data"]["sensors"]), fusion, gate,
             config.frames_reported, config.error_rate, out, progress=cfg["progress"], overwrite=cfg["overwrite"])}
         _write_track_outputs(out, report["tracks"], f"Tracks of {catalog.name}")
     write_json(out / "report.json", report)
