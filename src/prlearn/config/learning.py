@@ -119,8 +119,7 @@ def eval_settings(run_cfg: dict, renders: str | Path | None = None) -> EvalSetti
         require(nominal, f"eval.sensor_sweep.nominal: {which!r} is not one of the run's sensors")
         plan = SensorSweep(nominal[0], {p: tuple(float(v) for v in sweep.pop(p)) for p in SWEPT if p in sweep},
                            tuple(dict(c) for c in sweep.pop("combined", None) or ()))
-        spec = dataset_spec(cfg, "eval.sensor_sweep", name=f"{name}_{set_name}", splits=test_only,
-                            **sweep)
+        spec = dataset_spec(cfg, "eval.sensor_sweep", name=f"{name}_{set_name}", splits=test_only, **sweep)
         settings["sensor_sweep"] = (replace(spec, sensors=plan.sensors()), plan)
     return build(EvalSettings, {
         "test": test, "tracks": track_eval(cfg),
