@@ -144,6 +144,24 @@ def test_evaluate_bad_run_dir_is_one_line(tmp_path, overrides, message):
     assert result.stderr.strip().splitlines()[-1].startswith(message)
 
 
+@pytest.mark.parametrize("script, override, message", [
+    ("evaluate", "tracks=true", "error: tracks: must be null or a mapping of the keys to change, got True"),
+    ("evaluate", "sensor_sweep=3", "error: sensor_sweep: must be null or a mapping of the keys to change, got 3"),
+    ("transfer", "tracks=true", "error: tracks: must be null or a mapping of tracks keys to change"),
+])
+def test_a_scripts_changes_that_are_not_a_mapping_are_one_line(smoke_run, tmp_path, script, override, message):
+    """Not Hydra's reading of ``tracks=VALUE`` as a choice of the ``tracks`` config group, nor a traceback."""
+    import trimesh
+
+    _, run, _ = smoke_run
+    trimesh.creation.box([16000.0, 8000.0, 6000.0]).export(tmp_path / "box.stl")
+    (tmp_path / "box.yaml").write_text("include_builtin: false\nobjects:\n  - {name: eros, kind: asteroid, mesh: box.stl}\n")
+    extra = [f"catalog.path={tmp_path / 'box.yaml'}"] if script == "transfer" else []
+    result = _script(script, tmp_path, f"run_dir={run}", override, *extra)
+    assert result.returncode == 2
+    assert result.stderr.strip().splitlines()[-1].startswith(message)
+
+
 def test_checkpoint_of_another_model_config_is_refused(smoke_run, tmp_path):
     import shutil
 

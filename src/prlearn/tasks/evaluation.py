@@ -22,6 +22,9 @@ def run_evaluate(run_dir: str | Path, source: str = "checkpoint", progress: bool
     ``out``: another folder for the report, so an evaluation with other settings leaves ``RUN/eval/`` as it was;
     ``sensor_sweep``: keys of ``eval.sensor_sweep`` that replace the run's, e.g. another ``seed`` and ``name``)."""
     require(isinstance(overwrite, bool), f"overwrite: must be true or false, got {overwrite!r}")
+    for key, changes in (("tracks", tracks), ("sensor_sweep", sensor_sweep)):
+        require(changes is None or isinstance(changes, dict),
+                f"{key}: must be null or a mapping of the keys to change, got {changes!r}")
     require(out is None or (isinstance(out, str | Path) and str(out).strip() != ""),
             f"out: must be a folder or null, got {out!r}")
     cfg = load_run_config(Path(run_dir))

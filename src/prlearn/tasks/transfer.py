@@ -7,7 +7,6 @@ from pathlib import Path
 
 from prlearn.catalog import load_catalog
 from prlearn.config import dataset_spec, with_renders
-from prlearn.config.learning import track_config, track_spec
 from prlearn.errors import require
 from prlearn.files import check_name, read_json, write_csv, write_json
 from prlearn.learn.checkpoints import load_recognizer
@@ -92,6 +91,11 @@ def _track_plan(cfg: dict, run_cfg: dict, objects: list[str], catalog: Path,
     """Tracks of the other meshes (test-only, the transfer's seed), sampled as the run's ``tracks`` group says with
     ``cfg["tracks"]``'s changes (``{}``: none), and the fitted fusion and novelty gate of ``cfg["fusion"]`` (null:
     the run's, ``RUN/eval/track_fusion.json``); None when ``tracks`` is null. Checked before anything is rendered."""
+    # Imported here, not at the top: importing it registers the learning config groups, one of them named
+    # ``tracks``, and while that group is registered Hydra reads ``tracks=VALUE`` on the command line as a choice of
+    # it instead of a value of this script's own ``tracks`` key.
+    from prlearn.config.learning import track_config, track_spec
+
     changes = cfg["tracks"]
     if changes is None:
         return None
@@ -102,7 +106,7 @@ def _track_plan(cfg: dict, run_cfg: dict, objects: list[str], catalog: Path,
     require(fitted.is_file(), f"{fitted}: missing; evaluate the run with its tracks first (scripts/evaluate.py), "
             "which fits the fusion on its own validation tracks")
     fusion, gate = read_fitted_fusion(fitted)
-    spec = track_spec(with_renders(run_cfg, cfg["paths"]["renders"]), config, name=f"{name}_{config.name}",
+    return track_spec(with_renders(run_cfg, cfg["paths"]["renders"]), config, name=f"{name}_{config.name}",
                       splits={"train": 0.0, "val": 0.0, "test": 1.0}, catalog_path=str(catalog.resolve()),
-                      objects=objects, seed=cfg["seed"], images_per_object_per_bin=config.tracks_per_object_per_bin)
-    return spec, fusion, config, gate
+                      objects=objects, seed=cfg["seed"],
+                      images_per_object_per_bin=config.tracks_per_object_per_bin), fusion, config, gate
