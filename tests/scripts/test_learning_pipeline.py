@@ -3,6 +3,7 @@
 import json
 import logging
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -13,6 +14,7 @@ import onnxruntime as ort
 import pytest
 
 from prlearn.errors import PrlearnError
+from prlearn.learn.reporting import summary_lines
 from prlearn.tasks.evaluation import run_evaluate
 from prlearn.tasks.learning import run_train
 from tests.composed import composed
@@ -144,22 +146,27 @@ def test_evaluate_bad_run_dir_is_one_line(tmp_path, overrides, message):
     assert result.stderr.strip().splitlines()[-1].startswith(message)
 
 
-@pytest.mark.parametrize("script, override, message", [
-    ("evaluate", "tracks=true", "error: tracks: must be null or a mapping of the keys to change, got True"),
-    ("evaluate", "sensor_sweep=3", "error: sensor_sweep: must be null or a mapping of the keys to change, got 3"),
-    ("transfer", "tracks=true", "error: tracks: must be null or a mapping of tracks keys to change"),
+@pytest.mark.parametrize("changes, message", [
+    ({"tracks": True}, "tracks: must be null or a mapping of the keys to change, got True"),
+    ({"sensor_sweep": 3}, "sensor_sweep: must be null or a mapping of the keys to change, got 3"),
 ])
-def test_a_scripts_changes_that_are_not_a_mapping_are_one_line(smoke_run, tmp_path, script, override, message):
+def test_evaluation_changes_that_are_not_a_mapping_are_one_line(smoke_run, changes, message):
+    _, run, _ = smoke_run
+    with pytest.raises(PrlearnError, match=f"^{re.escape(message)}$"):
+        run_evaluate(run, progress=False, **changes)
+
+
+def test_transfer_tracks_true_on_the_command_line_is_one_line(smoke_run, tmp_path):
     """Not Hydra's reading of ``tracks=VALUE`` as a choice of the ``tracks`` config group, nor a traceback."""
     import trimesh
 
     _, run, _ = smoke_run
     trimesh.creation.box([16000.0, 8000.0, 6000.0]).export(tmp_path / "box.stl")
     (tmp_path / "box.yaml").write_text("include_builtin: false\nobjects:\n  - {name: eros, kind: asteroid, mesh: box.stl}\n")
-    extra = [f"catalog.path={tmp_path / 'box.yaml'}"] if script == "transfer" else []
-    result = _script(script, tmp_path, f"run_dir={run}", override, *extra)
+    result = _script("transfer", tmp_path, f"run_dir={run}", "tracks=true", f"catalog.path={tmp_path / 'box.yaml'}")
     assert result.returncode == 2
-    assert result.stderr.strip().splitlines()[-1].startswith(message)
+    assert result.stderr.strip().splitlines()[-1].startswith(
+        "error: tracks: must be null or a mapping of tracks keys to change")
 
 
 def test_checkpoint_of_another_model_config_is_refused(smoke_run, tmp_path):
@@ -228,6 +235,7 @@ def test_evaluation_takes_other_track_and_sweep_settings_beside_the_runs(smoke_r
     assert (tmp / "renders" / "smoke_sensors" / "config.yaml").read_text() == own_sweep
     nominal = [r for r in report["sensor_sweep"] if r["sensor"] == "psf_sigma_px_0p5" and r["bin"] == "all"]
     assert nominal[0]["count"] == 6 * 5 * 3  # 6 objects x 5 bins x 3 images
+    assert summary_lines(report)[-1] == f"report: {tmp / 'eval_long'}/report.json"
     written = json.loads((tmp / "eval_long" / "report.json").read_text())
     assert written["tracks"]["frames"] == 6 and (tmp / "eval_long" / "track_fusion.json").is_file()
     assert {f.name: f.read_bytes() for f in (run / "eval").iterdir()} == own  # RUN/eval as it was

@@ -395,7 +395,7 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
     scores, novelty = _novelty_report(recognizer, predict, sets, data, logits, correct["test"], settings, progress)
     write_csv(out / "novelty_by_object.csv", _novelty_table(scores), ["score", "object", "auroc"])
     report = {
-        "run_dir": str(run_dir), "source": source, "test_images": len(data["test"]),
+        "run_dir": str(run_dir), "eval_dir": str(out), "source": source, "test_images": len(data["test"]),
         "routing": recognizer.routing if source == "checkpoint" else onnx_routing(run_dir / "onnx" / "recognizer.onnx"),
         "accuracy": float(correct["test"].mean()),
         **tables,

@@ -23,7 +23,7 @@ def summary_lines(report: dict) -> list[str]:
                      f"{100 * novelty[score]['rejected_at_95_recall']:.1f} % of novel images rejected at 95 % recall")
     if "tracks" in report:
         lines += track_lines(report["tracks"])
-    lines.append(f"report: {report['run_dir']}/eval/report.json")
+    lines.append(f"report: {report.get('eval_dir', report['run_dir'] + '/eval')}/report.json")  # older reports: RUN/eval
     return lines
 
 
