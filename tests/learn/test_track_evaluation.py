@@ -110,17 +110,26 @@ def test_the_fitted_novelty_gate_flags_a_track_above_its_bins_threshold(tmp_path
     import json
 
     from prlearn.errors import PrlearnError
-    from prlearn.learn.track_evaluation import read_fitted_fusion
+    from prlearn.learn.fusion import FittedFusion
 
     fit = {"model": "ar1", "correlation": 0.5, "threshold": 0.99, "novelty_score": "track_nll", "frames": 2,
            "novelty_threshold_at_95_recall_by_bin": [0.5, 2.0]}
     (tmp_path / "track_fusion.json").write_text(json.dumps(fit))
-    fusion, gate = read_fitted_fusion(tmp_path / "track_fusion.json")
-    assert (fusion.model, fusion.correlation, gate.frames) == ("ar1", 0.5, 2)
+    fitted = FittedFusion.read(tmp_path / "track_fusion.json")
+    fusion, gate = fitted.fusion, fitted.gate
+    assert (fusion.model, fusion.correlation, fitted.threshold, gate.frames) == ("ar1", 0.5, 0.99, 2)
     sure, unsure = [6.0, 0.0, 0.0], [0.0, 0.0, 0.0]  # track_nll after two frames: ~0.005 / ln 3 = 1.10
     tracks = _tracks([0, 0, 0], [[sure, sure, unsure], [unsure, unsure, sure], [unsure, unsure, sure]], [0, 0, 1])
-    assert gate.flags(fusion, tracks).tolist() == [False, True, False]  # the third: under bin 1's threshold of 2
-    assert gate.flags(fusion, tracks.subset(np.array([1, 2]))).tolist() == [True, False]
+    assert gate.flags(fusion, tracks.logits, tracks.bins).tolist() == [False, True, False]  # bin 1's threshold: 2
+    two = tracks.subset(np.array([1, 2]))
+    assert gate.flags(fusion, two.logits, two.bins).tolist() == [True, False]
+    running = fusion.start()  # the same gate on a track fused frame by frame, as in flight
+    for frame in tracks.logits[1, :2]:
+        running.update(frame)
+    assert gate.is_novel(running.novelty, 0) and not gate.is_novel(running.novelty, 1)
     (tmp_path / "old.json").write_text(json.dumps({"model": "ar1", "correlation": 0.5}))
-    with pytest.raises(PrlearnError, match=r"old.json: missing \['novelty_score', .*evaluate the run again"):
-        read_fitted_fusion(tmp_path / "old.json")
+    with pytest.raises(PrlearnError, match=r"old.json: missing \['threshold', 'novelty_score', .*evaluate the run again"):
+        FittedFusion.read(tmp_path / "old.json")
+    (tmp_path / "bad.json").write_text("{")
+    with pytest.raises(PrlearnError, match=r"bad.json: not a fitted fusion"):
+        FittedFusion.read(tmp_path / "bad.json")

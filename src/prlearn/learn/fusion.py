@@ -34,7 +34,9 @@ scatter over several classes even if each frame alone looks confident.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from scipy.optimize import minimize_scalar
@@ -199,6 +201,55 @@ class FusedTrack:
         posterior = self.posterior
         return {"energy": self._energy / self.frames, "posterior": float(1.0 - posterior.max()),
                 "track_nll": float(-self._evidence.max() / self.frames)}
+
+
+@dataclass(frozen=True)
+class NoveltyGate:
+    """A track is called novel when its ``score`` (:meth:`TrackFusion.novelty`) after ``frames`` frames lies above
+    the threshold of the bin it is routed to (fitted at 95 % recall of known validation tracks)."""
+
+    score: str
+    thresholds_by_bin: tuple[float, ...]
+    frames: int
+
+    def flags(self, fusion: TrackFusion, logits: np.ndarray, bins: np.ndarray) -> np.ndarray:
+        """Whether each of K tracks (logits [K, T, C], bins [K]) is called novel, its first ``frames`` frames fused."""
+        require(self.frames <= logits.shape[1], f"novelty gate: fitted after {self.frames} frames, the tracks have "
+                f"{logits.shape[1]}")
+        require(0 <= int(bins.min()) and int(bins.max()) < len(self.thresholds_by_bin),
+                f"novelty gate: thresholds for {len(self.thresholds_by_bin)} bins, tracks of bins {sorted(set(bins.tolist()))}")
+        score = fusion.novelty(logits)[self.score][:, self.frames - 1]
+        return score > np.asarray(self.thresholds_by_bin)[bins]
+
+    def is_novel(self, novelty: dict[str, float], bin_index: int) -> bool:
+        """For one running track (:attr:`FusedTrack.novelty`) routed to ``bin_index``."""
+        return bool(novelty[self.score] > self.thresholds_by_bin[bin_index])
+
+
+@dataclass(frozen=True)
+class FittedFusion:
+    """What an evaluation fits for use in flight (``RUN/eval/track_fusion.json``, ``scripts/evaluate.py``): the
+    fusion, the posterior at which a track is decided, and the novelty gate."""
+
+    fusion: TrackFusion
+    threshold: float
+    gate: NoveltyGate
+
+    @classmethod
+    def read(cls, path: str | Path) -> FittedFusion:
+        path = Path(path)
+        require(path.is_file(), f"{path}: missing; evaluate the run with its tracks first (scripts/evaluate.py), "
+                "which fits the fusion on its own validation tracks")
+        try:
+            fit = json.loads(path.read_text())
+        except (OSError, ValueError) as exc:
+            raise PrlearnError(f"{path}: not a fitted fusion ({exc})") from None
+        keys = ("model", "correlation", "threshold", "novelty_score", "novelty_threshold_at_95_recall_by_bin", "frames")
+        missing = [k for k in keys if k not in fit]
+        require(not missing, f"{path}: missing {missing}; evaluate the run again (scripts/evaluate.py)")
+        return cls(TrackFusion(fit["correlation"], fit["model"]), float(fit["threshold"]),
+                   NoveltyGate(fit["novelty_score"], tuple(fit["novelty_threshold_at_95_recall_by_bin"]),
+                               int(fit["frames"])))
 
 
 def track_nll(fusion: TrackFusion, logits: np.ndarray, labels: np.ndarray) -> float:

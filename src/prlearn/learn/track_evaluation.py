@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from prlearn.errors import require
-from prlearn.files import atomic_writer, read_json, write_csv, write_json
+from prlearn.files import atomic_writer, write_csv, write_json
 from prlearn.learn import metrics
 from prlearn.learn.data import BinImages, load_bin
 from prlearn.learn.fusion import MODELS, TRACK_SCORES, TrackFusion, fit_correlation, track_nll
@@ -148,35 +148,6 @@ def track_logits(logits_of: FrameLogits, frames: TrackFrames) -> TrackLogits:
     heads = order[::length]
     return TrackLogits(flat[order].reshape(len(heads), length, -1), data.labels[heads], data.bins[heads],
                        data.objects[heads], data.sensors[heads], data.extent_px[heads], frames.spin_rate_deg_s[heads])
-
-
-@dataclass(frozen=True)
-class NoveltyGate:
-    """A track is called novel after ``frames`` frames when its ``score`` (:meth:`TrackFusion.novelty`) lies above
-    its bin's threshold (fitted at 95 % recall of the run's own validation tracks)."""
-
-    score: str
-    thresholds_by_bin: tuple[float, ...]
-    frames: int
-
-    def flags(self, fusion: TrackFusion, tracks: TrackLogits) -> np.ndarray:
-        """Whether each track [K] is called novel (its first ``frames`` frames fused)."""
-        require(self.frames <= tracks.logits.shape[1], f"novelty gate: fitted after {self.frames} frames, "
-                f"the tracks have {tracks.logits.shape[1]}")
-        require(int(tracks.bins.max()) < len(self.thresholds_by_bin),
-                f"novelty gate: {len(self.thresholds_by_bin)} bins, a track of bin {int(tracks.bins.max())}")
-        score = fusion.novelty(tracks.logits)[self.score][:, self.frames - 1]
-        return score > np.asarray(self.thresholds_by_bin)[tracks.bins]
-
-
-def read_fitted_fusion(path: Path) -> tuple[TrackFusion, NoveltyGate]:
-    """The fusion and novelty gate an evaluation fitted (``track_fusion.json``, written by :func:`evaluate_tracks`)."""
-    fit = read_json(path)
-    keys = ("model", "correlation", "novelty_score", "novelty_threshold_at_95_recall_by_bin", "frames")
-    missing = [k for k in keys if k not in fit]
-    require(not missing, f"{path}: missing {missing}; evaluate the run again (scripts/evaluate.py)")
-    return (TrackFusion(fit["correlation"], fit["model"]),
-            NoveltyGate(fit["novelty_score"], tuple(fit["novelty_threshold_at_95_recall_by_bin"]), int(fit["frames"])))
 
 
 def save_track_logits(path: Path, sets: dict[str, TrackLogits]) -> None:

@@ -27,10 +27,9 @@ from prlearn.learn.evaluation import (
     predict_all,
     torch_predictor,
 )
-from prlearn.learn.fusion import TrackFusion
+from prlearn.learn.fusion import NoveltyGate, TrackFusion
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
 from prlearn.learn.track_evaluation import (
-    NoveltyGate,
     accuracy_by_frames,
     frames_to_decision,
     load_track_frames,
@@ -95,7 +94,7 @@ def evaluate_track_transfer(recognizer: PhaseBinnedRecognizer, spec: DatasetSpec
                             fusion: TrackFusion, gate: NoveltyGate, frames: int, error_rate: float, out: Path,
                             batch_size: int = 512, progress: bool = True, overwrite: bool = False) -> dict:
     """Score the run on ``spec``'s test tracks (rendered on first use) with the run's own ``fusion`` and track
-    novelty ``gate`` (:func:`prlearn.learn.track_evaluation.read_fitted_fusion`); the per-frame logits go to
+    novelty ``gate`` (:class:`prlearn.learn.fusion.FittedFusion`); the per-frame logits go to
     ``out/track_logits.npz`` (set ``test``, :func:`~prlearn.learn.track_evaluation.save_track_logits`).
 
     Returns ``accuracy_by_frames`` (after 1 .. T frames, per bin and overall; the fusion's correlation correction
@@ -112,7 +111,7 @@ def evaluate_track_transfer(recognizer: PhaseBinnedRecognizer, spec: DatasetSpec
     require(frames <= tracks.logits.shape[1], f"tracks.frames_reported: {frames} is more than the tracks' "
             f"{tracks.logits.shape[1]} frames")
     save_track_logits(out / "track_logits.npz", {"test": tracks})
-    flagged = gate.flags(fusion, tracks)
+    flagged = gate.flags(fusion, tracks.logits, tracks.bins)
     single = tracks.logits[:, 0].argmax(-1) == tracks.labels
     fused = fusion.posterior(tracks.logits)[:, frames - 1].argmax(-1) == tracks.labels
     return {

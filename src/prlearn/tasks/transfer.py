@@ -10,15 +10,9 @@ from prlearn.config import dataset_spec, with_renders
 from prlearn.errors import require
 from prlearn.files import check_name, read_json, write_csv, write_json
 from prlearn.learn.checkpoints import load_recognizer
-from prlearn.learn.fusion import TrackFusion
+from prlearn.learn.fusion import FittedFusion, NoveltyGate, TrackFusion
 from prlearn.learn.run import eval_dir, load_run_config
-from prlearn.learn.track_evaluation import (
-    BY_FRAMES_COLUMNS,
-    NoveltyGate,
-    TrackEvalConfig,
-    by_frames_rows,
-    read_fitted_fusion,
-)
+from prlearn.learn.track_evaluation import BY_FRAMES_COLUMNS, TrackEvalConfig, by_frames_rows
 from prlearn.learn.transfer import evaluate_track_transfer, evaluate_transfer
 from prlearn.render.spec import DatasetSpec
 from prlearn.schema import check_types
@@ -102,11 +96,8 @@ def _track_plan(cfg: dict, run_cfg: dict, objects: list[str], catalog: Path,
     require(isinstance(changes, dict), f"tracks: must be null or a mapping of tracks keys to change ({{}}: the "
             f"run's own), got {changes!r}")
     config = track_config(run_cfg, changes)
-    fitted = Path(cfg["fusion"]) if cfg["fusion"] else eval_dir(Path(cfg["run_dir"])) / "track_fusion.json"
-    require(fitted.is_file(), f"{fitted}: missing; evaluate the run with its tracks first (scripts/evaluate.py), "
-            "which fits the fusion on its own validation tracks")
-    fusion, gate = read_fitted_fusion(fitted)
+    fitted = FittedFusion.read(cfg["fusion"] or eval_dir(Path(cfg["run_dir"])) / "track_fusion.json")
     return track_spec(with_renders(run_cfg, cfg["paths"]["renders"]), config, name=f"{name}_{config.name}",
                       splits={"train": 0.0, "val": 0.0, "test": 1.0}, catalog_path=str(catalog.resolve()),
                       objects=objects, seed=cfg["seed"],
-                      images_per_object_per_bin=config.tracks_per_object_per_bin), fusion, config, gate
+                      images_per_object_per_bin=config.tracks_per_object_per_bin), fitted.fusion, config, fitted.gate
