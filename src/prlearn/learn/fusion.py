@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from prlearn.errors import PrlearnError, require
+from prlearn.errors import PrlearnError, first_line, require
 
 MODELS = ("equicorrelated", "ar1", "independent")
 #: The track novelty scores of :meth:`TrackFusion.novelty`.
@@ -242,8 +242,9 @@ class FittedFusion:
                 "which fits the fusion on its own validation tracks")
         try:
             fit = json.loads(path.read_text())
-        except (OSError, ValueError) as exc:
-            raise PrlearnError(f"{path}: not a fitted fusion ({exc})") from None
+        except (OSError, ValueError) as exc:  # not prlearn.files.read_json: that module loads OpenCV, this one NumPy only
+            raise PrlearnError(f"{path}: not a fitted fusion ({first_line(exc)})") from None
+        require(isinstance(fit, dict), f"{path}: not a fitted fusion (a JSON {type(fit).__name__}, not an object)")
         keys = ("model", "correlation", "threshold", "novelty_score", "novelty_threshold_at_95_recall_by_bin", "frames")
         missing = [k for k in keys if k not in fit]
         require(not missing, f"{path}: missing {missing}; evaluate the run again (scripts/evaluate.py)")
