@@ -228,8 +228,9 @@ class NoveltyGate:
 
 @dataclass(frozen=True)
 class FittedFusion:
-    """What an evaluation fits for use in flight (``RUN/eval/track_fusion.json``, ``scripts/evaluate.py``): the
-    fusion, the posterior at which a track is decided, and the novelty gate."""
+    """What an evaluation fits for use in flight (``RUN/eval/track_fusion.json``, written by
+    :func:`prlearn.learn.track_evaluation.evaluate_tracks`): the fusion, the posterior at which a track is decided,
+    and the novelty gate."""
 
     fusion: TrackFusion
     threshold: float
@@ -237,6 +238,7 @@ class FittedFusion:
 
     @classmethod
     def read(cls, path: str | Path) -> FittedFusion:
+        """The fit in ``path``; one-line errors for a missing, damaged or older file."""
         path = Path(path)
         require(path.is_file(), f"{path}: missing; evaluate the run with its tracks first (scripts/evaluate.py), "
                 "which fits the fusion on its own validation tracks")
