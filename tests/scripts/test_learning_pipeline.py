@@ -223,7 +223,7 @@ def test_evaluation_takes_other_track_and_sweep_settings_beside_the_runs(smoke_r
     own_sweep = (tmp / "renders" / "smoke_sensors" / "config.yaml").read_text()
     with pytest.raises(PrlearnError, match=r"^out: must be a folder or null, got 3$"):
         run_evaluate(run, progress=False, renders=tmp / "renders", out=3)
-    with pytest.raises(PrlearnError, match=r"^eval.sensor_sweep.name: must be a word .*got 'a/b'$"):
+    with pytest.raises(PrlearnError, match=r"^eval.sensor_sweep.name: 'a/b' is not a usable set name"):
         run_evaluate(run, progress=False, renders=tmp / "renders", out=tmp / "eval_long", sensor_sweep={"name": "a/b"})
     report = run_evaluate(run, progress=False, renders=tmp / "renders", out=tmp / "eval_long",
                           tracks={"name": "long", "frames": 6, "frames_reported": 6, "novel_seed": 7007},

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from prlearn.config import dataset_spec, group_defaults, register_group_defaults, with_renders
 from prlearn.errors import require
+from prlearn.files import check_name
 from prlearn.learn.evaluation import EvalSettings
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe
@@ -112,9 +113,7 @@ def eval_settings(run_cfg: dict, renders: str | Path | None = None) -> EvalSetti
     if sweep is not None:
         sweep = dict(sweep)
         which = sweep.pop("nominal", test.sensors[0].name)
-        set_name = sweep.pop("name", "sensors")
-        require(isinstance(set_name, str) and set_name.isidentifier(),
-                f"eval.sensor_sweep.name: must be a word (letters, digits, _), got {set_name!r}")
+        set_name = check_name(sweep.pop("name", "sensors"), "eval.sensor_sweep.name", "set name")
         nominal = [s for s in test.sensors if s.name == which]
         require(nominal, f"eval.sensor_sweep.nominal: {which!r} is not one of the run's sensors")
         plan = SensorSweep(nominal[0], {p: tuple(float(v) for v in sweep.pop(p)) for p in SWEPT if p in sweep},
