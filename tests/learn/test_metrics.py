@@ -49,3 +49,26 @@ def test_energy_and_max_softmax_rank_a_flat_output_as_more_novel():
 def test_confusion_counts():
     c = metrics.confusion_matrix(np.array([0, 0, 1, 2]), np.array([0, 1, 1, 0]), 3)
     assert c.tolist() == [[1, 1, 0], [0, 1, 0], [1, 0, 0]]
+
+
+def test_a_bin_with_no_large_image_reports_null_not_nan():
+    """A small test set can have a bin with no image at the large extent: its accuracy there is None (JSON null,
+    an empty CSV cell, "none" in the printed summary), never NaN, which is not JSON."""
+    import json
+
+    from prlearn.learn.data import BinImages
+    from prlearn.learn.evaluation import accuracy_by_bin
+    from prlearn.learn.reporting import summary_lines
+
+    n = 4
+    data = BinImages(paths=[None] * n, labels=np.zeros(n, int), phase_deg=np.zeros(n), objects=np.array(["a"] * n),
+                     extent_px=np.array([20.0, 10.0, 10.0, 12.0]), sensors=np.array(["crisp"] * n),
+                     bins=np.array([0, 0, 1, 1]))
+    rows = accuracy_by_bin(data, np.array([True, False, True, True]), 16.0)
+    assert [(r["accuracy"], r["accuracy_extent_ge_16px"], r["count_extent_ge_16px"]) for r in rows] == \
+        [(0.5, 1.0, 1), (1.0, None, 0)]
+    json.dumps(rows, allow_nan=False)  # raises on NaN
+    report = {"accuracy": 0.75, "test_images": n, "expected_calibration_error": 0.0, "accuracy_by_bin": rows,
+              "novelty": {}, "run_dir": "RUN"}
+    assert summary_lines(report)[3].split()[-1] == "none"
+    assert metrics.accuracy(np.array([True]), np.array([False])) is None

@@ -158,14 +158,15 @@ def sensor_sweep_rows(predict: Predictor, settings: EvalSettings, names: tuple[s
 
 
 def accuracy_by_bin(data: BinImages, correct: np.ndarray, min_extent: float) -> list[dict]:
-    """Per sensor and bin: accuracy of all images and of those at least ``min_extent`` pixels across."""
+    """Per sensor and bin: accuracy of all images and of those at least ``min_extent`` pixels across (None where a
+    bin has none that large)."""
     rows = []
     for sensor in np.unique(data.sensors):
         for k in np.unique(data.bins):
             sel = (data.sensors == sensor) & (data.bins == k)
             large = sel & (data.extent_px >= min_extent)
             rows.append({"bin": int(k), "sensor": str(sensor), "accuracy": float(correct[sel].mean()),
-                         "count": int(sel.sum()), f"accuracy_extent_ge_{min_extent:g}px": float(correct[large].mean()),
+                         "count": int(sel.sum()), f"accuracy_extent_ge_{min_extent:g}px": metrics.accuracy(correct, large),
                          f"count_extent_ge_{min_extent:g}px": int(large.sum())})
     return rows
 

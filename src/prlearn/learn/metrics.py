@@ -15,6 +15,13 @@ from scipy.stats import mannwhitneyu
 from torchmetrics.functional.classification import multiclass_calibration_error, multiclass_confusion_matrix
 
 
+def accuracy(correct: np.ndarray, selection: np.ndarray) -> float | None:
+    """The share of True in ``correct[selection]`` (both [N] bool); None where nothing is selected (a bin with no
+    image that large), which a report writes as JSON null and an empty CSV cell rather than NaN."""
+    chosen = correct[selection]
+    return float(chosen.mean()) if chosen.size else None
+
+
 def softmax(logits: np.ndarray) -> np.ndarray:
     """Class probabilities [N, C] of logits [N, C]."""
     return _softmax(logits, axis=1)

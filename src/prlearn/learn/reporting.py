@@ -11,7 +11,7 @@ def summary_lines(report: dict) -> list[str]:
     large = next(k for k in report["accuracy_by_bin"][0] if k.startswith("accuracy_extent_ge"))
     lines.append(f"{'bin':>4} {'sensor':>8} {'all':>7} {large.replace('accuracy_', ''):>18}")
     for row in report["accuracy_by_bin"]:
-        lines.append(f"{row['bin']:>4} {row['sensor']:>8} {100 * row['accuracy']:6.1f}% {100 * row[large]:17.1f}%")
+        lines.append(f"{row['bin']:>4} {row['sensor']:>8} {_percent(row['accuracy']):>7} {_percent(row[large]):>18}")
     if "accuracy_by_lit_radius" in report:
         lines.append(lit_radius_line(report["accuracy_by_lit_radius"], large.replace("accuracy_extent_", "")))
     novelty = report["novelty"]
@@ -25,6 +25,11 @@ def summary_lines(report: dict) -> list[str]:
         lines += track_lines(report["tracks"])
     lines.append(f"report: {report.get('eval_dir', report['run_dir'] + '/eval')}/report.json")  # older reports: RUN/eval
     return lines
+
+
+def _percent(share: float | None) -> str:
+    """``share`` as a percentage with one decimal, or "none" where no image was counted (a share of nothing)."""
+    return "none" if share is None else f"{100 * share:.1f}%"
 
 
 def lit_radius_line(rows: list[dict], large: str, resolved_px: float = RESOLVED_LIT_RADIUS_PX) -> str:

@@ -15,6 +15,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from prlearn.errors import require
+from prlearn.learn import metrics
 from prlearn.render.sensor import SensorModel
 
 #: The parameters a sweep may vary (``SensorModel`` fields).
@@ -68,6 +69,6 @@ def sweep_table(sweep: SensorSweep, correct: dict[str, np.ndarray], bins: dict[s
             rows.append({"sensor": sensor.name, "parameter": parameter, "value": value,
                          "psf_sigma_px": sensor.psf_sigma_px, "read_noise_e": sensor.read_noise_e,
                          "peak_fraction": sensor.peak_fraction, "bin": "all" if k is None else int(k),
-                         "accuracy": float(c[sel].mean()), "accuracy_large": float(c[sel & big].mean()),
+                         "accuracy": float(c[sel].mean()), "accuracy_large": metrics.accuracy(c, sel & big),
                          "count": int(sel.sum())})
     return rows

@@ -10,7 +10,7 @@ from prlearn.config import dataset_spec, with_renders
 from prlearn.errors import require
 from prlearn.files import check_name, read_json, write_csv, write_json
 from prlearn.learn.checkpoints import load_recognizer
-from prlearn.learn.fusion import FittedFusion, NoveltyGate, TrackFusion
+from prlearn.learn.fusion import FittedFusion
 from prlearn.learn.run import eval_dir, load_run_config
 from prlearn.learn.track_evaluation import BY_FRAMES_COLUMNS, TrackEvalConfig, by_frames_rows
 from prlearn.learn.transfer import evaluate_track_transfer, evaluate_transfer
@@ -44,6 +44,7 @@ def run_transfer(cfg: dict, out: Path) -> dict:
                       "min_extent_px": float, "progress": bool, "overwrite": bool, "fusion": str | None})
     require(cfg["images_per_object_per_bin"] >= 1, "images_per_object_per_bin: must be >= 1")
     run_cfg = load_run_config(Path(cfg["run_dir"]))
+    track_settings = _track_settings(cfg, run_cfg)
     recognizer = load_recognizer(Path(cfg["run_dir"]))
     objects = _objects(cfg, recognizer.class_names)
     catalog = Path(cfg["catalog"]["path"])
@@ -52,7 +53,7 @@ def run_transfer(cfg: dict, out: Path) -> dict:
     spec = dataset_spec(with_renders(run_cfg, cfg["paths"]["renders"]), "transfer", name=name, splits=test_only,
                         catalog_path=str(catalog.resolve()), objects=objects, seed=cfg["seed"],
                         images_per_object_per_bin=cfg["images_per_object_per_bin"])
-    plan = _track_plan(cfg, run_cfg, objects, catalog, name)
+    track_set = None if track_settings is None else _track_set(cfg, run_cfg, track_settings[0], objects, catalog, name)
     report = evaluate_transfer(recognizer, spec, dataset_spec(run_cfg), tuple(run_cfg["data"]["sensors"]),
                                min_extent_px=cfg["min_extent_px"], progress=cfg["progress"],
                                overwrite=cfg["overwrite"])
@@ -62,10 +63,10 @@ def run_transfer(cfg: dict, out: Path) -> dict:
     report = {"run_dir": cfg["run_dir"], "catalog": str(catalog), "dataset": str(spec.path), **report}
     for table in ("accuracy_by_bin", "accuracy_by_object", "by_object_and_bin", "taken_for"):
         write_csv(out / f"{table}.csv", report[table], list(report[table][0]))
-    if plan is not None:
-        track_set, fusion, config, gate = plan
+    if track_settings is not None:
+        config, fitted = track_settings
         report["tracks"] = {"dataset": str(track_set.path), **evaluate_track_transfer(
-            recognizer, track_set, tuple(run_cfg["data"]["sensors"]), fusion, gate,
+            recognizer, track_set, tuple(run_cfg["data"]["sensors"]), fitted.fusion, fitted.gate,
             config.frames_reported, config.error_rate, out, progress=cfg["progress"], overwrite=cfg["overwrite"])}
         _write_track_outputs(out, report["tracks"], f"Tracks of {catalog.name}")
     write_json(out / "report.json", report)
@@ -80,24 +81,29 @@ def _write_track_outputs(out: Path, tracks: dict, title: str) -> None:
     tracks["figure"] = str(plot_track_accuracy(tracks["accuracy_by_frames"], out / "tracks_accuracy.png", title))
 
 
-def _track_plan(cfg: dict, run_cfg: dict, objects: list[str], catalog: Path,
-                name: str) -> tuple[DatasetSpec, TrackFusion, TrackEvalConfig, NoveltyGate] | None:
-    """Tracks of the other meshes (test-only, the transfer's seed), sampled as the run's ``tracks`` group says with
-    ``cfg["tracks"]``'s changes (``{}``: none), and the fitted fusion and novelty gate of ``cfg["fusion"]`` (null:
-    the run's, ``RUN/eval/track_fusion.json``); None when ``tracks`` is null. Checked before anything is rendered."""
+def _track_settings(cfg: dict, run_cfg: dict) -> tuple[TrackEvalConfig, FittedFusion] | None:
+    """The run's ``tracks`` group with ``cfg["tracks"]``'s changes (``{}``: none) and the fitted fusion and novelty
+    gate of ``cfg["fusion"]`` (null: the run's, ``RUN/eval/track_fusion.json``); None when ``tracks`` is null.
+    Read before the networks and the meshes are, so a bad value costs nothing."""
     # Imported here, not at the top: importing it registers the learning config groups, one of them named
     # ``tracks``, and while that group is registered Hydra reads ``tracks=VALUE`` on the command line as a choice of
     # it instead of a value of this script's own ``tracks`` key.
-    from prlearn.config.learning import track_config, track_spec
+    from prlearn.config.learning import track_config
 
     changes = cfg["tracks"]
     if changes is None:
         return None
     require(isinstance(changes, dict), f"tracks: must be null or a mapping of tracks keys to change ({{}}: the "
             f"run's own), got {changes!r}")
-    config = track_config(run_cfg, changes)
-    fitted = FittedFusion.read(cfg["fusion"] or eval_dir(Path(cfg["run_dir"])) / "track_fusion.json")
+    return track_config(run_cfg, changes), FittedFusion.read(cfg["fusion"] or eval_dir(Path(cfg["run_dir"]))
+                                                             / "track_fusion.json")
+
+
+def _track_set(cfg: dict, run_cfg: dict, config: TrackEvalConfig, objects: list[str], catalog: Path,
+               name: str) -> DatasetSpec:
+    """Tracks of the other meshes, sampled as ``config`` says: test-only, from the transfer's seed."""
+    from prlearn.config.learning import track_spec  # not at the top: see _track_settings
+
     return track_spec(with_renders(run_cfg, cfg["paths"]["renders"]), config, name=f"{name}_{config.name}",
                       splits={"train": 0.0, "val": 0.0, "test": 1.0}, catalog_path=str(catalog.resolve()),
-                      objects=objects, seed=cfg["seed"],
-                      images_per_object_per_bin=config.tracks_per_object_per_bin), fitted.fusion, config, fitted.gate
+                      objects=objects, seed=cfg["seed"], images_per_object_per_bin=config.tracks_per_object_per_bin)
