@@ -1,4 +1,4 @@
-# python scripts/recognition.py [recognition.cnn_run=outputs/train/quick/RUN] [recognition.trials=N]
+# python scripts/recognition.py [recognition.cnn_run=RUN or an evaluate.py out= folder] [recognition.trials=N]
 # Keypoint-graph recognition on rigid, noisy, re-meshed and silhouette-reconstructed catalog objects.
 defaults:
   - paths: default

@@ -78,7 +78,7 @@ class RecognitionConfig:
     novel: bool = True  # the held-out objects (prlearn.catalog.novel) must give no match
     seed: int = 0
     variant: str = "auto"
-    cnn_run: str | None = None  # a trained run folder, for the CNN column (its eval/accuracy_vs_extent.csv)
+    cnn_run: str | None = None  # a trained run (its eval/) or an evaluation folder (out= of evaluate.py), for the CNN column
 
     def __post_init__(self) -> None:
         require(self.trials >= 1, f"recognition.trials: must be >= 1, got {self.trials}")
@@ -90,9 +90,7 @@ class RecognitionConfig:
         require(all(e > 0 for e in self.sfs_extents_px), "recognition.sfs_extents_px: must be > 0")
         require(self.d2_max_distance > 0, f"recognition.d2_max_distance: must be > 0, got {self.d2_max_distance}")
         if self.cnn_run is not None:
-            path = Path(self.cnn_run) / "eval" / "accuracy_vs_extent.csv"
-            require(path.is_file(), f"recognition.cnn_run: {path} is missing; "
-                    f"run scripts/evaluate.py run_dir={self.cnn_run} first")
+            cnn_extent_csv(Path(self.cnn_run))
 
 
 def _row(obj, kind, case, level, trial, result, truth, precision=float("nan"), vertices=0,
@@ -221,11 +219,19 @@ def _identify_carved(views, method: str, radius: float, index: GraphCatalog,
     return graph_result, shapes.identify(trimesh.Trimesh(cv, cf, process=False))
 
 
-def cnn_accuracy(run_dir: Path, extent_px: float) -> float:
-    """Crisp accuracy of a trained run in the 2-px extent bin ending at ``extent_px`` (its eval CSV)."""
-    path = Path(run_dir) / "eval" / "accuracy_vs_extent.csv"
-    require(path.is_file(), f"cnn_run: {path} is missing; run scripts/evaluate.py run_dir={run_dir} first")
-    rows = [r for r in read_csv(path) if r["sensor"] == "crisp"
+def cnn_extent_csv(folder: Path) -> Path:
+    """``accuracy_vs_extent.csv`` of an evaluation folder (``scripts/evaluate.py ... out=DIR``) or of a trained
+    run's own evaluation (``RUN/eval/``), whichever ``folder`` is."""
+    for path in (folder / "accuracy_vs_extent.csv", folder / "eval" / "accuracy_vs_extent.csv"):
+        if path.is_file():
+            return path
+    raise PrlearnError(f"recognition.cnn_run: no accuracy_vs_extent.csv in {folder} or {folder / 'eval'}; "
+                       f"run scripts/evaluate.py run_dir={folder} first")
+
+
+def cnn_accuracy(folder: Path, extent_px: float) -> float:
+    """Crisp accuracy of a trained run in the 2-px extent bin ending at ``extent_px`` (its evaluation's CSV)."""
+    rows = [r for r in read_csv(cnn_extent_csv(folder)) if r["sensor"] == "crisp"
             and float(r["extent_lo_px"]) < extent_px <= float(r["extent_hi_px"])]
     return float(rows[0]["accuracy"]) if rows else float("nan")
 
