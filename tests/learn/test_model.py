@@ -191,3 +191,21 @@ def test_a_network_with_a_noise_floor_exports_to_onnx_with_the_same_logits(tmp_p
     images = torch.cat([blob(noise=0.002, seed=s) for s in range(4)]).clamp(0, 1).numpy()
     report = export_recognizer(recognizer, tmp_path, images, np.array([10.0, 40.0, 70.0, 120.0], np.float32))
     assert report["max_abs_logit_difference"] < 1e-4
+
+
+def test_the_same_networks_export_to_the_same_onnx_bytes(tmp_path):
+    """A flight model is configuration-managed by its hash: exporting the same weights again (after other graphs
+    were traced in the same process) gives the same file, byte for byte."""
+    from prlearn.geometry.phase import SEED_BINS
+    from prlearn.learn import PhaseBinnedRecognizer
+    from prlearn.learn.export import export_recognizer
+
+    torch.manual_seed(0)
+    config = ModelConfig(channels=(4, 4, 8, 8, 8), fc=(16, 16, 16), num_classes=3, head_pool=2)
+    recognizer = PhaseBinnedRecognizer([FiveConvNet(config).eval() for _ in SEED_BINS], SEED_BINS, ("a", "b", "c"))
+    images = torch.cat([blob(noise=0.002, seed=s) for s in range(2)]).clamp(0, 1).numpy()
+    phase = np.array([10.0, 120.0], np.float32)
+    export_recognizer(recognizer, tmp_path / "first", images, phase)
+    export_recognizer(recognizer, tmp_path / "second", images, phase)
+    for name in ("bin0.onnx", "recognizer.onnx"):
+        assert (tmp_path / "first" / name).read_bytes() == (tmp_path / "second" / name).read_bytes()
