@@ -298,3 +298,17 @@ def test_a_pool_stops_rendering_at_the_next_block_once_the_run_is_terminated(str
     whole = ViewPool(StreamedViews(stream_spec, 0, settings, seed=0))
     whole.build()
     assert len(whole.labels) == 3 * len(next(iter(StreamedViews(stream_spec, 0, settings, seed=0)))[1])
+
+
+def test_the_stream_renders_a_user_catalogs_meshes(stream_spec, tmp_path):
+    """``catalog.path`` with a built-in's name replaced (as a user with their target's own model trains): that
+    object's streamed views show the user's mesh, the other object's are the built-in's, view for view."""
+    import trimesh
+
+    trimesh.creation.box([500.0, 120.0, 80.0]).export(tmp_path / "bar.stl")  # a bar, nothing like Bennu's top
+    (tmp_path / "mine.yaml").write_text("objects:\n  - {name: bennu, kind: asteroid, mesh: bar.stl}\n")
+    mine = dataclasses.replace(stream_spec, catalog_path=str(tmp_path / "mine.yaml"))
+    (x, y), (u, v) = (next(iter(StreamedViews(spec, 1, SETTINGS, seed=3))) for spec in (stream_spec, mine))
+    assert torch.equal(y, v) and y.tolist() == [0] * 4 + [1] * 4  # voyager, then bennu
+    assert torch.equal(x[:4], u[:4])  # voyager: the built-in in both
+    assert not torch.equal(x[4:], u[4:])  # bennu: the user's bar
