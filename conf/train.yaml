@@ -26,7 +26,9 @@ progress: true
 overwrite: false             # true: delete the run folder's checkpoints, logs and reports first (a resumed run with
                              # another config is refused otherwise)
 warm_start: true             # bin k starts from bin k-1's best weights (bins train in order); false: from scratch
-warm_epochs: null            # epochs of a warm-started bin (null: trainer.max_epochs, like bin 0)
+warm_epochs: null            # epochs of a bin that starts from trained weights (null: trainer.max_epochs, like bin 0)
+init_from: null              # a trained run folder: bin k starts from its bin k network (fine-tuning, e.g. on a catalog
+                             # with your own model of one of its objects); same model config and objects
 routing: blend               # at inference: blend = average the networks trained on an image's phase (both, in
                              # the 4 deg overlaps); operational = the one network whose operational range holds it
 

@@ -215,6 +215,36 @@ def test_warm_started_bin_begins_from_the_previous_bins_weights(smoke_run):
     assert (w1[key] - w0[key]).norm() < 0.5 * (fresh - w0[key]).norm()
 
 
+def test_a_run_fine_tuned_from_another_starts_from_its_weights_on_a_user_catalog(smoke_run, tmp_path):
+    """``init_from=RUN``: bin k starts from RUN's bin k network and trains ``warm_epochs``, here on a catalog where a
+    user's own mesh replaces one of the run's objects; a run without the bins, or of other objects, is refused."""
+    import torch
+    import trimesh
+
+    from prlearn.learn.module import RecognizerModule
+    from prlearn.learn.training import init_from_run
+
+    tmp, run, _ = smoke_run
+    trimesh.creation.box([500.0, 120.0, 80.0]).export(tmp_path / "bar.stl")
+    (tmp_path / "mine.yaml").write_text("objects:\n  - {name: bennu, kind: asteroid, mesh: bar.stl}\n")
+    args = ("train", "experiment=smoke", "bin=0", f"paths.renders={tmp_path}/renders", "dataset.name=smoke_mine",
+            f"catalog.path={tmp_path / 'mine.yaml'}", "warm_epochs=1", "progress=false")
+    with pytest.raises(PrlearnError, match=r"^init_from: .*nosuch has no trained network of bin\(s\) \[0\]"):
+        run_train(composed(*args, f"init_from={tmp_path / 'nosuch'}"), tmp_path / "refused")
+    assert not (tmp_path / "renders").exists()  # refused before anything was rendered
+    tuned = run_train(composed(*args, f"init_from={run}"), tmp_path / "tuned")
+    assert json.loads((tuned / "bin0" / "done.json").read_text())["epochs"] == 1
+    w0 = torch.load(run / "bin0" / "checkpoints" / "best.ckpt", weights_only=False)["state_dict"]
+    w1 = torch.load(tuned / "bin0" / "checkpoints" / "best.ckpt", weights_only=False)["state_dict"]
+    key = "net.features.0.weight"
+    fresh = torch.nn.Conv2d(1, w0[key].shape[0], w0[key].shape[-1]).weight.detach()
+    assert (w1[key] - w0[key]).norm() < 0.5 * (fresh - w0[key]).norm()
+    cfg = composed(*args)
+    other = RecognizerModule(cfg["model"], cfg["optim"], ["a", "b", "c", "d", "e", "f"], 0)
+    with pytest.raises(PrlearnError, match=r"^init_from: .* was trained on the objects \['cassini'"):
+        init_from_run(other, run, 0, ("a", "b", "c", "d", "e", "f"))
+
+
 def test_evaluation_takes_other_track_and_sweep_settings_beside_the_runs(smoke_run):
     """Other track and sensor-sweep settings render sets of their own, and with ``out`` the report goes beside the
     run's own."""

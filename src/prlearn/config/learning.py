@@ -19,6 +19,7 @@ from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe
 from prlearn.learn.recognizer import ROUTINGS
 from prlearn.learn.robustness import SWEPT, SensorSweep
+from prlearn.learn.run import checkpoint_path
 from prlearn.learn.stream import StreamSettings
 from prlearn.learn.track_evaluation import TrackEval, TrackEvalConfig
 from prlearn.learn.training import DataSettings, TrainSettings
@@ -89,7 +90,8 @@ def stream_settings(cfg: dict) -> StreamSettings | None:
 
 def train_settings(cfg: dict) -> TrainSettings:
     """Everything ``prlearn.learn.training`` needs, from the composed ``conf/train.yaml``."""
-    check_types(cfg, {"seed": int, "warm_start": bool, "progress": bool, "overwrite": bool, "routing": str})
+    check_types(cfg, {"seed": int, "warm_start": bool, "progress": bool, "overwrite": bool, "routing": str,
+                      "init_from": str | None})
     require(cfg.get("routing", "blend") in ROUTINGS, f"routing: must be one of {ROUTINGS}, got {cfg.get('routing')!r}")
     dataset = dataset_spec(cfg)
     unknown = sorted(set(cfg["data"]["sensors"]) - {s.name for s in dataset.sensors})
@@ -100,7 +102,19 @@ def train_settings(cfg: dict) -> TrainSettings:
         model=ModelConfig.from_dict(cfg["model"]), recipe=Recipe.from_dict(cfg["optim"]),
         data=data_settings(cfg), trainer=cfg["trainer"], callbacks=cfg.get("callbacks") or {},
         loggers=cfg.get("logger") or {}, bins=bins_to_train(cfg), seed=cfg.get("seed", 0),
-        warm_start=cfg.get("warm_start", False), warm_epochs=cfg.get("warm_epochs"), progress=cfg.get("progress", True))
+        warm_start=cfg.get("warm_start", False), warm_epochs=cfg.get("warm_epochs"),
+        init_from=init_run(cfg.get("init_from"), bins_to_train(cfg)), progress=cfg.get("progress", True))
+
+
+def init_run(path: str | None, bins: tuple[int, ...]) -> Path | None:
+    """The run to fine-tune from (``init_from``), checked before anything is rendered: every bin to train has its
+    trained network there."""
+    if path is None:
+        return None
+    missing = [k for k in bins if not checkpoint_path(Path(path), k).is_file()]
+    require(not missing, f"init_from: {path} has no trained network of bin(s) {missing} (bin<k>/checkpoints/"
+            "best.ckpt); give a trained run folder")
+    return Path(path)
 
 
 def eval_settings(run_cfg: dict, renders: str | Path | None = None) -> EvalSettings:

@@ -27,6 +27,7 @@ from lightning.pytorch.callbacks import ModelCheckpoint
 from prlearn.errors import PrlearnError, require
 from prlearn.files import read_json, write_json
 from prlearn.learn.calibration import fit_temperature, nll
+from prlearn.learn.checkpoints import load_bin_network
 from prlearn.learn.data import BinImages, CropSource, RecognitionDataModule
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe, RecognizerModule
@@ -76,8 +77,9 @@ class TrainSettings:
     """Everything training a run needs; ``trainer``, ``callbacks`` and ``loggers`` are Hydra nodes.
 
     ``outliers``: the outlier-exposure dataset (rendered like ``dataset``, all train split),
-    None when ``recipe.outlier_weight`` is 0. ``warm_epochs``: epochs of a warm-started bin
-    (None: the trainer's ``max_epochs``, like bin 0).
+    None when ``recipe.outlier_weight`` is 0. ``init_from``: a trained run whose bin k network starts bin k
+    (fine-tuning; None: bin 0 from scratch, bin k > 0 from bin k - 1 with ``warm_start``). ``warm_epochs``: epochs
+    of a bin that starts from trained weights, either way (None: the trainer's ``max_epochs``, like bin 0).
     """
 
     dataset: DatasetSpec
@@ -93,6 +95,7 @@ class TrainSettings:
     seed: int = 0
     warm_start: bool = True
     warm_epochs: int | None = None
+    init_from: Path | None = None
     progress: bool = True
 
     def __post_init__(self) -> None:
@@ -108,8 +111,8 @@ class TrainSettings:
                 "data.source: stream needs the stream settings (and stored needs none)")
 
     def epochs(self, bin_index: int) -> int | None:
-        """``max_epochs`` of one bin: a warm-started bin trains ``warm_epochs`` when that is set."""
-        if self.warm_epochs is not None and self.warm_start and bin_index > 0:
+        """``max_epochs`` of one bin: a bin that starts from trained weights trains ``warm_epochs`` when that is set."""
+        if self.warm_epochs is not None and (self.init_from is not None or self.warm_start and bin_index > 0):
             return self.warm_epochs
         return self.trainer.get("max_epochs")
 
@@ -181,7 +184,9 @@ def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: P
     last = checkpoint_path(run_dir, bin_index, "last")
     if last.is_file():
         check_resume_point(last)
-    if settings.warm_start and bin_index > 0 and not last.is_file():
+    if settings.init_from is not None and not last.is_file():
+        init_from_run(module, settings.init_from, bin_index, datamodule.class_names)
+    elif settings.warm_start and bin_index > 0 and not last.is_file():
         warm_start(module, run_dir, bin_index)
     trainer.fit(module, datamodule=datamodule, ckpt_path=last if last.is_file() else None)
     seconds = time.perf_counter() - start
@@ -226,6 +231,15 @@ def calibrate_bin(run_dir: Path, bin_index: int, val: BinImages, best: Recognize
     if write:
         write_json(calibration_path(run_dir, bin_index), result)
     return result
+
+
+def init_from_run(module: RecognizerModule, run: Path, bin_index: int, class_names: tuple[str, ...]) -> None:
+    """Start bin k from bin k of another trained run with the same model config and classes (fine-tuning, for
+    example on a catalog where a user's own model of an object replaces the built-in of that name)."""
+    net, names = load_bin_network(checkpoint_path(run, bin_index), module.model_config, bin_index)
+    require(tuple(names) == tuple(class_names), f"init_from: {run} was trained on the objects {list(names)}, this "
+            f"run's are {list(class_names)}; fine-tune from a run of the same objects in the same order")
+    module.net.load_state_dict(net.state_dict())
 
 
 def warm_start(module: RecognizerModule, run_dir: Path, bin_index: int) -> None:
