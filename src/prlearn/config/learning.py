@@ -19,7 +19,7 @@ from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe
 from prlearn.learn.recognizer import ROUTINGS
 from prlearn.learn.robustness import SWEPT, SensorSweep
-from prlearn.learn.run import checkpoint_path
+from prlearn.learn.run import checkpoint_path, done_path
 from prlearn.learn.stream import StreamSettings
 from prlearn.learn.track_evaluation import TrackEval, TrackEvalConfig
 from prlearn.learn.training import DataSettings, TrainSettings
@@ -111,9 +111,9 @@ def init_run(path: str | None, bins: tuple[int, ...]) -> Path | None:
     trained network there."""
     if path is None:
         return None
-    missing = [k for k in bins if not checkpoint_path(Path(path), k).is_file()]
-    require(not missing, f"init_from: {path} has no trained network of bin(s) {missing} (bin<k>/checkpoints/"
-            "best.ckpt); give a trained run folder")
+    missing = [k for k in bins if not (done_path(Path(path), k).is_file() and checkpoint_path(Path(path), k).is_file())]
+    require(not missing, f"init_from: {path} has no trained network of bin(s) {missing} (bin<k>/done.json and "
+            "checkpoints/best.ckpt); give a trained run folder")
     return Path(path)
 
 

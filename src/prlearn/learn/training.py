@@ -184,10 +184,11 @@ def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: P
     last = checkpoint_path(run_dir, bin_index, "last")
     if last.is_file():
         check_resume_point(last)
-    if settings.init_from is not None and not last.is_file():
-        init_from_run(module, settings.init_from, bin_index, datamodule.class_names)
-    elif settings.warm_start and bin_index > 0 and not last.is_file():
-        warm_start(module, run_dir, bin_index)
+    if not last.is_file():  # a resumed fit takes its weights from last.ckpt
+        if settings.init_from is not None:
+            init_from_run(module, settings.init_from, bin_index, datamodule.class_names)
+        elif settings.warm_start and bin_index > 0:
+            warm_start(module, run_dir, bin_index)
     trainer.fit(module, datamodule=datamodule, ckpt_path=last if last.is_file() else None)
     seconds = time.perf_counter() - start
     best = checkpoint_path(run_dir, bin_index, "best")
