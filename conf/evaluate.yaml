@@ -12,7 +12,10 @@ tracks: null           # changes to the run's track evaluation (the tracks group
 sensor_sweep: null     # changes to the run's eval.sensor_sweep, e.g. 'sensor_sweep={name: sensors_b, seed: 4104}'
 overwrite: false       # true: render the test-only sets (extent, novelty, sensor sweep, tracks) again; never the run's own
 out: null              # null: RUN/eval; a folder: the report, tables and figures there, RUN/eval left as it is
-                       # (e.g. out=RUN/eval_6s with 'tracks={name: sparse, frame_interval_s: 6.0}')
+                       # (e.g. out=RUN/eval_6s with 'tracks={name: sparse, frame_interval_s: 6.0}');
+                       # export_onnx.py: null is RUN/onnx, a folder gets the ONNX files instead
+members: []            # other runs of the same bins, model and objects (e.g. seed=1): each bin's networks of RUN and
+                       # of these averaged, a deep ensemble (prlearn.learn.ensemble); needs out=DIR
 paths:
   renders: null        # null: where the run's datasets were rendered (its config.yaml); a folder: datasets there
 

@@ -7,6 +7,7 @@ Writes ``RUN/eval/report.json`` (accuracy per bin and sensor, ECE, novelty AUROC
 figures. Renders the extent-sweep, novelty, sensor-sweep and track test sets on first use
 (``overwrite=true``: again, as after their settings or the catalog changed). ``out=DIR`` writes all of it into DIR
 instead and leaves ``RUN/eval/`` as it was: an evaluation with other settings beside the run's own.
+``members=[RUN2,...] out=DIR`` evaluates the deep ensemble of RUN's bin networks and theirs (``prlearn.learn.ensemble``).
 """
 
 import hydra
@@ -22,7 +23,7 @@ from prlearn.tasks.evaluation import run_evaluate
 def main(cfg: DictConfig) -> None:
     c = plain(cfg)
     report = run_evaluate(c["run_dir"], c["source"], c["progress"], c["routing"], c["paths"]["renders"], c["tracks"],
-                          c["overwrite"], c["out"], c["sensor_sweep"])
+                          c["overwrite"], c["out"], c["sensor_sweep"], c["members"])
     print("\n".join(summary_lines(report)))
 
 

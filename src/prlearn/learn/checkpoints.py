@@ -15,6 +15,7 @@ import torch
 from prlearn.errors import PrlearnError, first_line, require
 from prlearn.files import read_json
 from prlearn.geometry.phase import bins_from_config
+from prlearn.learn.ensemble import MemberMean
 from prlearn.learn.model import FiveConvNet, ModelConfig
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
 from prlearn.learn.run import calibration_path, checkpoint_path, load_run_config, trained_bins
@@ -54,19 +55,44 @@ def temperature(run_dir: Path, bin_index: int) -> float:
     return float(value)
 
 
-def load_recognizer(run_dir: str | Path, routing: str | None = None) -> PhaseBinnedRecognizer:
-    """The run's bin networks behind the phase router, calibrated, in eval mode.
-
-    ``routing`` (``prlearn.learn.recognizer``): None takes the run config's (``blend`` if it names none).
-    """
-    run_dir = Path(run_dir)
-    cfg = load_run_config(run_dir)
-    bins = bins_from_config(cfg["bins"])
+def _calibrated_networks(run_dir: Path, bins: tuple, expected: ModelConfig) -> tuple[list[FiveConvNet], tuple[str, ...]]:
+    """A run's bin networks, each with its temperature, and their class names."""
     trained_bins(run_dir, len(bins))
-    expected = ModelConfig.from_dict(cfg["model"])
     loaded = [load_bin_network(checkpoint_path(run_dir, k), expected, k) for k in range(len(bins))]
     names = loaded[0][1]
     require(all(n == names for _, n in loaded), f"{run_dir}: the bin networks were trained on different object lists")
     for k, (net, _) in enumerate(loaded):
         net.temperature.fill_(temperature(run_dir, k))
-    return PhaseBinnedRecognizer([net for net, _ in loaded], bins, names, routing or cfg.get("routing", "blend")).eval()
+    return [net for net, _ in loaded], names
+
+
+def _member_networks(member: Path, bins: tuple, expected: ModelConfig, names: tuple[str, ...]) -> list[FiveConvNet]:
+    """An ensemble member's calibrated bin networks, checked against the first run's bins, model and objects."""
+    cfg = load_run_config(member)
+    require(bins_from_config(cfg["bins"]) == bins, f"members: {member} was trained on other phase bins than the "
+            "first run; an ensemble's members answer for the same bins")
+    require(ModelConfig.from_dict(cfg["model"]) == expected, f"members: {member} has another model config than the "
+            "first run; an ensemble's members share one architecture and input normalisation")
+    networks, member_names = _calibrated_networks(member, bins, expected)
+    require(member_names == names, f"members: {member} was trained on {list(member_names)}, the first run on "
+            f"{list(names)}; an ensemble's members know the same objects in the same order")
+    return networks
+
+
+def load_recognizer(run_dir: str | Path, routing: str | None = None,
+                    members: tuple[str | Path, ...] = ()) -> PhaseBinnedRecognizer:
+    """The run's bin networks behind the phase router, calibrated, in eval mode.
+
+    ``routing`` (``prlearn.learn.recognizer``): None takes the run config's (``blend`` if it names none).
+    ``members``: other runs of the same bins, model config and objects (e.g. trained with another ``seed``);
+    each bin's network is then the deep ensemble of the runs' networks of that bin (``prlearn.learn.ensemble``).
+    """
+    run_dir = Path(run_dir)
+    cfg = load_run_config(run_dir)
+    bins = bins_from_config(cfg["bins"])
+    expected = ModelConfig.from_dict(cfg["model"])
+    networks, names = _calibrated_networks(run_dir, bins, expected)
+    if members:
+        others = [_member_networks(Path(m), bins, expected, names) for m in members]
+        networks = [MemberMean([net, *(o[k] for o in others)]) for k, net in enumerate(networks)]
+    return PhaseBinnedRecognizer(networks, bins, names, routing or cfg.get("routing", "blend")).eval()

@@ -370,16 +370,20 @@ def _load_sets(sets: dict[str, Path], sensors: tuple[str, ...], names: tuple[str
 
 def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "checkpoint", progress: bool = True,
                  min_extent_px: float = 16.0, routing: str | None = None, overwrite: bool = False,
-                 out: str | Path | None = None) -> dict:
+                 out: str | Path | None = None, members: tuple[str | Path, ...] = ()) -> dict:
     """Evaluate a run (see the module docstring); writes ``out`` (None: ``RUN/eval/``) and returns the report.
 
     ``routing`` applies to ``source=checkpoint`` (None: the run's); an ONNX model has its own.
+    ``members``: other runs whose bin networks join the run's in a deep ensemble (``load_recognizer``), read
+    from their checkpoints; the run's own datasets, fusion fit and references are those of the ensemble.
     ``overwrite``: the test-only sets (extent, novelty, sensor sweep, tracks) are rendered again, as
     after their settings or the catalog changed; the run's own dataset never is.
     """
     run_dir, start = Path(run_dir), time.perf_counter()
     require(source in ("checkpoint", "onnx"), f"source: must be checkpoint or onnx, got {source!r}")
-    recognizer = load_recognizer(run_dir, routing)
+    require(not members or source == "checkpoint", "members: an ensemble is evaluated from its runs' checkpoints "
+            "(source=checkpoint); RUN/onnx/recognizer.onnx is the run's own networks")
+    recognizer = load_recognizer(run_dir, routing, members)
     predict = (torch_predictor(recognizer) if source == "checkpoint"
                else onnx_predictor(run_dir / "onnx" / "recognizer.onnx"))
     sets = settings.render(progress, overwrite)
@@ -396,13 +400,16 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
     scores, novelty = _novelty_report(recognizer, predict, sets, data, logits, correct["test"], settings, progress)
     write_csv(out / "novelty_by_object.csv", _novelty_table(scores), ["score", "object", "auroc"])
     report = {
-        "run_dir": str(run_dir), "eval_dir": str(out), "source": source, "test_images": len(data["test"]),
+        "run_dir": str(run_dir), "members": [str(m) for m in members], "eval_dir": str(out), "source": source,
+        "test_images": len(data["test"]),
         "routing": recognizer.routing if source == "checkpoint" else onnx_routing(run_dir / "onnx" / "recognizer.onnx"),
         "accuracy": float(correct["test"].mean()),
         **tables,
         "expected_calibration_error": metrics.expected_calibration_error(metrics.softmax(logits["test"]),
                                                                          data["test"].labels),
         "temperatures": [float(net.temperature) for net in recognizer.networks],
+        **({"member_temperatures": [[float(m.temperature) for m in net.members] for net in recognizer.networks]}
+           if members else {}),
         "novelty": novelty,
         "figures": _figures(out, confusion, names, tables, logits["test"], logits["novel"]),
     }

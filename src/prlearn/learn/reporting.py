@@ -8,6 +8,8 @@ from prlearn.learn.model import RESOLVED_LIT_RADIUS_PX
 def summary_lines(report: dict) -> list[str]:
     lines = [f"test accuracy {100 * report['accuracy']:.1f} % over {report['test_images']} images "
              f"(ECE {report['expected_calibration_error']:.3f}; {report.get('routing', 'operational')} routing)"]
+    if report.get("members"):
+        lines.append(f"ensemble: {report['run_dir']} with {', '.join(report['members'])} (mean of calibrated logits)")
     large = next(k for k in report["accuracy_by_bin"][0] if k.startswith("accuracy_extent_ge"))
     lines.append(f"{'bin':>4} {'sensor':>8} {'all':>7} {large.replace('accuracy_', ''):>18}")
     for row in report["accuracy_by_bin"]:

@@ -15,18 +15,22 @@ from prlearn.learn.run import load_run_config
 
 def run_evaluate(run_dir: str | Path, source: str = "checkpoint", progress: bool = True, routing: str | None = None,
                  renders: str | Path | None = None, tracks: dict | None = None, overwrite: bool = False,
-                 out: str | Path | None = None, sensor_sweep: dict | None = None) -> dict:
+                 out: str | Path | None = None, sensor_sweep: dict | None = None, members: list | None = None) -> dict:
     """Evaluate a trained run into ``RUN/eval/`` (``renders``: where its datasets are; None: the run's;
     ``tracks``: keys of the ``tracks`` group that replace the run's, e.g. another ``novel_seed``;
     ``overwrite``: its test-only sets rendered again, ``prlearn.learn.evaluation.evaluate_run``;
     ``out``: another folder for the report, so an evaluation with other settings leaves ``RUN/eval/`` as it was;
-    ``sensor_sweep``: keys of ``eval.sensor_sweep`` that replace the run's, e.g. another ``seed`` and ``name``)."""
+    ``sensor_sweep``: keys of ``eval.sensor_sweep`` that replace the run's, e.g. another ``seed`` and ``name``;
+    ``members``: other runs averaged with this one per bin, a deep ensemble, whose report goes to ``out``)."""
     require(isinstance(overwrite, bool), f"overwrite: must be true or false, got {overwrite!r}")
     for key, changes in (("tracks", tracks), ("sensor_sweep", sensor_sweep)):
         require(changes is None or isinstance(changes, dict),
                 f"{key}: must be null or a mapping of the keys to change, got {changes!r}")
     require(out is None or (isinstance(out, str | Path) and str(out).strip() != ""),
             f"out: must be a folder or null, got {out!r}")
+    members = member_runs(members)
+    require(not members or out is not None, "out: an ensemble's report needs a folder of its own (out=DIR); "
+            "RUN/eval is the run's own networks' report")
     cfg = load_run_config(Path(run_dir))
     from prlearn.config.learning import eval_settings  # the learning layer, once the run is known to exist
     from prlearn.learn.evaluation import evaluate_run
@@ -39,12 +43,28 @@ def run_evaluate(run_dir: str | Path, source: str = "checkpoint", progress: bool
         cfg = {**cfg, "eval": {**cfg["eval"], "sensor_sweep": {**own, **sensor_sweep}}}
     settings = eval_settings(cfg, renders)
     return evaluate_run(run_dir, settings, source=source, progress=progress, routing=routing, overwrite=overwrite,
-                        out=out)
+                        out=out, members=members)
 
 
-def run_export(run_dir: str | Path, routing: str | None = None, renders: str | Path | None = None) -> dict:
-    """Export a trained run to ``RUN/onnx/`` (``prlearn.learn.export``), checked on its own test images."""
+def member_runs(members: list | None) -> tuple[Path, ...]:
+    """The ensemble members' run folders (``members=[RUN2, ...]``), each checked to be a training run."""
+    require(members is None or (isinstance(members, list | tuple) and all(isinstance(m, str) and m.strip()
+                                                                           for m in members)),
+            f"members: must be a list of run folders, got {members!r}")
+    for member in members or ():
+        require((Path(member) / "config.yaml").is_file(),
+                f"members: {member} is not a training run (no config.yaml); pass folders scripts/train.py printed")
+    return tuple(Path(m) for m in members or ())
+
+
+def run_export(run_dir: str | Path, routing: str | None = None, renders: str | Path | None = None,
+               members: list | None = None, out: str | Path | None = None) -> dict:
+    """Export a trained run to ``RUN/onnx/`` (``prlearn.learn.export``), checked on its own test images; with
+    ``members``, the deep ensemble of its networks and theirs (``prlearn.learn.ensemble``) to ``out``."""
     run_dir = Path(run_dir)
+    members = member_runs(members)
+    require(not members or out is not None, "out: an ensemble's ONNX files need a folder of their own (out=DIR); "
+            "RUN/onnx holds the run's own networks")
     cfg = load_run_config(run_dir)
     from prlearn.config import dataset_spec, with_renders  # the learning layer, once the run is known to exist
     from prlearn.learn.checkpoints import load_recognizer
@@ -52,4 +72,5 @@ def run_export(run_dir: str | Path, routing: str | None = None, renders: str | P
 
     cfg = with_renders(cfg, renders)
     images, phase_deg = parity_images(dataset_spec(cfg).path, cfg["data"]["sensors"][0])
-    return export_recognizer(load_recognizer(run_dir, routing), run_dir / "onnx", images, phase_deg)
+    return export_recognizer(load_recognizer(run_dir, routing, members), Path(out) if out else run_dir / "onnx",
+                             images, phase_deg)
