@@ -9,7 +9,7 @@ HEAVY = ("mitsuba", "drjit", "lightning", "pytorch_lightning", "matplotlib", "tr
 
 
 def test_the_recogniser_api_imports_with_torch_alone():
-    code = ("import sys, prlearn.learn; from prlearn.learn import FiveConvNet, load_recognizer, PhaseBinnedRecognizer; "
+    code = ("import sys, prlearn.learn; from prlearn.learn import FiveConvNet, load_recognizer, MemberMean, PhaseBinnedRecognizer; "
             f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr

@@ -271,6 +271,84 @@ def test_evaluation_takes_other_track_and_sweep_settings_beside_the_runs(smoke_r
     assert {f.name: f.read_bytes() for f in (run / "eval").iterdir()} == own  # RUN/eval as it was
 
 
+def _member_copy(run: Path, where: Path, temperature_factor: float = 2.0) -> Path:
+    """A copy of a run's networks as another run, each bin's temperature multiplied by ``temperature_factor``."""
+    import shutil
+
+    member = where / "member"
+    shutil.copytree(run, member, ignore=shutil.ignore_patterns("eval", "onnx"))
+    for path in member.glob("bin*/calibration.json"):
+        calibration = json.loads(path.read_text())
+        path.write_text(json.dumps({**calibration, "temperature": temperature_factor * calibration["temperature"]}))
+    return member
+
+
+def test_an_ensemble_of_runs_is_evaluated_and_exported_beside_the_run(smoke_run, tmp_path):
+    """``members=[RUN2]``: each bin's logits the mean of the runs' calibrated logits, read from their folders; the
+    report and the ONNX files go to ``out``, the run's own left as they were."""
+    import torch
+
+    from prlearn.learn import load_recognizer
+    from prlearn.learn.export import parity_images
+    from prlearn.tasks.evaluation import run_export
+
+    tmp, run, _ = smoke_run
+    member = _member_copy(run, tmp_path)  # the same weights at twice the temperature: logits 0.75 of the run's
+    images, phase = parity_images(tmp / "renders" / "smoke", "crisp", 16)
+    with torch.no_grad():
+        own = load_recognizer(run)(torch.from_numpy(images), torch.from_numpy(phase))
+        ensemble = load_recognizer(run, members=(member,))(torch.from_numpy(images), torch.from_numpy(phase))
+    torch.testing.assert_close(ensemble, 0.75 * own)
+    own_eval = {f.name: f.read_bytes() for f in (run / "eval").iterdir()}
+    report = run_evaluate(run, progress=False, renders=tmp / "renders", out=tmp_path / "eval_ensemble",
+                          members=[str(member)])
+    assert report["members"] == [str(member)] and report["accuracy"] == pytest.approx(
+        json.loads((run / "eval" / "report.json").read_text())["accuracy"])  # the same argmax
+    assert (tmp_path / "eval_ensemble" / "track_fusion.json").is_file()
+    own_temperatures = json.loads((run / "eval" / "report.json").read_text())["temperatures"]
+    assert report["member_temperatures"] == [[pytest.approx(t), pytest.approx(2 * t)] for t in own_temperatures]
+    assert summary_lines(report)[1] == f"ensemble: {run} with {member} (mean of calibrated logits)"
+    assert {f.name: f.read_bytes() for f in (run / "eval").iterdir()} == own_eval
+    exported = run_export(run, renders=tmp / "renders", members=[str(member)], out=tmp_path / "onnx_ensemble")
+    assert exported["max_abs_logit_difference"] < 1e-4
+    meta = {p.key: p.value for p in onnx.load(str(tmp_path / "onnx_ensemble" / "recognizer.onnx")).metadata_props}
+    own_meta = {p.key: p.value for p in onnx.load(str(run / "onnx" / "recognizer.onnx")).metadata_props}
+    assert meta["members"] == "2" and own_meta["members"] == "1"
+
+
+def test_bad_ensemble_members_are_one_line_errors(smoke_run, tmp_path):
+    import torch
+    import yaml
+
+    tmp, run, _ = smoke_run
+    member = _member_copy(run, tmp_path, 1.0)
+    out = {"renders": tmp / "renders", "out": tmp_path / "eval"}
+    with pytest.raises(PrlearnError, match=r"^out: an ensemble's report needs a folder of its own"):
+        run_evaluate(run, progress=False, renders=tmp / "renders", members=[str(member)])
+    with pytest.raises(PrlearnError, match=r"^members: an ensemble is evaluated from its runs' checkpoints"):
+        run_evaluate(run, source="onnx", progress=False, members=[str(member)], **out)
+    with pytest.raises(PrlearnError, match=r"^members: /nowhere is not a training run"):
+        run_evaluate(run, progress=False, members=["/nowhere"], **out)
+    with pytest.raises(PrlearnError, match=r"^members: must be a list of run folders, got 'x'"):
+        run_evaluate(run, progress=False, members="x", **out)
+    with pytest.raises(PrlearnError, match=r"^members: .* is run_dir itself"):
+        run_evaluate(run, progress=False, members=[str(run)], **out)
+    for checkpoint in member.glob("bin*/checkpoints/best.ckpt"):  # the same objects, in another order
+        state = torch.load(checkpoint, map_location="cpu", weights_only=True)
+        state["hyper_parameters"]["class_names"] = list(reversed(state["hyper_parameters"]["class_names"]))
+        torch.save(state, checkpoint)
+    with pytest.raises(PrlearnError, match=r"^members: .*member was trained on \[.*the same objects in the same order"):
+        run_evaluate(run, progress=False, members=[str(member)], **out)
+    cfg = yaml.safe_load((member / "config.yaml").read_text())
+    (member / "config.yaml").write_text(yaml.safe_dump({**cfg, "model": {**cfg["model"], "fc": [64, 32, 16]}}))
+    with pytest.raises(PrlearnError, match=r"has another model config than the first run"):
+        run_evaluate(run, progress=False, members=[str(member)], **out)
+    cfg["bins"][0]["train_deg"] = [0.0, 40.0]
+    (member / "config.yaml").write_text(yaml.safe_dump(cfg))
+    with pytest.raises(PrlearnError, match=r"was trained on other phase bins than the first run"):
+        run_evaluate(run, progress=False, members=[str(member)], **out)
+
+
 def test_evaluate_overwrite_renders_the_test_only_sets_again_never_the_runs_own(smoke_run):
     """A track setting changed under the same set name is refused with a hint evaluate.py can follow, and followed."""
     import shutil

@@ -5,6 +5,7 @@ Importable with torch alone (no Lightning, Mitsuba, Dr.Jit or matplotlib)::
     from prlearn.learn import load_recognizer
     recognizer = load_recognizer("outputs/train/quick/RUN")   # bin networks behind the phase router
     logits = recognizer(images, phase_deg)                     # images [N,1,H,W] = uint16 / 65535, phase [N] deg
+    ensemble = load_recognizer("RUN", members=["RUN2"])        # each bin: the mean of both runs' calibrated logits
 
 Track fusion (``prlearn.learn.fusion``) needs NumPy and SciPy alone, not even torch, so flight
 code can fuse the logits of ``recognizer.onnx``: the names below load on first use (PEP 562).
@@ -15,8 +16,8 @@ load Lightning, Mitsuba and matplotlib when imported.
 import importlib
 
 _PUBLIC = {"load_bin_network": "checkpoints", "load_recognizer": "checkpoints", "FiveConvNet": "model",
-           "InputNormalization": "model", "ModelConfig": "model", "PhaseBinnedRecognizer": "recognizer",
-           "ROUTINGS": "recognizer", "FusedTrack": "fusion", "TrackFusion": "fusion"}
+           "InputNormalization": "model", "MemberMean": "ensemble", "ModelConfig": "model",
+           "PhaseBinnedRecognizer": "recognizer", "ROUTINGS": "recognizer", "FusedTrack": "fusion", "TrackFusion": "fusion"}
 
 __all__ = sorted(_PUBLIC)
 

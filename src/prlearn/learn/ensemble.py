@@ -25,12 +25,12 @@ import torch
 from torch import nn
 
 from prlearn.errors import require
-from prlearn.learn.model import FiveConvNet
+from prlearn.learn.model import CropClassifier, FiveConvNet
 
 
-class MemberMean(nn.Module):
-    """The mean of the members' calibrated logits (module docstring); ``normalize``, ``config`` and the
-    ``temperature`` of 1 make it usable as one bin network."""
+class MemberMean(CropClassifier):
+    """The mean of the members' calibrated logits (module docstring); its ``forward`` is a bin network's (NaN
+    for an image no member can recognise), and ``config`` and a ``temperature`` of 1 complete the part."""
 
     def __init__(self, members: list[FiveConvNet]):
         super().__init__()
@@ -42,13 +42,6 @@ class MemberMean(nn.Module):
         self.config = members[0].config
         self.normalize = members[0].normalize
         self.register_buffer("temperature", torch.ones(()), persistent=False)
-
-    def forward(self, image: torch.Tensor) -> torch.Tensor:
-        """Logits [N, C] of images [N, 1, H, W] (16-bit values / 65535); NaN for an image no member can
-        recognise (:meth:`FiveConvNet.forward`)."""
-        crop, valid = self.normalize.crop_and_validity(image)
-        logits = self.classify(crop)
-        return torch.where(valid.reshape(-1, 1), logits, torch.full_like(logits, float("nan")))
 
     def classify(self, crop: torch.Tensor) -> torch.Tensor:
         """The mean of the members' calibrated logits of crops [N, 1, S, S], divided by ``temperature``."""

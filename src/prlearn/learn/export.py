@@ -4,7 +4,8 @@ Inputs are the stored 16-bit images divided by 65535 (``image`` [N, 1, H, W] flo
 first) and, for the combined model, ``phase_deg`` [N] float32; the output is ``logits``
 [N, C]. Input normalisation (background, peak, scale-normalised crop) is part of each
 graph, the batch axis is dynamic (the image size is fixed to the training camera's), and
-the metadata holds the class names, the bins, the model config and the input convention.
+the metadata holds the class names, the bins, the model config, the number of ensemble members per bin
+(``prlearn.learn.ensemble``; 1 for a run's own networks) and the input convention.
 The combined model evaluates every bin network and combines them per image by its phase
 angle as the recogniser's ``routing`` says (metadata ``routing``; NaN logits outside every
 operational range). TorchScript exporter (``dynamo=False``), opset 17.
@@ -23,6 +24,7 @@ import torch
 
 from prlearn.errors import require
 from prlearn.files import atomic_write_bytes, write_json
+from prlearn.learn.ensemble import MemberMean
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
 from prlearn.render.store import StoredDataset
 
@@ -39,6 +41,7 @@ def _metadata(recognizer: PhaseBinnedRecognizer, bin_index: int | None) -> dict[
         "bin": "all" if bin_index is None else str(bin_index),
         "routing": recognizer.routing if bin_index is None else "single bin",
         "model_config": json.dumps(net.config.as_dict()),
+        "members": str(len(net.members) if isinstance(net, MemberMean) else 1),  # a deep ensemble's runs per bin
         "input": INPUT_CONVENTION,
         "normalization": "inside the graph: per-image background quantile, peak, scale-normalised crop, gamma",
         "producer": "prlearn",

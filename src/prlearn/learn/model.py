@@ -295,7 +295,24 @@ def _conv_block(c_in: int, c_out: int, kernel: int, norm: str) -> list[nn.Module
     return layers + [nn.ReLU(inplace=True)]
 
 
-class FiveConvNet(nn.Module):
+class CropClassifier(nn.Module):
+    """A bin network: its ``normalize`` (:class:`InputNormalization`) makes the crop, its ``classify`` the logits."""
+
+    normalize: InputNormalization
+
+    def classify(self, crop: torch.Tensor) -> torch.Tensor:
+        raise NotImplementedError
+
+    def forward(self, image: torch.Tensor) -> torch.Tensor:
+        """Logits [N, num_classes] of images [N, 1, H, W] (16-bit values / 65535), divided by ``temperature``;
+        NaN for an image that cannot be recognised (non-finite or out-of-range pixels, no object above the
+        background: ``InputNormalization.crop_and_validity``), never a confident class."""
+        crop, valid = self.normalize.crop_and_validity(image)
+        logits = self.classify(crop)
+        return torch.where(valid.reshape(-1, 1), logits, torch.full_like(logits, float("nan")))
+
+
+class FiveConvNet(CropClassifier):
     """Seed Fig. 7: five convolutions with two max-pools, three hidden FC layers, class logits."""
 
     def __init__(self, config: ModelConfig = ModelConfig()):
@@ -319,14 +336,6 @@ class FiveConvNet(nn.Module):
         self.head = nn.Sequential(*head, nn.Linear(widths[-1], config.num_classes))
         # Temperature scaling (prlearn.learn.calibration): 1 while training; set from a run's calibration.json.
         self.register_buffer("temperature", torch.ones(()), persistent=False)
-
-    def forward(self, image: torch.Tensor) -> torch.Tensor:
-        """Logits [N, num_classes] of images [N, 1, H, W] (16-bit values / 65535), divided by ``temperature``;
-        NaN for an image that cannot be recognised (non-finite or out-of-range pixels, no object above the
-        background: ``InputNormalization.crop_and_validity``), never a confident class."""
-        crop, valid = self.normalize.crop_and_validity(image)
-        logits = self.classify(crop)
-        return torch.where(valid.reshape(-1, 1), logits, torch.full_like(logits, float("nan")))
 
     def classify(self, crop: torch.Tensor) -> torch.Tensor:
         """Logits [N, num_classes] of crops [N, 1, S, S] made by ``normalize``, divided by ``temperature``."""
