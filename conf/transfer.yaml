@@ -18,5 +18,9 @@ tracks: null                     # a mapping: also tracks of the other meshes, s
                                  # 'tracks={}' (the run's own), 'tracks={frame_interval_s: 6.0, name: tracks_6s}'
 fusion: null                     # the track_fusion.json to fuse with (null: RUN/eval's); tracks at another cadence
                                  # take the fit made at theirs, e.g. fusion=RUN/eval_6s/track_fusion.json
+members: []                     # other runs averaged with run_dir per bin, a deep ensemble (docs/recognition.md,
+                                 # "Ensembles of runs"); needs eval_dir, the ensemble's own evaluation
+eval_dir: null                   # the evaluation of the networks scored (null: RUN/eval): its report.json gives the
+                                 # own-test-accuracy column, its track_fusion.json the fusion unless fusion= says
 task_name: transfer
 progress: true

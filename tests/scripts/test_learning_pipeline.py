@@ -309,11 +309,34 @@ def test_an_ensemble_of_runs_is_evaluated_and_exported_beside_the_run(smoke_run,
     assert report["member_temperatures"] == [[pytest.approx(t), pytest.approx(2 * t)] for t in own_temperatures]
     assert summary_lines(report)[1] == f"ensemble: {run} with {member} (mean of calibrated logits)"
     assert {f.name: f.read_bytes() for f in (run / "eval").iterdir()} == own_eval
+    _transfer_of_the_ensemble(tmp, run, member, tmp_path / "eval_ensemble", tmp_path)
     exported = run_export(run, renders=tmp / "renders", members=[str(member)], out=tmp_path / "onnx_ensemble")
     assert exported["max_abs_logit_difference"] < 1e-4
     meta = {p.key: p.value for p in onnx.load(str(tmp_path / "onnx_ensemble" / "recognizer.onnx")).metadata_props}
     own_meta = {p.key: p.value for p in onnx.load(str(run / "onnx" / "recognizer.onnx")).metadata_props}
     assert meta["members"] == "2" and own_meta["members"] == "1"
+
+
+def _transfer_of_the_ensemble(tmp: Path, run: Path, member: Path, evaluation: Path, where: Path) -> None:
+    """``scripts/transfer.py members=[...] eval_dir=DIR``: the ensemble scored on another mesh, its own accuracy
+    column and its track fusion from the ensemble's evaluation, not the run's."""
+    from prlearn.catalog import load_catalog
+    from prlearn.tasks.transfer import run_transfer
+
+    next(o for o in load_catalog() if o.name == "bennu").mesh.export(where / "bennu.obj")
+    (where / "mine.yaml").write_text("include_builtin: false\nobjects:\n"
+                                     "  - {name: bennu, kind: asteroid, mesh: bennu.obj}\n")
+    cfg = composed("transfer", f"run_dir={run}", f"catalog.path={where / 'mine.yaml'}", f"paths.renders={tmp}/renders",
+                   "images_per_object_per_bin=1", "progress=false", "tracks={}", f"members=[{member}]")
+    with pytest.raises(PrlearnError, match=r"^eval_dir: an ensemble's transfer needs the ensemble's evaluation"):
+        run_transfer(cfg, where / "transfer")
+    report = run_transfer({**cfg, "eval_dir": str(evaluation)}, where / "transfer")
+    own = json.loads((evaluation / "report.json").read_text())
+    assert report["members"] == [str(member)]
+    assert {(r["sensor"], r["own_test_accuracy"]) for r in report["accuracy_by_object"]} == {
+        (r["sensor"], r["accuracy"]) for r in own["accuracy_by_object"] if r["object"] == "bennu"}
+    fitted = json.loads((evaluation / "track_fusion.json").read_text())
+    assert report["tracks"]["fusion"] == {"model": fitted["model"], "correlation": fitted["correlation"]}
 
 
 def test_bad_ensemble_members_are_one_line_errors(smoke_run, tmp_path):

@@ -301,7 +301,8 @@ class CropClassifier(nn.Module):
     normalize: InputNormalization
 
     def classify(self, crop: torch.Tensor) -> torch.Tensor:
-        raise NotImplementedError
+        """Logits [N, num_classes] of crops [N, 1, S, S]: what each kind of bin network defines."""
+        raise NotImplementedError(f"{type(self).__name__} does not define classify")
 
     def forward(self, image: torch.Tensor) -> torch.Tensor:
         """Logits [N, num_classes] of images [N, 1, H, W] (16-bit values / 65535), divided by ``temperature``;

@@ -28,7 +28,7 @@ def run_evaluate(run_dir: str | Path, source: str = "checkpoint", progress: bool
                 f"{key}: must be null or a mapping of the keys to change, got {changes!r}")
     require(out is None or (isinstance(out, str | Path) and str(out).strip() != ""),
             f"out: must be a folder or null, got {out!r}")
-    members = _member_runs(run_dir, members)
+    members = member_runs(run_dir, members)
     require(not members or out is not None, "out: an ensemble's report needs a folder of its own (out=DIR); "
             "RUN/eval is the run's own networks' report")
     cfg = load_run_config(Path(run_dir))
@@ -46,7 +46,7 @@ def run_evaluate(run_dir: str | Path, source: str = "checkpoint", progress: bool
                         out=out, members=members)
 
 
-def _member_runs(run_dir: str | Path, members: list | None) -> tuple[Path, ...]:
+def member_runs(run_dir: str | Path, members: list | None) -> tuple[Path, ...]:
     """The ensemble members' run folders (``members=[RUN2, ...]``), each checked to be a training run other than
     ``run_dir`` (a run averaged with itself is the run)."""
     require(members is None or (isinstance(members, list | tuple) and all(isinstance(m, str) and m.strip()
@@ -65,7 +65,7 @@ def run_export(run_dir: str | Path, routing: str | None = None, renders: str | P
     """Export a trained run to ``RUN/onnx/`` (``prlearn.learn.export``), checked on its own test images; with
     ``members``, the deep ensemble of its networks and theirs (``prlearn.learn.ensemble``) to ``out``."""
     run_dir = Path(run_dir)
-    members = _member_runs(run_dir, members)
+    members = member_runs(run_dir, members)
     require(not members or out is not None, "out: an ensemble's ONNX files need a folder of their own (out=DIR); "
             "RUN/onnx holds the run's own networks")
     cfg = load_run_config(run_dir)

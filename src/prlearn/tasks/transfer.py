@@ -16,6 +16,7 @@ from prlearn.learn.track_evaluation import BY_FRAMES_COLUMNS, TrackEvalConfig, b
 from prlearn.learn.transfer import evaluate_track_transfer, evaluate_transfer
 from prlearn.render.spec import DatasetSpec
 from prlearn.schema import check_types
+from prlearn.tasks.evaluation import member_runs
 from prlearn.viz.recognition import plot_track_accuracy
 
 
@@ -30,10 +31,10 @@ def _objects(cfg: dict, classes: tuple[str, ...]) -> list[str]:
     return names
 
 
-def _own_accuracy(run_dir: Path) -> dict[tuple[str, str], float]:
-    """(object, sensor) -> the run's accuracy on its own test images (``RUN/eval/report.json``; empty before
-    ``scripts/evaluate.py`` has run)."""
-    path = eval_dir(run_dir) / "report.json"
+def _own_accuracy(evaluation: Path) -> dict[tuple[str, str], float]:
+    """(object, sensor) -> the networks' accuracy on the run's own test images (``evaluation``'s ``report.json``,
+    ``RUN/eval`` by default; empty before ``scripts/evaluate.py`` has run)."""
+    path = evaluation / "report.json"
     rows = read_json(path).get("accuracy_by_object", []) if path.is_file() else []
     return {(r["object"], r["sensor"]): r["accuracy"] for r in rows}
 
@@ -41,11 +42,16 @@ def _own_accuracy(run_dir: Path) -> dict[tuple[str, str], float]:
 def run_transfer(cfg: dict, out: Path) -> dict:
     """Render the other meshes like the run's dataset (test only), score the run on them; returns the report."""
     check_types(cfg, {"run_dir": str, "objects": list[str], "images_per_object_per_bin": int, "seed": int,
-                      "min_extent_px": float, "progress": bool, "overwrite": bool, "fusion": str | None})
+                      "min_extent_px": float, "progress": bool, "overwrite": bool, "fusion": str | None,
+                      "members": list[str], "eval_dir": str | None})
     require(cfg["images_per_object_per_bin"] >= 1, "images_per_object_per_bin: must be >= 1")
     run_cfg = load_run_config(Path(cfg["run_dir"]))
-    track_settings = _track_settings(cfg, run_cfg)
-    recognizer = load_recognizer(Path(cfg["run_dir"]))
+    members = member_runs(cfg["run_dir"], cfg["members"])
+    require(not members or cfg["eval_dir"], "eval_dir: an ensemble's transfer needs the ensemble's evaluation "
+            "(scripts/evaluate.py run_dir=RUN members=[...] out=DIR), for its fusion and its own test accuracy")
+    evaluation = Path(cfg["eval_dir"]) if cfg["eval_dir"] else eval_dir(Path(cfg["run_dir"]))
+    track_settings = _track_settings(cfg, run_cfg, evaluation)
+    recognizer = load_recognizer(Path(cfg["run_dir"]), members=members)
     objects = _objects(cfg, recognizer.class_names)
     catalog = Path(cfg["catalog"]["path"])
     name = check_name(f"{run_cfg['dataset']['name']}_{catalog.stem}", "catalog.path", "dataset name")
@@ -57,10 +63,11 @@ def run_transfer(cfg: dict, out: Path) -> dict:
     report = evaluate_transfer(recognizer, spec, dataset_spec(run_cfg), tuple(run_cfg["data"]["sensors"]),
                                min_extent_px=cfg["min_extent_px"], progress=cfg["progress"],
                                overwrite=cfg["overwrite"])
-    own = _own_accuracy(Path(cfg["run_dir"]))
+    own = _own_accuracy(evaluation)
     for row in report["accuracy_by_object"]:  # beside each figure, the same object's own test images
         row["own_test_accuracy"] = own.get((row["object"], row["sensor"]))
-    report = {"run_dir": cfg["run_dir"], "catalog": str(catalog), "dataset": str(spec.path), **report}
+    report = {"run_dir": cfg["run_dir"], "members": [str(m) for m in members], "catalog": str(catalog),
+              "dataset": str(spec.path), **report}
     for table in ("accuracy_by_bin", "accuracy_by_object", "by_object_and_bin", "taken_for"):
         write_csv(out / f"{table}.csv", report[table], list(report[table][0]))
     if track_settings is not None:
@@ -81,9 +88,10 @@ def _write_track_outputs(out: Path, tracks: dict, title: str) -> None:
     tracks["figure"] = str(plot_track_accuracy(tracks["accuracy_by_frames"], out / "tracks_accuracy.png", title))
 
 
-def _track_settings(cfg: dict, run_cfg: dict) -> tuple[TrackEvalConfig, FittedFusion] | None:
+def _track_settings(cfg: dict, run_cfg: dict, evaluation: Path) -> tuple[TrackEvalConfig, FittedFusion] | None:
     """The run's ``tracks`` group with ``cfg["tracks"]``'s changes (``{}``: none) and the fitted fusion and novelty
-    gate of ``cfg["fusion"]`` (null: the run's, ``RUN/eval/track_fusion.json``); None when ``tracks`` is null.
+    gate of ``cfg["fusion"]`` (null: the evaluation's, ``RUN/eval/track_fusion.json`` by default); None when
+    ``tracks`` is null.
     Read before the networks and the meshes are, so a bad value costs nothing."""
     # Imported here, not at the top: importing it registers the learning config groups, one of them named
     # ``tracks``, and while that group is registered Hydra reads ``tracks=VALUE`` on the command line as a choice of
@@ -95,8 +103,7 @@ def _track_settings(cfg: dict, run_cfg: dict) -> tuple[TrackEvalConfig, FittedFu
         return None
     require(isinstance(changes, dict), f"tracks: must be null or a mapping of tracks keys to change ({{}}: the "
             f"run's own), got {changes!r}")
-    return track_config(run_cfg, changes), FittedFusion.read(cfg["fusion"] or eval_dir(Path(cfg["run_dir"]))
-                                                             / "track_fusion.json")
+    return track_config(run_cfg, changes), FittedFusion.read(cfg["fusion"] or evaluation / "track_fusion.json")
 
 
 def _track_set(cfg: dict, run_cfg: dict, config: TrackEvalConfig, objects: list[str], catalog: Path,
