@@ -9,6 +9,7 @@ on its own test images of that object (when it has been evaluated). With ``'trac
 run's tracks keys, e.g. ``'tracks={frame_interval_s: 6.0, name: tracks_6s}'``) also tracks of those meshes, fused
 as the run's evaluation fitted (``fusion=FILE``: another evaluation's fit, as for another cadence):
 ``tracks_accuracy_by_frames.csv``, ``tracks_accuracy_by_object.csv``, ``tracks_accuracy.png``, ``track_logits.npz``.
+``'members=[RUN2]' eval_dir=DIR`` scores the deep ensemble of RUN and RUN2 instead (DIR: its ``evaluate.py`` out=).
 """
 
 from pathlib import Path

@@ -375,7 +375,8 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
 
     ``routing`` applies to ``source=checkpoint`` (None: the run's); an ONNX model has its own.
     ``members``: other runs whose bin networks join the run's in a deep ensemble (``load_recognizer``), read
-    from their checkpoints; the run's own datasets, fusion fit and references are those of the ensemble.
+    from their checkpoints; the run's datasets score the ensemble, and the fusion fit, the novelty references and
+    every figure of the report are the ensemble's.
     ``overwrite``: the test-only sets (extent, novelty, sensor sweep, tracks) are rendered again, as
     after their settings or the catalog changed; the run's own dataset never is.
     """
