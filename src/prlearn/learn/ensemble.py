@@ -50,4 +50,4 @@ class MemberMean(CropClassifier):
     def embed(self, image: torch.Tensor) -> torch.Tensor:
         """The members' last hidden layers side by side [N, M * fc[-1]] (the features novelty detection uses)."""
         crop = self.normalize(image)
-        return torch.cat([m.head[:-1](m.features(crop)) for m in self.members], dim=1)
+        return torch.cat([m.embed_crop(crop) for m in self.members], dim=1)

@@ -344,7 +344,11 @@ class FiveConvNet(CropClassifier):
 
     def embed(self, image: torch.Tensor) -> torch.Tensor:
         """The last hidden layer's activations [N, fc[-1]] (the features novelty detection works on)."""
-        return self.head[:-1](self.features(self.normalize(image)))
+        return self.embed_crop(self.normalize(image))
+
+    def embed_crop(self, crop: torch.Tensor) -> torch.Tensor:
+        """The last hidden layer's activations [N, fc[-1]] of crops [N, 1, S, S] made by ``normalize``."""
+        return self.head[:-1](self.features(crop))
 
 
 def training_flops_per_image(config: ModelConfig) -> float:
