@@ -340,15 +340,16 @@ class FiveConvNet(CropClassifier):
 
     def classify(self, crop: torch.Tensor) -> torch.Tensor:
         """Logits [N, num_classes] of crops [N, 1, S, S] made by ``normalize``, divided by ``temperature``."""
-        return self.head(self.features(crop.contiguous(memory_format=torch.channels_last))) / self.temperature
+        return self.head[-1](self.embed_crop(crop)) / self.temperature
 
     def embed(self, image: torch.Tensor) -> torch.Tensor:
         """The last hidden layer's activations [N, fc[-1]] (the features novelty detection works on)."""
         return self.embed_crop(self.normalize(image))
 
     def embed_crop(self, crop: torch.Tensor) -> torch.Tensor:
-        """The last hidden layer's activations [N, fc[-1]] of crops [N, 1, S, S] made by ``normalize``."""
-        return self.head[:-1](self.features(crop))
+        """The last hidden layer's activations [N, fc[-1]] of crops [N, 1, S, S] made by ``normalize`` (the
+        convolutions run channels-last, the layout the network is trained and loaded in)."""
+        return self.head[:-1](self.features(crop.contiguous(memory_format=torch.channels_last)))
 
 
 def training_flops_per_image(config: ModelConfig) -> float:
