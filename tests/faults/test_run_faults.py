@@ -11,11 +11,12 @@ import yaml
 
 from prlearn.config.learning import schema_defaults, train_settings
 from prlearn.errors import PrlearnError
-from prlearn.learn.checkpoints import load_bin_network, temperature
+from prlearn.learn.checkpoints import load_bin_network
 from prlearn.learn.evaluation import onnx_predictor, onnx_routing
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.run import bin_dir, calibration_path, checkpoint_path, done_path, start_run
 from prlearn.learn.training import train_bin
+from prlearn.runs import bin_temperature
 from prlearn.tasks.learning import run_train
 from tests.faults.conftest import smoke_config
 
@@ -113,12 +114,12 @@ def test_a_checkpoint_in_another_bins_slot_is_refused(run_copy):
 
 
 @pytest.mark.parametrize("content", [b"", b"{", b"[1, 2]", b"\xff\xfe", b'{"temperature": -1}',
-                                     b'{"temperature": "hot"}', b'{"temperature": 0}'])
+                                     b'{"temperature": "hot"}', b'{"temperature": 0}', b'{"temperature": 1e-45}'])
 def test_a_damaged_calibration_file_is_a_one_line_error_naming_it(run_copy, content):
     path = calibration_path(run_copy, 0)
     path.write_bytes(content)
     with pytest.raises(PrlearnError, match=rf"^{path}: "):
-        temperature(run_copy, 0)
+        bin_temperature(run_copy, 0)
 
 
 @pytest.mark.parametrize("content", [b"", b"{", b"[]", b"\x00\x01"])

@@ -3,7 +3,9 @@
 A bin's ``best.ckpt`` (``prlearn.learn.run``) is a Lightning checkpoint: a dict whose
 ``hyper_parameters`` hold the network's :class:`ModelConfig` and class names and whose
 ``state_dict`` holds the LightningModule's weights, the network's under ``net.``. It is read
-with ``torch.load(weights_only=True)``, so loading runs no pickled code.
+with ``torch.load(weights_only=True)`` (:func:`read_checkpoint`), so loading runs no pickled code: a run
+folder is data, never code. Every reader of a run's checkpoints (evaluation, export, fine-tuning, warm start,
+resume) goes through it.
 """
 
 from __future__ import annotations
@@ -13,15 +15,29 @@ from pathlib import Path
 import torch
 
 from prlearn.errors import PrlearnError, first_line, require
-from prlearn.files import read_json
 from prlearn.geometry.phase import bins_from_config
 from prlearn.learn.ensemble import MemberMean
 from prlearn.learn.model import FiveConvNet, ModelConfig
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
-from prlearn.learn.run import calibration_path, checkpoint_path, load_run_config, trained_bins
+from prlearn.learn.run import checkpoint_path, load_run_config, trained_bins
+from prlearn.runs import bin_temperature
 
 #: The LightningModule attribute that holds the network (``RecognizerModule.net``).
 NETWORK_PREFIX = "net."
+
+
+def read_checkpoint(path: Path) -> dict:
+    """A checkpoint file as a dict of tensors and plain values, unpickled with ``weights_only=True`` (only
+    tensors, containers and primitive types are built; a pickled object of any other type is refused, not run).
+    A one-line error names the file when it is missing, damaged, or holds anything else."""
+    path = Path(path)
+    require(path.is_file(), f"{path}: checkpoint missing")
+    try:
+        checkpoint = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # noqa: BLE001 (a damaged or crafted file fails in many ways)
+        raise PrlearnError(f"{path}: not a checkpoint of a prlearn bin network ({first_line(exc)})") from None
+    require(isinstance(checkpoint, dict), f"{path}: not a checkpoint (a {type(checkpoint).__name__}, not a dict)")
+    return checkpoint
 
 
 def load_bin_network(path: Path, expected: ModelConfig, bin_index: int | None = None) -> tuple[FiveConvNet, tuple[str, ...]]:
@@ -29,8 +45,8 @@ def load_bin_network(path: Path, expected: ModelConfig, bin_index: int | None = 
     given, against the phase bin whose slot it fills: another bin's network would answer for the wrong phases)."""
     path = Path(path)
     require(path.is_file(), f"{path}: checkpoint missing; train this bin first")
+    checkpoint = read_checkpoint(path)
     try:
-        checkpoint = torch.load(path, map_location="cpu", weights_only=True)
         hparams, state = checkpoint["hyper_parameters"], checkpoint["state_dict"]
         stored = ModelConfig.from_dict(hparams["model"])
         trained_bin = hparams.get("bin_index")
@@ -45,16 +61,6 @@ def load_bin_network(path: Path, expected: ModelConfig, bin_index: int | None = 
     return net.eval(), tuple(hparams["class_names"])
 
 
-def temperature(run_dir: Path, bin_index: int) -> float:
-    """Bin k's softmax temperature (``prlearn.learn.calibration``); 1 when the bin has no calibration file."""
-    path = calibration_path(run_dir, bin_index)
-    if not path.is_file():
-        return 1.0
-    value = read_json(path).get("temperature")
-    require(isinstance(value, (int, float)) and value > 0, f"{path}: temperature must be a positive number, got {value!r}")
-    return float(value)
-
-
 def _calibrated_networks(run_dir: Path, bins: tuple, expected: ModelConfig) -> tuple[list[FiveConvNet], tuple[str, ...]]:
     """A run's bin networks, each with its temperature, and their class names."""
     trained_bins(run_dir, len(bins))
@@ -62,7 +68,7 @@ def _calibrated_networks(run_dir: Path, bins: tuple, expected: ModelConfig) -> t
     names = loaded[0][1]
     require(all(n == names for _, n in loaded), f"{run_dir}: the bin networks were trained on different object lists")
     for k, (net, _) in enumerate(loaded):
-        net.temperature.fill_(temperature(run_dir, k))
+        net.temperature.fill_(bin_temperature(run_dir, k))
     return [net for net, _ in loaded], names
 
 

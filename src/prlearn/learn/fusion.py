@@ -246,13 +246,27 @@ class FittedFusion:
             fit = json.loads(path.read_text())
         except (OSError, ValueError) as exc:  # not prlearn.files.read_json: that module loads OpenCV, this one NumPy only
             raise PrlearnError(f"{path}: not a fitted fusion ({first_line(exc)})") from None
-        require(isinstance(fit, dict), f"{path}: not a fitted fusion (a JSON {type(fit).__name__}, not an object)")
+        return cls.from_dict(fit, str(path))
+
+    @classmethod
+    def from_dict(cls, fit: dict, where: str) -> FittedFusion:
+        """The fit as :meth:`as_dict` (and ``track_fusion.json``) holds it; one-line errors name ``where``."""
+        require(isinstance(fit, dict), f"{where}: not a fitted fusion (a JSON {type(fit).__name__}, not an object)")
         keys = ("model", "correlation", "threshold", "novelty_score", "novelty_threshold_at_95_recall_by_bin", "frames")
         missing = [k for k in keys if k not in fit]
-        require(not missing, f"{path}: missing {missing}; evaluate the run again (scripts/evaluate.py)")
-        return cls(TrackFusion(fit["correlation"], fit["model"]), float(fit["threshold"]),
-                   NoveltyGate(fit["novelty_score"], tuple(fit["novelty_threshold_at_95_recall_by_bin"]),
-                               int(fit["frames"])))
+        require(not missing, f"{where}: missing {missing}; evaluate the run again (scripts/evaluate.py)")
+        try:
+            return cls(TrackFusion(float(fit["correlation"]), fit["model"]), float(fit["threshold"]),
+                       NoveltyGate(fit["novelty_score"], tuple(float(t) for t in fit["novelty_threshold_at_95_recall_by_bin"]),
+                                   int(fit["frames"])))
+        except (TypeError, ValueError) as exc:
+            raise PrlearnError(f"{where}: a value of the wrong type ({first_line(exc)})") from None
+
+    def as_dict(self) -> dict:
+        """The fit as ``track_fusion.json`` stores it."""
+        return {"model": self.fusion.model, "correlation": self.fusion.correlation, "threshold": self.threshold,
+                "novelty_score": self.gate.score, "frames": self.gate.frames,
+                "novelty_threshold_at_95_recall_by_bin": list(self.gate.thresholds_by_bin)}
 
 
 def track_nll(fusion: TrackFusion, logits: np.ndarray, labels: np.ndarray) -> float:

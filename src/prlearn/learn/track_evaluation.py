@@ -25,7 +25,15 @@ from prlearn.errors import require
 from prlearn.files import atomic_writer, write_csv, write_json
 from prlearn.learn import metrics
 from prlearn.learn.data import BinImages, load_bin
-from prlearn.learn.fusion import MODELS, TRACK_SCORES, TrackFusion, fit_correlation, track_nll
+from prlearn.learn.fusion import (
+    MODELS,
+    TRACK_SCORES,
+    FittedFusion,
+    NoveltyGate,
+    TrackFusion,
+    fit_correlation,
+    track_nll,
+)
 from prlearn.learn.model import RESOLVED_LIT_RADIUS_PX
 from prlearn.learn.novelty import BinReference
 from prlearn.render.dataset import ensure_dataset
@@ -314,10 +322,9 @@ def _write_outputs(out: Path, report: dict, fusion: TrackFusion, val: TrackLogit
     score = report["novelty_score"].removesuffix("_per_bin")
     val_scores = fusion.novelty(val.logits)[score][:, report["frames_reported"] - 1]
     num_bins = int(val.bins.max()) + 1
-    write_json(out / "track_fusion.json", {
-        "model": fusion.model, "correlation": fusion.correlation, "threshold": report["decision"]["threshold"],
-        "novelty_score": score, "frames": report["frames_reported"],
-        "novelty_threshold_at_95_recall_by_bin": BinReference.fit(val_scores, val.bins, num_bins).thresholds(0.95)})
+    gate = NoveltyGate(score, tuple(BinReference.fit(val_scores, val.bins, num_bins).thresholds(0.95)),
+                       report["frames_reported"])
+    write_json(out / "track_fusion.json", FittedFusion(fusion, report["decision"]["threshold"], gate).as_dict())
     report["figures"] = [str(plot_track_accuracy(report["accuracy_by_frames"], out / "tracks_accuracy.png")),
                          str(plot_track_posteriors(fusion.posterior(known.logits), known.labels, known.bins,
                                                    fusion.posterior(novel.logits), out / "tracks_posteriors.png"))]

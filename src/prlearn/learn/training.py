@@ -27,7 +27,7 @@ from lightning.pytorch.callbacks import ModelCheckpoint
 from prlearn.errors import PrlearnError, require
 from prlearn.files import read_json, write_json
 from prlearn.learn.calibration import fit_temperature, nll
-from prlearn.learn.checkpoints import load_bin_network
+from prlearn.learn.checkpoints import load_bin_network, read_checkpoint
 from prlearn.learn.data import BinImages, CropSource, RecognitionDataModule
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.module import Recipe, RecognizerModule
@@ -189,11 +189,12 @@ def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: P
             init_from_run(module, settings.init_from, bin_index, datamodule.class_names)
         elif settings.warm_start and bin_index > 0:
             warm_start(module, run_dir, bin_index)
-    trainer.fit(module, datamodule=datamodule, ckpt_path=last if last.is_file() else None)
+    # weights_only: a run folder is data; Lightning unpickles last.ckpt with torch's allow-list, never running code
+    trainer.fit(module, datamodule=datamodule, ckpt_path=last if last.is_file() else None, weights_only=True)
     seconds = time.perf_counter() - start
     best = checkpoint_path(run_dir, bin_index, "best")
     require(best.is_file(), f"bin {bin_index}: training ended without a checkpoint in {best.parent}")
-    best_module = RecognizerModule.load_from_checkpoint(best, map_location="cpu")
+    best_module = RecognizerModule.load_from_checkpoint(best, map_location="cpu", weights_only=True)
     result = trainer.validate(best_module, datamodule=datamodule, verbose=False)[0]
     metrics = {"bin": bin_index, "val_acc": float(result["val_acc"]), "epochs": trainer.current_epoch,
                "train_seconds": round(seconds, 1), "source": settings.data.source,
@@ -210,9 +211,8 @@ def train_bin(settings: TrainSettings, run_dir: Path, bin_index: int, dataset: P
 def check_resume_point(path: Path) -> None:
     """A one-line error if ``last.ckpt`` is not a checkpoint a fit can resume from (truncated, foreign, empty)."""
     try:
-        checkpoint = torch.load(path, map_location="cpu", weights_only=False)
-        ok = isinstance(checkpoint, dict) and {"state_dict", "optimizer_states", "loops"} <= set(checkpoint)
-    except Exception:  # noqa: BLE001 (a damaged file fails in many ways)
+        ok = {"state_dict", "optimizer_states", "loops"} <= set(read_checkpoint(path))
+    except PrlearnError:
         ok = False
     require(ok, f"{path}: not a checkpoint this bin can resume from; delete it to train the bin from its start, "
             "or start the run over with overwrite=true")
@@ -249,5 +249,7 @@ def warm_start(module: RecognizerModule, run_dir: Path, bin_index: int) -> None:
     require(done_path(run_dir, bin_index - 1).is_file() and previous.is_file(),
             f"warm_start: bin {bin_index} starts from bin {bin_index - 1}, which is not trained in {run_dir} yet; "
             "train the bins in order (bin=all, or a sequential multirun) or set warm_start=false")
-    state = torch.load(previous, map_location="cpu", weights_only=False)["state_dict"]
+    checkpoint = read_checkpoint(previous)
+    require(isinstance(checkpoint.get("state_dict"), dict), f"{previous}: no state_dict; not a bin checkpoint")
+    state = checkpoint["state_dict"]
     module.load_state_dict(state)
