@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 import trimesh
@@ -52,3 +57,27 @@ def dataset(tiny_spec):
     spec = tiny_spec()
     render_dataset(spec, progress=False)
     return spec.path
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_script(name, cwd, *overrides):
+    """``python scripts/<name>.py overrides...`` in ``cwd``, as a user runs it (the suite's variant for renders)."""
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    variant = os.environ.get("PRLEARN_TEST_VARIANT")
+    extra = [f"render.variant={variant}"] if variant and name in ("pipeline", "train") else []
+    return subprocess.run([sys.executable, str(ROOT / "scripts" / f"{name}.py"), *overrides, *extra],
+                          capture_output=True, text=True, cwd=cwd, env=env, timeout=600)
+
+
+@pytest.fixture(scope="session")
+def smoke_run(tmp_path_factory):
+    """``scripts/pipeline.py experiment=smoke`` once per session: (its folder, the run folder, its stdout). Tests that
+    write into the run take a copy or leave its files as an evaluation of the same run would."""
+    tmp = tmp_path_factory.mktemp("smoke")
+    run = tmp / "run"
+    result = run_script("pipeline", tmp, "experiment=smoke", f"paths.renders={tmp}/renders",
+                        f"paths.outputs={tmp}/outputs", "progress=false", f"hydra.run.dir={run}")
+    assert result.returncode == 0, result.stderr[-3000:]
+    return tmp, run, result.stdout

@@ -129,6 +129,8 @@ class Novelty:
     novel_objects: tuple[str, ...]
     energy_thresholds_by_bin: tuple[float, ...]
     scores: dict[str, NoveltyScore]
+    known_flagged: float | None = None  # share of the known test images the gate calls novel (None: older report)
+    novel_flagged: float | None = None  # share of the held-out objects' images it calls novel
 
 
 @dataclass(frozen=True)
@@ -257,8 +259,10 @@ def _novelty(section: dict, path: Path) -> Novelty:
     names = [f.name for f in fields(NoveltyScore)]
     scores = {k: NoveltyScore(**{n: v[n] for n in names}) for k, v in section.items()
               if isinstance(v, dict) and all(n in v for n in names)}
+    gate = section.get("energy_gate") or {}
     return Novelty(int(section.get("known_images", 0)), int(section.get("novel_images", 0)),
-                   tuple(section.get("novel_objects", ())), tuple(float(t) for t in thresholds), scores)
+                   tuple(section.get("novel_objects", ())), tuple(float(t) for t in thresholds), scores,
+                   gate.get("known_flagged"), gate.get("novel_flagged"))
 
 
 def _tracks(section: dict, path: Path) -> TrackResults:
@@ -326,9 +330,14 @@ class Run:
         """Bin k's softmax temperature (:func:`bin_temperature`)."""
         return bin_temperature(self.path, bin_index)
 
+    @property
+    def evaluation_path(self) -> Path:
+        """Where ``scripts/evaluate.py`` writes the run's own evaluation (``RUN/eval``)."""
+        return eval_dir(self.path)
+
     def evaluation(self, folder: str | Path | None = None) -> Evaluation:
         """The run's evaluation in ``folder`` (None: ``RUN/eval``)."""
-        return Evaluation.open(eval_dir(self.path) if folder is None else folder)
+        return Evaluation.open(self.evaluation_path if folder is None else folder)
 
     @property
     def onnx_path(self) -> Path:

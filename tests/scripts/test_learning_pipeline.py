@@ -2,10 +2,7 @@
 
 import json
 import logging
-import os
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -18,26 +15,7 @@ from prlearn.learn.reporting import summary_lines
 from prlearn.tasks.evaluation import run_evaluate
 from prlearn.tasks.learning import run_train
 from tests.composed import composed
-
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def _script(name, tmp_path, *overrides):
-    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
-    variant = os.environ.get("PRLEARN_TEST_VARIANT")
-    extra = [f"render.variant={variant}"] if variant and name in ("pipeline", "train") else []
-    return subprocess.run([sys.executable, str(ROOT / "scripts" / f"{name}.py"), *overrides, *extra],
-                          capture_output=True, text=True, cwd=tmp_path, env=env, timeout=600)
-
-
-@pytest.fixture(scope="module")
-def smoke_run(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("smoke")
-    run = tmp / "run"
-    result = _script("pipeline", tmp, "experiment=smoke", f"paths.renders={tmp}/renders",
-                     f"paths.outputs={tmp}/outputs", "progress=false", f"hydra.run.dir={run}")
-    assert result.returncode == 0, result.stderr[-3000:]
-    return tmp, run, result.stdout
+from tests.conftest import run_script as _script
 
 
 def test_pipeline_writes_checkpoints_report_and_onnx(smoke_run):

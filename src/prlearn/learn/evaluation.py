@@ -23,6 +23,7 @@ Mahalanobis score always uses the checkpoints' features (the ONNX graph outputs 
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -65,7 +66,10 @@ def torch_predictor(recognizer: PhaseBinnedRecognizer) -> Predictor:
     return predict
 
 
-def onnx_predictor(path: Path, threads: int | None = None) -> Predictor:
+def onnx_predictor(path: Path, threads: int | None = None, class_names: tuple[str, ...] | None = None) -> Predictor:
+    """``recognizer.onnx`` in onnxruntime; ``class_names``: the classes its metadata must list, in that order (the
+    run's), so that a graph of other objects, or of the same objects in another order, is refused rather than
+    scored against the wrong labels."""
     import onnxruntime as ort
 
     require(Path(path).is_file(), f"{path}: no exported model; run scripts/export_onnx.py run_dir=RUN first")
@@ -80,6 +84,10 @@ def onnx_predictor(path: Path, threads: int | None = None) -> Predictor:
     names = {i.name for i in session.get_inputs()}
     require(names == {"image", "phase_deg"}, f"{path}: inputs {sorted(names)}, expected image and phase_deg "
             "(the combined recognizer.onnx, not a single bin's)")
+    if class_names is not None:
+        theirs = json.loads(session.get_modelmeta().custom_metadata_map.get("class_names", "null"))
+        require(theirs == list(class_names), f"{path}: a graph of the classes {theirs}, but the run's checkpoints "
+                f"know {list(class_names)}; export the run again (scripts/export_onnx.py run_dir=RUN)")
 
     def predict(images: np.ndarray, phase_deg: np.ndarray) -> np.ndarray:
         return session.run(["logits"], {"image": images, "phase_deg": phase_deg.astype(np.float32)})[0]
@@ -292,6 +300,22 @@ def _novelty_table(novelty: dict) -> list[dict]:
             for name, result in novelty.items() for obj, value in result["auroc_by_object"].items()]
 
 
+#: ``predictions.csv``: every test image, the class the networks gave it and its calibrated probability.
+PREDICTION_COLUMNS = ["image", "sensor", "object", "bin", "phase_deg", "predicted", "probability"]
+
+
+def prediction_rows(data: BinImages, logits: np.ndarray, names: tuple[str, ...]) -> list[dict]:
+    """One row per image of ``data``: its file, sensor, object, bin and phase angle, the most probable class and its
+    calibrated softmax probability (empty for an image the networks gave no answer, NaN logits)."""
+    probabilities = metrics.softmax(logits)
+    answered = np.isfinite(logits).all(axis=1)
+    best = np.where(answered, np.nan_to_num(probabilities, nan=-1.0).argmax(axis=1), 0)
+    return [{"image": str(p), "sensor": str(s), "object": str(o), "bin": int(b), "phase_deg": float(g),
+             "predicted": names[best[i]] if answered[i] else "",
+             "probability": float(probabilities[i, best[i]]) if answered[i] else ""}
+            for i, (p, s, o, b, g) in enumerate(zip(data.paths, data.sensors, data.objects, data.bins, data.phase_deg))]
+
+
 def _write_tables(out: Path, tables: dict[str, list[dict]], confusion: np.ndarray, names: tuple[str, ...]) -> None:
     for name, rows in tables.items():
         write_csv(out / f"{name}.csv", rows, list(rows[0]))
@@ -337,9 +361,19 @@ def _novelty_report(recognizer: PhaseBinnedRecognizer, predict: Predictor, sets:
     known_extra = {"mahalanobis": known_m, **per_bin_scores(references, logits["test"], routed["test"])}
     novel_extra = {"mahalanobis": novel_m, **per_bin_scores(references, logits["novel"], routed["novel"])}
     scores = _novelty(logits["test"], logits["novel"], known_extra, novel_extra, data["novel"].objects, correct)
+    thresholds = references["energy"].thresholds(0.95)
     return scores, {"known_images": len(data["test"]), "novel_images": len(data["novel"]),
                     "novel_objects": sorted(set(data["novel"].objects)),
-                    "energy_threshold_at_95_recall_by_bin": references["energy"].thresholds(0.95), **scores}
+                    "energy_threshold_at_95_recall_by_bin": thresholds,
+                    "energy_gate": {f"{name}_flagged": energy_gate_share(logits[key], routed[key], thresholds)
+                                    for name, key in (("known", "test"), ("novel", "novel"))}, **scores}
+
+
+def energy_gate_share(logits: np.ndarray, routed: np.ndarray, thresholds: list[float]) -> float:
+    """The share of images that the per-bin energy gate calls novel (energy above the threshold of the bin each is
+    routed to): what ``prlearn.Recognizer`` answers "unknown object" for."""
+    energy = metrics.novelty_scores(logits)["energy"]
+    return float(np.mean(energy > np.asarray(thresholds)[routed]))
 
 
 def _track_report(recognizer: PhaseBinnedRecognizer, predict: Predictor, settings: EvalSettings, out: Path,
@@ -386,7 +420,7 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
             "(source=checkpoint); RUN/onnx/recognizer.onnx is the run's own networks")
     recognizer = load_recognizer(run_dir, routing, members)
     predict = (torch_predictor(recognizer) if source == "checkpoint"
-               else onnx_predictor(run_dir / "onnx" / "recognizer.onnx"))
+               else onnx_predictor(run_dir / "onnx" / "recognizer.onnx", class_names=recognizer.class_names))
     sets = settings.render(progress, overwrite)
     sensors, batch = settings.sensors, settings.batch_size
     names = recognizer.class_names
@@ -398,6 +432,7 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
     out = eval_dir(run_dir) if out is None else Path(out)
     out.mkdir(parents=True, exist_ok=True)
     _write_tables(out, tables, confusion, names)
+    write_csv(out / "predictions.csv", prediction_rows(data["test"], logits["test"], names), PREDICTION_COLUMNS)
     scores, novelty = _novelty_report(recognizer, predict, sets, data, logits, correct["test"], settings, progress)
     write_csv(out / "novelty_by_object.csv", _novelty_table(scores), ["score", "object", "auroc"])
     report = {

@@ -23,6 +23,11 @@ def summary_lines(report: dict) -> list[str]:
         lines.append(f"novelty ({score}): AUROC {novelty[score]['auroc']:.3f} "
                      f"({novelty[score]['auroc_correct_known']:.3f} against correctly recognised known images), "
                      f"{100 * novelty[score]['rejected_at_95_recall']:.1f} % of novel images rejected at 95 % recall")
+    if "energy_gate" in novelty:
+        gate = novelty["energy_gate"]
+        lines.append(f"novelty gate of prlearn.Recognizer (energy, per-bin thresholds at 95 % of known validation "
+                     f"images): {100 * gate['novel_flagged']:.1f} % of novel and {100 * gate['known_flagged']:.1f} % "
+                     "of known test images called unknown")
     if "tracks" in report:
         lines += track_lines(report["tracks"])
     lines.append(f"report: {report.get('eval_dir', report['run_dir'] + '/eval')}/report.json")  # older reports: RUN/eval

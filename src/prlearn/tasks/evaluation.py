@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from prlearn.errors import require
+from prlearn.files import write_json
 from prlearn.learn.run import load_run_config
 
 
@@ -72,8 +73,17 @@ def run_export(run_dir: str | Path, routing: str | None = None, renders: str | P
     from prlearn.config import dataset_spec, with_renders  # the learning layer, once the run is known to exist
     from prlearn.learn.checkpoints import load_recognizer
     from prlearn.learn.export import export_recognizer, parity_images
+    from prlearn.recognition.recognizer import gates_of_run, gates_path
+    from prlearn.runs import Run
 
     cfg = with_renders(cfg, renders)
     images, phase_deg = parity_images(dataset_spec(cfg).path, cfg["data"]["sensors"][0])
-    return export_recognizer(load_recognizer(run_dir, routing, members), Path(out) if out else run_dir / "onnx",
-                             images, phase_deg)
+    recognizer = load_recognizer(run_dir, routing, members)
+    folder = Path(out) if out else run_dir / "onnx"
+    report = export_recognizer(recognizer, folder, images, phase_deg)
+    # The gates an ONNX-only user needs (prlearn.Recognizer.load of the graph): an ensemble's come from its own
+    # evaluation (out=DIR of scripts/evaluate.py, beside which its graph is exported), a run's from RUN/eval.
+    gates = gates_of_run(Run.open(run_dir), Path(out) if members else None)
+    write_json(gates_path(folder / "recognizer.onnx"), {"class_names": list(recognizer.class_names), **gates})
+    report["files"].append(str(gates_path(folder / "recognizer.onnx")))
+    return report
