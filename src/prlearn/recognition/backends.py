@@ -76,6 +76,9 @@ class OnnxBackend:
         options = ort.SessionOptions()
         if threads:
             options.intra_op_num_threads = int(threads)
+        # Idle intra-op threads sleep instead of spinning, so that the frames read and decoded beside inference
+        # (scripts/recognize.py) get the cores between network calls.
+        options.add_session_config_entry("session.intra_op.allow_spinning", "0")
         try:
             session = ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
         except Exception as exc:  # noqa: BLE001 (onnxruntime raises its own exception types for a bad file)

@@ -190,7 +190,8 @@ class Recognizer:
         n, names = len(unit), self.class_names
         flat = unit.reshape(n, -1)
         finite = np.isfinite(flat).all(axis=1)
-        in_range = finite & (np.nan_to_num(flat, nan=0.0) >= 0).all(axis=1) & (np.nan_to_num(flat, nan=0.0) <= 1).all(axis=1)
+        with np.errstate(invalid="ignore"):  # a NaN row's extremes are NaN; such a row is not finite already
+            in_range = finite & (flat.min(axis=1, initial=np.inf) >= 0) & (flat.max(axis=1, initial=-np.inf) <= 1)
         routed = bin_for_phase(np.where(np.isfinite(phase), phase, -1.0), self.bins)
         asked = in_range & (routed >= 0)
         logits = np.full((n, len(names)), np.nan, dtype=np.float32)

@@ -11,7 +11,9 @@ a phase angle is a one-line error before any inference.
 from __future__ import annotations
 
 import glob
+import os
 from collections import Counter
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,9 +33,11 @@ TRACK_COLUMNS = ["track", "track_name", "track_frames", "track_decided_at", "tra
 
 @dataclass(frozen=True)
 class Frame:
-    """One frame file, its phase angle (degrees) and its track (None: frames are independent)."""
+    """One frame file (``file``: as the CSV and ``recognitions.csv`` name it, relative to the folder), its phase
+    angle (degrees) and its track (None: frames are independent)."""
 
     path: Path
+    file: str
     phase_deg: float
     track: str | None = None
 
@@ -47,7 +51,7 @@ def frame_files(images: str) -> list[Path]:
     else:
         files = [Path(p) for p in glob.glob(images, recursive=True) if Path(p).is_file()]
         require(files or any(c in images for c in "*?["), f"images: {images} is neither a folder nor a glob of files")
-    files = sorted(files)
+    files = [Path(p) for p in sorted(map(str, files))]  # sorting strings: a tenth of the time of sorting paths
     require(files, f"images: no {'/'.join(SUFFIXES)} files in {images}")
     return files
 
@@ -81,15 +85,20 @@ def frames_with_phases(files: list[Path], root: Path | None, phases: str | None,
         for f in files:
             require(f.suffix.lower() in FITS_SUFFIXES, f"{f}: phase_key reads FITS headers; give this file's phase in "
                     "a CSV instead (phases=FILE)")
-        return [Frame(f, fits_phase(f, phase_key)) for f in files]
+        return [Frame(f, _name(f, root), fits_phase(f, phase_key)) for f in files]
     table = _phase_table(Path(phases))
     out = []
     for f in files:
-        key = str(f.relative_to(root)) if root is not None and f.is_relative_to(root) else f.name
+        key = _name(f, root)
         entry = table.get(key, table.get(f.name))
         require(entry is not None, f"phases: {phases} has no row for {f} (file column: {key!r})")
-        out.append(Frame(f, *entry))
+        out.append(Frame(f, key, *entry))
     return out
+
+
+def _name(path: Path, root: Path | None) -> str:
+    """A frame's name in the CSVs: relative to the folder of frames (the path as given for a glob)."""
+    return os.path.relpath(path, root) if root is not None else str(path)
 
 
 def _read(frame: Frame) -> np.ndarray | str:
@@ -108,28 +117,41 @@ def recognize_frames(recognizer: Recognizer, frames: list[Frame], batch_size: in
     in batches of ``batch_size`` (frames of one size share a network call)."""
     out: list[Recognition | str] = []
     bar = tqdm(total=len(frames), desc="recognize", unit="frame", disable=not progress)
-    for start in range(0, len(frames), batch_size):
-        chunk = frames[start:start + batch_size]
-        pixels = [_read(f) for f in chunk]
-        answers: list[Recognition | str] = [p if isinstance(p, str) else "" for p in pixels]
-        shapes = {p.shape + (p.dtype.str,) for p in pixels if not isinstance(p, str)}
-        for shape in shapes:
-            rows = [i for i, p in enumerate(pixels) if not isinstance(p, str) and p.shape + (p.dtype.str,) == shape]
-            try:
-                batch = recognizer.recognize(np.stack([pixels[i] for i in rows])[:, None],
-                                             phase_angles([chunk[i].phase_deg for i in rows], len(rows)))
-            except PrlearnError as exc:  # e.g. a size the exported graph does not take: these rows, not the job
-                batch = [str(exc)] * len(rows)
-            for i, answer in zip(rows, batch):
-                answers[i] = answer
-        out += answers
-        bar.update(len(chunk))
+    chunks = [frames[i:i + batch_size] for i in range(0, len(frames), batch_size)]
+    # The next chunk's files are read and decoded (OpenCV and astropy release the GIL) while this one is inferred.
+    with ThreadPoolExecutor(max_workers=1) as reader:
+        pending = reader.submit(_read_all, chunks[0]) if chunks else None
+        for k, chunk in enumerate(chunks):
+            pixels = pending.result()
+            pending = reader.submit(_read_all, chunks[k + 1]) if k + 1 < len(chunks) else None
+            out += _recognize_chunk(recognizer, chunk, pixels)
+            bar.update(len(chunk))
     bar.close()
     return out
 
 
-def _row(frame: Frame, answer: Recognition | str, root: Path | None) -> dict:
-    file = str(frame.path.relative_to(root)) if root is not None and frame.path.is_relative_to(root) else str(frame.path)
+def _read_all(chunk: list[Frame]) -> list[np.ndarray | str]:
+    return [_read(f) for f in chunk]
+
+
+def _recognize_chunk(recognizer: Recognizer, chunk: list[Frame], pixels: list) -> list[Recognition | str]:
+    """The answers for one chunk of frames: those of one size and type share a network call."""
+    answers: list[Recognition | str] = [p if isinstance(p, str) else "" for p in pixels]
+    shapes = {p.shape + (p.dtype.str,) for p in pixels if not isinstance(p, str)}
+    for shape in shapes:
+        rows = [i for i, p in enumerate(pixels) if not isinstance(p, str) and p.shape + (p.dtype.str,) == shape]
+        try:
+            batch = recognizer.recognize(np.stack([pixels[i] for i in rows])[:, None],
+                                         phase_angles([chunk[i].phase_deg for i in rows], len(rows)))
+        except PrlearnError as exc:  # e.g. a size the exported graph does not take: these rows, not the job
+            batch = [str(exc)] * len(rows)
+        for i, answer in zip(rows, batch):
+            answers[i] = answer
+    return answers
+
+
+def _row(frame: Frame, answer: Recognition | str) -> dict:
+    file = frame.file
     if isinstance(answer, str):
         return {"file": file, "name": "", "probability": "", "novel": "", "reason": answer, "bin": "",
                 "phase_deg": frame.phase_deg}
@@ -165,7 +187,7 @@ def run_recognize(cfg: dict, out: Path) -> dict:
     if has_tracks:
         recognizer.track()  # the one-line error for a run without a fitted fusion, before any inference
     answers = recognize_frames(recognizer, frames, cfg["batch_size"], cfg["progress"])
-    rows = [_row(f, a, root) for f, a in zip(frames, answers)]
+    rows = [_row(f, a) for f, a in zip(frames, answers)]
     tracks = fuse_tracks(recognizer, frames, answers) if has_tracks else {}
     for row, frame in zip(rows, frames):
         if has_tracks:
