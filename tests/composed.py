@@ -8,8 +8,8 @@ from omegaconf import OmegaConf
 # Importing these registers the config-group and task defaults in Hydra's ConfigStore, as the scripts' imports do.
 import prlearn.config.learning  # noqa: F401 (and prlearn.config, its parent)
 import prlearn.tasks.coi_bias  # noqa: F401
+import prlearn.tasks.graph_recognition  # noqa: F401
 import prlearn.tasks.pose  # noqa: F401
-import prlearn.tasks.recognition  # noqa: F401
 import prlearn.tasks.repeatability  # noqa: F401
 import prlearn.tasks.sfs  # noqa: F401
 

@@ -12,8 +12,8 @@ import pytest
 import trimesh
 
 from prlearn.errors import PrlearnError
+from prlearn.tasks.graph_recognition import run_graph_recognition
 from prlearn.tasks.pose import run_pose
-from prlearn.tasks.recognition import run_graph_recognition
 from prlearn.tasks.repeatability import run_repeatability_study
 from prlearn.tasks.sfs import run_sfs_study
 from tests.composed import composed
@@ -70,9 +70,10 @@ def test_repeatability_study_on_a_user_mesh(user_catalog, tmp_path):
 
 
 def test_graph_recognition_of_user_meshes(user_catalog, tmp_path):
-    cfg = composed("recognition", f"catalog.path={user_catalog}", "recognition.objects=[rock,probe]",
-                   "recognition.trials=1", "recognition.remesh_resolutions=[]", "recognition.vertex_levels=[0.01]",
-                   "recognition.sfs_extents_px=[]", "recognition.novel=false", "progress=false")
+    cfg = composed("graph_recognition", f"catalog.path={user_catalog}", "graph_recognition.objects=[rock,probe]",
+                   "graph_recognition.trials=1", "graph_recognition.remesh_resolutions=[]",
+                   "graph_recognition.vertex_levels=[0.01]",
+                   "graph_recognition.sfs_extents_px=[]", "graph_recognition.novel=false", "progress=false")
     run_graph_recognition(cfg, tmp_path)
     rows = list(csv.DictReader((tmp_path / "results.csv").open()))
     rigid = {r["object"]: r["predicted"] for r in rows if r["case"] == "rigid"}

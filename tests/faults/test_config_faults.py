@@ -14,9 +14,9 @@ import pytest
 
 from prlearn.errors import PrlearnError
 from prlearn.tasks.coi_bias import run_coi_bias
+from prlearn.tasks.graph_recognition import run_graph_recognition
 from prlearn.tasks.learning import run_train
 from prlearn.tasks.pose import run_pose
-from prlearn.tasks.recognition import run_graph_recognition
 from prlearn.tasks.render import run_render
 from prlearn.tasks.repeatability import run_repeatability_study
 from prlearn.tasks.sfs import run_sfs_study
@@ -24,7 +24,7 @@ from tests.composed import composed
 
 TASKS = {"render": lambda cfg, out: run_render(cfg), "train": lambda cfg, out: run_train(cfg, out / "run"),
          "coi_bias": run_coi_bias, "pose": run_pose, "sfs": run_sfs_study,
-         "repeatability": run_repeatability_study, "recognition": run_graph_recognition}
+         "repeatability": run_repeatability_study, "graph_recognition": run_graph_recognition}
 
 CASES = [  # (script, override, the key the error must start with)
     ("render", "render.spp=abc", "render.spp"), ("render", "render.spp=-1", "render.spp"),
@@ -87,11 +87,11 @@ CASES = [  # (script, override, the key the error must start with)
     ("repeatability", "study.operators=[bogus]", "study.operators"),
     ("repeatability", "study.levels=abc", "study.levels"), ("repeatability", "study.trials=0", "study.trials"),
     ("repeatability", "picture.mesh=nosuch", "picture.mesh"), ("repeatability", "picture.operator=bogus", "picture.operator"),
-    ("recognition", "recognition.objects=[nosuch]", "recognition.objects"),
-    ("recognition", "catalog.path=/nonexistent.yaml", "catalog.path"),
-    ("recognition", "recognition.trials=abc", "recognition.trials"),
-    ("recognition", "recognition.cnn_run=/nonexistent", "recognition.cnn_run"),
-    ("recognition", "recognition.sfs_methods=[bogus]", "recognition.sfs_methods"),
+    ("graph_recognition", "graph_recognition.objects=[nosuch]", "graph_recognition.objects"),
+    ("graph_recognition", "catalog.path=/nonexistent.yaml", "catalog.path"),
+    ("graph_recognition", "graph_recognition.trials=abc", "graph_recognition.trials"),
+    ("graph_recognition", "graph_recognition.cnn_run=/nonexistent", "graph_recognition.cnn_run"),
+    ("graph_recognition", "graph_recognition.sfs_methods=[bogus]", "graph_recognition.sfs_methods"),
 ]
 
 

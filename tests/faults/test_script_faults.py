@@ -23,7 +23,10 @@ CASES = [  # (script, arguments, what the error line starts with)
     ("pose", ["target.max_edge_m=abc"], "error: target.max_edge_m: must be a number"),
     ("sfs", ["sfs.views=[0]"], "error: sfs.views"),
     ("repeatability", ["picture.mesh=nosuch"], "error: picture.mesh: unknown mesh"),
-    ("recognition", ["recognition.trials=abc"], "error: recognition.trials: must be an integer"),
+    ("graph_recognition", ["graph_recognition.trials=abc"], "error: graph_recognition.trials: must be an integer"),
+    ("recognize", [], "error: run: missing"),
+    ("recognize", ["run=nonexistent/run", "images=nonexistent"], "error: images: nonexistent is neither a folder nor a glob"),
+    ("recognize", ["run=nonexistent/run", "images=*.png"], "error: images: no .png/.fits/.fit/.fts/.npy files in *.png"),
 ]
 
 

@@ -170,10 +170,10 @@ def test_recognition_script_writes_results_and_summary(tmp_path):
     root = Path(__file__).resolve().parents[2]
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}
     variant = os.environ.get("PRLEARN_TEST_VARIANT")
-    args = ["recognition.objects=[bennu,fuse]", "recognition.trials=1", "recognition.vertex_levels=[0.01]",
-            "recognition.sfs_extents_px=[16]", "recognition.sfs_views=4", "recognition.sfs_methods=[voxel]",
-            "progress=false", f"hydra.run.dir={tmp_path}/run", *([f"recognition.variant={variant}"] if variant else [])]
-    result = subprocess.run([sys.executable, str(root / "scripts" / "recognition.py"), *args], capture_output=True,
+    args = ["graph_recognition.objects=[bennu,fuse]", "graph_recognition.trials=1", "graph_recognition.vertex_levels=[0.01]",
+            "graph_recognition.sfs_extents_px=[16]", "graph_recognition.sfs_views=4", "graph_recognition.sfs_methods=[voxel]",
+            "progress=false", f"hydra.run.dir={tmp_path}/run", *([f"graph_recognition.variant={variant}"] if variant else [])]
+    result = subprocess.run([sys.executable, str(root / "scripts" / "graph_recognition.py"), *args], capture_output=True,
                             text=True, cwd=tmp_path, env=env, timeout=600)
     assert result.returncode == 0, result.stderr[-3000:]
     rows = list(csv.DictReader((tmp_path / "run" / "results.csv").open()))

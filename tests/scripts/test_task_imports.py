@@ -8,7 +8,8 @@ import pytest
 LEARNING = ("lightning", "torchmetrics")
 
 
-@pytest.mark.parametrize("task", ["render", "coi_bias", "pose", "sfs", "repeatability", "recognition", "meshes"])
+@pytest.mark.parametrize("task", ["render", "coi_bias", "pose", "sfs", "repeatability", "graph_recognition", "meshes",
+                                  "recognize"])
 def test_a_task_that_trains_nothing_imports_no_lightning(task):
     code = f"import sys, prlearn.tasks.{task}; print(sorted(m for m in {LEARNING!r} if m in sys.modules))"
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)

@@ -64,7 +64,7 @@ RESULT_COLUMNS = ["object", "kind", "case", "level", "trial", "predicted", "reco
 
 @dataclass(frozen=True)
 class RecognitionConfig:
-    """Settings of ``scripts/recognition.py`` (``conf/recognition.yaml``)."""
+    """Settings of ``scripts/graph_recognition.py`` (``conf/graph_recognition.yaml``)."""
 
     objects: tuple[str, ...] = ()  # empty: the 14 built-in objects (the catalog of graphs)
     edge_fraction: float = 0.06  # catalog meshes subdivided to edges <= 6 % of their radius
@@ -81,14 +81,14 @@ class RecognitionConfig:
     cnn_run: str | None = None  # a trained run (its eval/) or an evaluation folder (out= of evaluate.py), for the CNN column
 
     def __post_init__(self) -> None:
-        require(self.trials >= 1, f"recognition.trials: must be >= 1, got {self.trials}")
-        require(self.sfs_views >= 1, f"recognition.sfs_views: must be >= 1, got {self.sfs_views}")
-        require(self.edge_fraction > 0, f"recognition.edge_fraction: must be > 0, got {self.edge_fraction}")
-        require(all(r > 0 for r in self.remesh_resolutions), "recognition.remesh_resolutions: must be > 0")
+        require(self.trials >= 1, f"graph_recognition.trials: must be >= 1, got {self.trials}")
+        require(self.sfs_views >= 1, f"graph_recognition.sfs_views: must be >= 1, got {self.sfs_views}")
+        require(self.edge_fraction > 0, f"graph_recognition.edge_fraction: must be > 0, got {self.edge_fraction}")
+        require(all(r > 0 for r in self.remesh_resolutions), "graph_recognition.remesh_resolutions: must be > 0")
         require(set(self.sfs_methods) <= set(SFS_METHODS),
-                f"recognition.sfs_methods: must be among {SFS_METHODS}, got {list(self.sfs_methods)}")
-        require(all(e > 0 for e in self.sfs_extents_px), "recognition.sfs_extents_px: must be > 0")
-        require(self.d2_max_distance > 0, f"recognition.d2_max_distance: must be > 0, got {self.d2_max_distance}")
+                f"graph_recognition.sfs_methods: must be among {SFS_METHODS}, got {list(self.sfs_methods)}")
+        require(all(e > 0 for e in self.sfs_extents_px), "graph_recognition.sfs_extents_px: must be > 0")
+        require(self.d2_max_distance > 0, f"graph_recognition.d2_max_distance: must be > 0, got {self.d2_max_distance}")
         if self.cnn_run is not None:
             cnn_extent_csv(Path(self.cnn_run))
 
@@ -159,7 +159,7 @@ def run_recognition(config: RecognitionConfig, progress: bool = True, catalog: l
     """Every case x level x trial for every object of ``catalog`` (the built-ins when None) that ``config`` names,
     and the catalog of their graphs."""
     catalog_objects = {o.name: o for o in select_objects(catalog or load_catalog(), list(config.objects),
-                                                         "recognition.objects")}
+                                                         "graph_recognition.objects")}
     names = tuple(catalog_objects)
     meshes = study_meshes(RepeatabilityConfig(meshes=names, max_edge_fraction=config.edge_fraction),
                           list(catalog_objects.values()))
@@ -225,7 +225,7 @@ def cnn_extent_csv(folder: Path) -> Path:
     for path in (folder / "accuracy_vs_extent.csv", folder / "eval" / "accuracy_vs_extent.csv"):
         if path.is_file():
             return path
-    raise PrlearnError(f"recognition.cnn_run: no accuracy_vs_extent.csv in {folder} or {folder / 'eval'}; "
+    raise PrlearnError(f"graph_recognition.cnn_run: no accuracy_vs_extent.csv in {folder} or {folder / 'eval'}; "
                        f"run scripts/evaluate.py run_dir={folder} first")
 
 

@@ -1,4 +1,4 @@
-"""What ``scripts/recognition.py`` writes: keypoint-graph recognition results, their summary and the graph catalog."""
+"""What ``scripts/graph_recognition.py`` writes: keypoint-graph recognition results, their summary and the graph catalog."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from prlearn.tasks import register_defaults
 
 def run_graph_recognition(cfg: dict, out: Path) -> dict:
     """Recognise the catalog's objects by keypoint graphs in every case of ``cfg['recognition']``."""
-    config = build(RecognitionConfig, cfg["recognition"], "recognition")
+    config = build(RecognitionConfig, cfg["graph_recognition"], "graph_recognition")
     rows, graphs = run_recognition(config, cfg["progress"], load_catalog(cfg["catalog"]["path"]))
     save_graphs(out / "graphs.npz", graphs)  # the catalog of keypoint graphs, reusable with load_graphs
     table = summary(rows, config)
@@ -25,4 +25,4 @@ def run_graph_recognition(cfg: dict, out: Path) -> dict:
     return report
 
 
-register_defaults("recognition", {"recognition": defaults_of(RecognitionConfig())})
+register_defaults("graph_recognition", {"graph_recognition": defaults_of(RecognitionConfig())})

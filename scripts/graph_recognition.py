@@ -1,4 +1,4 @@
-"""Keypoint-graph recognition study: ``python scripts/recognition.py [recognition.cnn_run=RUN]``.
+"""Keypoint-graph recognition study: ``python scripts/graph_recognition.py [graph_recognition.cnn_run=RUN]``.
 
 Writes into the run folder: ``results.csv`` (object, kind, case, level, trial, predicted,
 recognised, wrong, score, precision), ``graphs.npz`` (the catalog of keypoint graphs, for
@@ -13,10 +13,10 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from prlearn.cli import plain, user_errors_exit
-from prlearn.tasks.recognition import run_graph_recognition
+from prlearn.tasks.graph_recognition import run_graph_recognition
 
 
-@hydra.main(version_base="1.3", config_path="../conf", config_name="recognition")
+@hydra.main(version_base="1.3", config_path="../conf", config_name="graph_recognition")
 @user_errors_exit
 def main(cfg: DictConfig) -> None:
     out = Path(HydraConfig.get().runtime.output_dir)
