@@ -22,13 +22,11 @@ import math
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
-import yaml
-
 from prlearn.errors import PrlearnError, first_line, require
 from prlearn.geometry.phase import PhaseBin, bins_from_config
 from prlearn.learn.calibration import LOG_T_RANGE
 from prlearn.learn.fusion import FittedFusion
-from prlearn.learn.run import calibration_path, checkpoint_path, done_path, eval_dir
+from prlearn.learn.run import calibration_path, checkpoint_path, done_path, eval_dir, load_run_config
 
 REPORT = "report.json"
 TRACK_FUSION = "track_fusion.json"
@@ -297,16 +295,8 @@ class Run:
     def open(cls, path: str | Path) -> Run:
         """The run in ``path``; a one-line error when it is not a run folder or its ``config.yaml`` is damaged."""
         path = Path(path)
-        config_file = path / "config.yaml"
         require(path.is_dir(), f"run: {path} is not a folder")
-        require(config_file.is_file(), f"run: {path} is not a training run (no config.yaml); pass the folder "
-                "scripts/train.py printed")
-        try:
-            config = yaml.safe_load(config_file.read_text())
-        except (OSError, yaml.YAMLError) as exc:
-            raise PrlearnError(f"{config_file}: unreadable run config ({first_line(exc)})") from None
-        require(isinstance(config, dict) and isinstance(config.get("bins"), list),
-                f"{config_file}: not a run config (a mapping with the run's bins)")
+        config = load_run_config(path)
         return cls(path, config, bins_from_config(config["bins"]))
 
     @property

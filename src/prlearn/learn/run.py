@@ -118,7 +118,13 @@ def load_run_config(run_dir: Path) -> dict:
     path = Path(run_dir) / "config.yaml"
     require(path.is_file(), f"run_dir: {run_dir} is not a training run (no config.yaml); "
             "pass the folder scripts/train.py printed")
-    return yaml.safe_load(path.read_text())
+    try:
+        config = yaml.safe_load(path.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise PrlearnError(f"{path}: unreadable run config ({first_line(exc)})") from None
+    require(isinstance(config, dict) and isinstance(config.get("bins"), list) and isinstance(config.get("model"), dict),
+            f"{path}: not a run config (a mapping with the run's bins and model, as scripts/train.py writes it)")
+    return config
 
 
 def trained_bins(run_dir: Path, num_bins: int) -> list[int]:

@@ -26,7 +26,7 @@ Cases (rows of ``results.csv``):
 best other graph's score: with ``score`` they show how far each answer is from the
 acceptance rule (:class:`prlearn.keypoints.graphs.MatchConfig`).
 
-The CNN column of the summary comes from a trained run's ``eval/accuracy_vs_extent.csv``
+The CNN column of the summary comes from a trained run's evaluation (``prlearn.runs.Evaluation.vs_extent``)
 (``cnn_run``): its crisp accuracy in the 2-px extent bin just below each silhouette extent.
 The CNN is evaluated on the run's own test images of the same 14 objects, not on the
 silhouettes.
@@ -44,13 +44,13 @@ from tqdm import tqdm
 
 from prlearn.catalog import CatalogObject, load_catalog, select_objects
 from prlearn.errors import PrlearnError, require
-from prlearn.files import read_csv
 from prlearn.geometry.rotations import random_rotations
 from prlearn.keypoints.graphs import GraphCatalog, GraphMatch, KeypointGraph, MatchConfig, graph_from_mesh, graph_size
 from prlearn.keypoints.study import RepeatabilityConfig, study_meshes
 from prlearn.mesh.clean import clean_mesh
 from prlearn.mesh.operators import mean_edge_length, surface_radius
 from prlearn.mesh.remesh import MISSING, hausdorff_distance, isotropic_remesh, remeshing_available
+from prlearn.runs import Evaluation
 from prlearn.shape.carving import EmptyHull, sphere_carving, voxel_hull
 from prlearn.shape.identify import MAX_DISTANCE, ShapeCatalog, ShapeMatch
 from prlearn.shape.silhouettes import silhouette_views
@@ -90,7 +90,7 @@ class RecognitionConfig:
         require(all(e > 0 for e in self.sfs_extents_px), "graph_recognition.sfs_extents_px: must be > 0")
         require(self.d2_max_distance > 0, f"graph_recognition.d2_max_distance: must be > 0, got {self.d2_max_distance}")
         if self.cnn_run is not None:
-            cnn_extent_csv(Path(self.cnn_run))
+            cnn_accuracy(Path(self.cnn_run), 16.0)  # the one-line error for a folder that holds no evaluation
 
 
 def _row(obj, kind, case, level, trial, result, truth, precision=float("nan"), vertices=0,
@@ -219,21 +219,15 @@ def _identify_carved(views, method: str, radius: float, index: GraphCatalog,
     return graph_result, shapes.identify(trimesh.Trimesh(cv, cf, process=False))
 
 
-def cnn_extent_csv(folder: Path) -> Path:
-    """``accuracy_vs_extent.csv`` of an evaluation folder (``scripts/evaluate.py ... out=DIR``) or of a trained
-    run's own evaluation (``RUN/eval/``), whichever ``folder`` is."""
-    for path in (folder / "accuracy_vs_extent.csv", folder / "eval" / "accuracy_vs_extent.csv"):
-        if path.is_file():
-            return path
-    raise PrlearnError(f"graph_recognition.cnn_run: no accuracy_vs_extent.csv in {folder} or {folder / 'eval'}; "
-                       f"run scripts/evaluate.py run_dir={folder} first")
-
-
 def cnn_accuracy(folder: Path, extent_px: float) -> float:
-    """Crisp accuracy of a trained run in the 2-px extent bin ending at ``extent_px`` (its evaluation's CSV)."""
-    rows = [r for r in read_csv(cnn_extent_csv(folder)) if r["sensor"] == "crisp"
-            and float(r["extent_lo_px"]) < extent_px <= float(r["extent_hi_px"])]
-    return float(rows[0]["accuracy"]) if rows else float("nan")
+    """Crisp accuracy of a trained run in the extent bin [lo, hi) with lo < ``extent_px`` <= hi (``folder``: an
+    evaluation, ``scripts/evaluate.py ... out=DIR``, or a trained run whose own ``RUN/eval`` it reads)."""
+    try:
+        rows = Evaluation.find(folder).vs_extent
+    except PrlearnError as exc:
+        raise PrlearnError(f"graph_recognition.cnn_run: {exc}") from None
+    inside = [r for r in rows if r.sensor == "crisp" and r.extent_lo_px < extent_px <= r.extent_hi_px]
+    return float(inside[0].accuracy) if inside else float("nan")
 
 
 def summary(rows: list[dict], config: RecognitionConfig) -> list[dict]:

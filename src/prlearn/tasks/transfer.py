@@ -8,13 +8,14 @@ from pathlib import Path
 from prlearn.catalog import load_catalog
 from prlearn.config import dataset_spec, with_renders
 from prlearn.errors import require
-from prlearn.files import check_name, read_json, write_csv, write_json
+from prlearn.files import check_name, write_csv, write_json
 from prlearn.learn.checkpoints import load_recognizer
 from prlearn.learn.fusion import FittedFusion
 from prlearn.learn.run import eval_dir, load_run_config
 from prlearn.learn.track_evaluation import BY_FRAMES_COLUMNS, TrackEvalConfig, by_frames_rows
 from prlearn.learn.transfer import evaluate_track_transfer, evaluate_transfer
 from prlearn.render.spec import DatasetSpec
+from prlearn.runs import REPORT, TRACK_FUSION, Evaluation
 from prlearn.schema import check_types
 from prlearn.tasks.evaluation import member_runs
 from prlearn.viz.recognition import plot_track_accuracy
@@ -32,11 +33,11 @@ def _objects(cfg: dict, classes: tuple[str, ...]) -> list[str]:
 
 
 def _own_accuracy(evaluation: Path) -> dict[tuple[str, str], float]:
-    """(object, sensor) -> the networks' accuracy on the run's own test images (``evaluation``'s ``report.json``,
-    ``RUN/eval`` by default; empty before ``scripts/evaluate.py`` has run)."""
-    path = evaluation / "report.json"
-    rows = read_json(path).get("accuracy_by_object", []) if path.is_file() else []
-    return {(r["object"], r["sensor"]): r["accuracy"] for r in rows}
+    """(object, sensor) -> the networks' accuracy on the run's own test images (``evaluation``, ``RUN/eval`` by
+    default; empty before ``scripts/evaluate.py`` has run)."""
+    if not (evaluation / REPORT).is_file():
+        return {}
+    return {(r.object, r.sensor): r.accuracy for r in Evaluation.open(evaluation).by_object}
 
 
 def run_transfer(cfg: dict, out: Path) -> dict:
@@ -103,7 +104,7 @@ def _track_settings(cfg: dict, run_cfg: dict, evaluation: Path) -> tuple[TrackEv
         return None
     require(isinstance(changes, dict), f"tracks: must be null or a mapping of tracks keys to change ({{}}: the "
             f"run's own), got {changes!r}")
-    return track_config(run_cfg, changes), FittedFusion.read(cfg["fusion"] or evaluation / "track_fusion.json")
+    return track_config(run_cfg, changes), FittedFusion.read(cfg["fusion"] or evaluation / TRACK_FUSION)
 
 
 def _track_set(cfg: dict, run_cfg: dict, config: TrackEvalConfig, objects: list[str], catalog: Path,
