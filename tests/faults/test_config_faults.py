@@ -68,6 +68,9 @@ CASES = [  # (script, override, the key the error must start with)
     ("coi_bias", "study.sensors=[nosuch]", "study.sensors"), ("coi_bias", "study.threshold_sigma=abc", "study.threshold_sigma"),
     ("coi_bias", "study.threshold_sigma=-1", "study.threshold_sigma"), ("coi_bias", "catalog_study=maybe", "catalog_study"),
     ("coi_bias", "study.extent_bands_px=[8]", "study.extent_bands_px"),
+    ("coi_bias", "analytic.render_check.spp=0", "analytic.render_check.spp"),  # was SIGFPE in the renderer
+    ("coi_bias", "analytic.render_check.size_px=0", "analytic.render_check.size_px"),
+    ("coi_bias", "analytic.primitives.phase_step_deg=0", "analytic.primitives.phase_step_deg"),
     ("coi_bias", "analytic.render_check.spp=abc", "analytic.render_check.spp"),
     ("coi_bias", "analytic.primitives.resolution=abc", "analytic.primitives.resolution"),
     ("pose", "target.max_edge_m=abc", "target.max_edge_m"), ("pose", "target.max_edge_m=-1", "target.max_edge_m"),

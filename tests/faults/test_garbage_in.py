@@ -8,7 +8,6 @@ import numpy as np
 import onnxruntime as ort
 import pytest
 import torch
-from scipy.special import logsumexp
 
 from prlearn.errors import PrlearnError
 from prlearn.geometry.phase import SEED_BINS
@@ -161,18 +160,34 @@ def test_pytorch_recognizer_names_a_phase_outside_every_bin(recognizer, phase):
         recognizer(images, torch.tensor([40.0, phase]))
 
 
-def test_the_readme_novelty_recipe_rejects_what_has_no_answer(onnx_dir):
-    import json
+REASON = {"one NaN pixel": "non-finite", "all NaN": "non-finite", "+inf pixel": "non-finite", "-inf pixel": "non-finite",
+          "blank": "blank", "constant 0.5": "blank", "constant 1": "blank", "bias only": "blank",
+          "negative pixel": "out of range", "above full scale": "out of range", "8-bit scale": "out of range",
+          "16-bit scale": "out of range"}
 
-    session = ort.InferenceSession(str(onnx_dir / "recognizer.onnx"), providers=["CPUExecutionProvider"])
-    images = np.stack([_image(4), _garbage("one NaN pixel"), _image(5), _image(6)])[:, None]
-    phase_deg = np.array([20.0, 20.0, float("nan"), 60.0], np.float32)
-    logits = session.run(["logits"], {"image": images, "phase_deg": phase_deg})[0]
-    threshold = np.full(5, np.inf)  # accept every valid image, so only the invalid ones are rejected
-    bins = json.loads(session.get_modelmeta().custom_metadata_map["bins"])
-    upper = [b["operational_deg"][1] for b in bins]
-    routed = np.minimum(np.searchsorted(upper, phase_deg, side="right"), len(upper) - 1)
-    invalid = np.isnan(logits).any(axis=1)
-    energy = -logsumexp(np.nan_to_num(logits), axis=1)
-    novel = invalid | (energy > threshold[routed])
-    assert novel.tolist() == [False, True, True, False]
+
+@pytest.mark.parametrize("backend", ["torch", "onnx"])
+def test_the_recognizer_names_why_garbage_has_no_answer(recognizer, onnx_dir, backend):
+    from prlearn.recognition import Recognizer
+    from prlearn.recognition.backends import OnnxBackend, TorchBackend
+
+    engine = TorchBackend(recognizer, "tiny") if backend == "torch" else OnnxBackend.load(onnx_dir / "recognizer.onnx")
+    door = Recognizer(engine)
+    images = np.stack([_image(2), *(_garbage(k) for k in GARBAGE), _image(2), _image(3)])
+    phases = np.array([40.0] * (len(GARBAGE) + 1) + [float("nan"), 170.0])
+    answers = door.recognize(images, phases)
+    assert answers[0].reason is None and answers[0].name in ("a", "b", "c")
+    assert [a.reason for a in answers[1:-2]] == [REASON[k] for k in GARBAGE]
+    assert [a.reason for a in answers[-2:]] == ["phase outside every bin"] * 2
+    assert all(a.name is None and a.bin is None or a.reason != "phase outside every bin" for a in answers)
+
+
+def test_a_phase_per_image_is_required_not_broadcast(recognizer, onnx_dir):
+    from prlearn.learn.evaluation import onnx_predictor
+
+    images = np.stack([_image(s) for s in range(3)])[:, None]
+    with pytest.raises(PrlearnError, match=r"^phase_deg: shape \(2,\) for images of shape \(3, 1, 32, 32\)"):
+        recognizer(torch.from_numpy(images), torch.tensor([40.0, 40.0]))
+    predict = onnx_predictor(onnx_dir / "recognizer.onnx")
+    with pytest.raises(PrlearnError, match=r"^phase_deg: shape \(1,\) for 3 images"):
+        predict(images, np.array([40.0], np.float32))

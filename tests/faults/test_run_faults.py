@@ -77,11 +77,15 @@ def test_a_run_trained_before_an_option_existed_resumes_while_the_option_is_at_i
 
 def test_overwrite_starts_over_and_removes_only_the_runs_own_files(smoke_renders, run_copy):
     (run_copy / "notes.txt").write_text("mine")
+    (run_copy / "bin_notes.txt").write_text("mine too")  # a user's file whose name starts like the run's folders
+    (run_copy / "binaries").mkdir()
+    (run_copy / "binaries" / "data.npy").write_bytes(b"x")
     (run_copy / "eval").mkdir()
     config = smoke_config(smoke_renders, "optim.outlier_weight=0.0", "overwrite=true")
     start_run(run_copy, {**config, "bin": "all"}, overwrite=True)
-    assert (run_copy / "notes.txt").read_text() == "mine"
-    assert sorted(p.name for p in run_copy.iterdir()) == ["config.yaml", "notes.txt"]
+    assert (run_copy / "notes.txt").read_text() == "mine" and (run_copy / "bin_notes.txt").read_text() == "mine too"
+    assert sorted(p.name for p in run_copy.iterdir()) == ["bin_notes.txt", "binaries", "config.yaml", "notes.txt"]
+    assert (run_copy / "binaries" / "data.npy").read_bytes() == b"x"
 
 
 @pytest.mark.parametrize("damage", [*DAMAGE, "truncated"])

@@ -90,6 +90,8 @@ def onnx_predictor(path: Path, threads: int | None = None, class_names: tuple[st
                 f"know {list(class_names)}; export the run again (scripts/export_onnx.py run_dir=RUN)")
 
     def predict(images: np.ndarray, phase_deg: np.ndarray) -> np.ndarray:
+        require(phase_deg.shape == (len(images),), f"phase_deg: shape {phase_deg.shape} for {len(images)} images; "
+                "one phase angle per image (the graph would broadcast one angle over all)")
         return session.run(["logits"], {"image": images, "phase_deg": phase_deg.astype(np.float32)})[0]
     return predict
 

@@ -80,6 +80,9 @@ class PhaseBinnedRecognizer(nn.Module):
         """Logits [N, C] of images [N, 1, H, W] (raw / 65535) at phase angles [N] in degrees."""
         exporting = torch.onnx.is_in_onnx_export() or torch.jit.is_tracing()
         if not exporting:
+            require(image.ndim == 4 and tuple(phase_deg.shape) == (image.shape[0],),
+                    f"phase_deg: shape {tuple(phase_deg.shape)} for images of shape {tuple(image.shape)}; give one "
+                    "phase angle per image [N] for images [N, 1, H, W]")
             self.route(phase_deg.detach().cpu().numpy())  # the one-line error for an angle outside every bin
             weights = self.weights(phase_deg.to(image.device))
             out = torch.zeros(image.shape[0], len(self.class_names), device=image.device, dtype=image.dtype)

@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import re
 import shutil
 from pathlib import Path
 
@@ -24,8 +25,16 @@ from prlearn.files import atomic_write_text
 RESUMABLE = ("bin", "overwrite", "progress", "paths", "eval", "tracks", "routing", "logger", "render.batch_size",
              "data.num_workers", "data.in_memory", "trainer.accelerator", "trainer.devices", "trainer.strategy",
              "trainer.num_nodes", "callbacks.model_checkpoint.save_last")
-#: What a training run writes into its folder (``overwrite=true`` deletes these and nothing else).
-RUN_ENTRIES = ("config.yaml", "bin*", "eval", "onnx")
+#: What a training run writes into its folder: these files and folders, and ``bin<k>/`` per bin (``overwrite=true``
+#: deletes them and nothing else: a user's ``bin_notes.txt`` or ``binaries/`` beside them stays).
+RUN_FILES, RUN_FOLDERS = ("config.yaml",), ("eval", "onnx")
+
+
+def run_entries(run_dir: Path) -> list[Path]:
+    """The entries of ``run_dir`` that the run itself wrote (:data:`RUN_FILES`, :data:`RUN_FOLDERS`, ``bin<k>/``)."""
+    return [e for e in Path(run_dir).iterdir()
+            if (e.is_file() and e.name in RUN_FILES)
+            or (e.is_dir() and not e.is_symlink() and (e.name in RUN_FOLDERS or re.fullmatch(r"bin\d+", e.name)))]
 
 
 def bin_dir(run_dir: Path, bin_index: int) -> Path:
@@ -89,7 +98,7 @@ def start_run(run_dir: Path, config: dict, overwrite: bool = False, defaults: di
 
     A run folder trains all its bins with one config: once a bin has a checkpoint, a resumed
     run that differs in what is learned is refused (the one-line error names the keys),
-    unless ``overwrite`` deletes the run's own files (:data:`RUN_ENTRIES`) to start over.
+    unless ``overwrite`` deletes the run's own files (:func:`run_entries`) to start over.
     Differences in :data:`RESUMABLE` keys are taken, and the saved config updated to them; a
     run that failed before any training (a typo found while rendering) takes the new config.
     ``defaults``: the schema's defaults (:func:`config_differences`).
@@ -97,9 +106,8 @@ def start_run(run_dir: Path, config: dict, overwrite: bool = False, defaults: di
     run_dir = Path(run_dir)
     path = run_dir / "config.yaml"
     if overwrite and path.is_file():
-        for pattern in RUN_ENTRIES:
-            for entry in run_dir.glob(pattern):
-                shutil.rmtree(entry) if entry.is_dir() else entry.unlink()
+        for entry in run_entries(run_dir):
+            shutil.rmtree(entry) if entry.is_dir() else entry.unlink()
     if path.is_file() and _has_trained(run_dir):
         try:
             old = yaml.safe_load(path.read_text())

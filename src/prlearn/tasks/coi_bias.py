@@ -40,6 +40,15 @@ class RenderCheckConfig:
     spp: int = 64
     variant: str = "auto"
 
+    def __post_init__(self) -> None:
+        where = "analytic.render_check"
+        require(all(0.0 <= p < 180.0 for p in self.phases_deg) and self.phases_deg,
+                f"{where}.phases_deg: need phase angles in [0, 180) deg, got {list(self.phases_deg)}")
+        require(1.0 <= self.size_px <= 4096.0, f"{where}.size_px: must be in [1, 4096] px, got {self.size_px}")
+        require(self.range_over_radius > 1.0, f"{where}.range_over_radius: must be > 1 (outside the sphere), got "
+                f"{self.range_over_radius}")
+        require(self.spp >= 1, f"{where}.spp: must be >= 1 (samples per pixel), got {self.spp}")
+
 
 @dataclass(frozen=True)
 class PrimitiveTableConfig:
@@ -49,6 +58,13 @@ class PrimitiveTableConfig:
     resolution: int = 96
     phase_step_deg: float = 5.0
     max_phase_deg: float = 175.0
+
+    def __post_init__(self) -> None:
+        where = "analytic.primitives"
+        require(self.n_attitudes >= 1, f"{where}.n_attitudes: must be >= 1, got {self.n_attitudes}")
+        require(self.resolution >= 8, f"{where}.resolution: must be >= 8 px, got {self.resolution}")
+        require(self.phase_step_deg > 0, f"{where}.phase_step_deg: must be > 0, got {self.phase_step_deg}")
+        require(0 < self.max_phase_deg < 180, f"{where}.max_phase_deg: must be in (0, 180), got {self.max_phase_deg}")
 
 
 def analytic_outputs(out: Path, check: RenderCheckConfig) -> dict:
