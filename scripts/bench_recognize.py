@@ -4,7 +4,7 @@ Builds five untrained bin networks of the default model config (the time does no
 them as ``recognizer.onnx`` with a novelty gate beside it, writes ``--frames`` 16-bit PNG frames of the default camera
 (a lit blob on sky noise) and a phases CSV, then prints one JSON line:
 - ``bare_onnx_images_per_s_<t>thread``: ``recognizer.onnx`` in onnxruntime on frames already in memory, float32,
-  in batches of ``--batch`` (``t`` = 1 and 2 intra-op threads);
+  in batches of ``--batch`` (``t`` = 1 and 2 intra-op threads), in the session the command uses;
 - ``recognize_images_per_s_<t>thread``: :func:`prlearn.tasks.recognize.run_recognize` over the folder (list, read
   and decode every PNG, gate, write ``recognitions.csv``) with the same backend and threads;
 - ``ratio_<t>thread``: recognize / bare (the goal: >= 0.8);
@@ -25,7 +25,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import onnxruntime as ort
 import torch
 
 from prlearn.files import write_json, write_png
@@ -34,6 +33,7 @@ from prlearn.geometry.phase import SEED_BINS
 from prlearn.learn.export import export_recognizer
 from prlearn.learn.model import FiveConvNet, ModelConfig
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
+from prlearn.recognition.backends import OnnxBackend
 from prlearn.recognition.recognizer import gates_path
 from prlearn.tasks.recognize import run_recognize
 
@@ -65,9 +65,8 @@ def export(folder: Path, camera: PinholeCamera) -> Path:
 
 
 def bare_rate(path: Path, images: np.ndarray, phase: np.ndarray, batch: int, threads: int) -> float:
-    options = ort.SessionOptions()
-    options.intra_op_num_threads = threads
-    session = ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
+    """The graph alone on frames in memory, in the session the command uses (same options and threads)."""
+    session = OnnxBackend.load(path, threads).session
     unit = images[:, None].astype(np.float32) / np.float32(65535)
     g = phase.astype(np.float32)
     session.run(["logits"], {"image": unit[:batch], "phase_deg": g[:batch]})

@@ -11,36 +11,24 @@ so the files' keys are parsed in one place and a damaged or older file fails in 
     ev.novelty.energy_thresholds_by_bin            # the per-bin energy gate at 95 % recall of known images
     ev.fusion()                                    # the fitted track fusion (RUN/eval/track_fusion.json)
 
-The folder layout is :mod:`prlearn.learn.run`'s. Needs NumPy, PyYAML and the standard library only (no torch,
-Lightning, Mitsuba or matplotlib), so an ONNX-only deployment reads a run's evaluation too.
+The folder layout is :mod:`prlearn.learn.run`'s. Loads no torch, Lightning, Hydra, Mitsuba or matplotlib (NumPy,
+SciPy, PyYAML and OpenCV's file helpers), so an ONNX-only deployment reads a run's evaluation too.
 """
 
 from __future__ import annotations
 
-import json
-import math
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 from prlearn.errors import PrlearnError, first_line, require
+from prlearn.files import read_json
 from prlearn.geometry.phase import PhaseBin, bins_from_config
-from prlearn.learn.calibration import LOG_T_RANGE
+from prlearn.learn.calibration import bin_temperature
 from prlearn.learn.fusion import FittedFusion
-from prlearn.learn.run import calibration_path, checkpoint_path, done_path, eval_dir, load_run_config
+from prlearn.learn.run import checkpoint_path, done_path, eval_dir, load_run_config
 
 REPORT = "report.json"
 TRACK_FUSION = "track_fusion.json"
-
-
-def read_json_object(path: Path) -> dict:
-    """A JSON file holding an object; a one-line error naming the file when it is missing, damaged or another type."""
-    require(path.is_file(), f"{path}: missing")
-    try:
-        value = json.loads(path.read_text())
-    except (OSError, ValueError) as exc:
-        raise PrlearnError(f"{path}: not readable JSON ({first_line(exc)})") from None
-    require(isinstance(value, dict), f"{path}: a JSON {type(value).__name__}, not an object")
-    return value
 
 
 def _rows(cls, rows, where: str, rename: dict[str, str] | None = None) -> tuple:
@@ -203,7 +191,7 @@ class Evaluation:
         folder = Path(folder)
         path = folder / REPORT
         require(path.is_file(), f"{folder}: no {REPORT}; evaluate the run first (scripts/evaluate.py run_dir=RUN)")
-        report = read_json_object(path)
+        report = read_json(path)
         by_bin = _get(report, "accuracy_by_bin", path)
         require(isinstance(by_bin, list) and by_bin and isinstance(by_bin[0], dict),
                 f"{path}: accuracy_by_bin must be a non-empty list of rows")
@@ -268,19 +256,6 @@ def _tracks(section: dict, path: Path) -> TrackResults:
     require(isinstance(section, dict), f"{where}: must be a mapping")
     decision = _rows(TrackDecision, [section.get("decision", {})], f"{where}.decision")[0]
     return _rows(TrackResults, [{**section, "decision": decision}], where)[0]
-
-
-def bin_temperature(run_dir: Path, bin_index: int) -> float:
-    """Bin k's softmax temperature (``prlearn.learn.calibration``; ``RUN/bin<k>/calibration.json``), 1 when the bin
-    has none; a value outside the range calibration fits (a damaged or crafted file) is a one-line error."""
-    path = calibration_path(run_dir, bin_index)
-    if not path.is_file():
-        return 1.0
-    value = read_json_object(path).get("temperature")
-    lo, hi = (math.exp(t) for t in LOG_T_RANGE)
-    require(isinstance(value, (int, float)) and not isinstance(value, bool) and lo * 0.999 <= value <= hi * 1.001,
-            f"{path}: temperature must be a number in [{lo:.3g}, {hi:.3g}] (the range calibration fits), got {value!r}")
-    return float(value)
 
 
 @dataclass(frozen=True)

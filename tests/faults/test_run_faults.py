@@ -11,12 +11,12 @@ import yaml
 
 from prlearn.config.learning import schema_defaults, train_settings
 from prlearn.errors import PrlearnError
+from prlearn.learn.calibration import bin_temperature
 from prlearn.learn.checkpoints import load_bin_network
 from prlearn.learn.evaluation import onnx_predictor, onnx_routing
 from prlearn.learn.model import ModelConfig
 from prlearn.learn.run import bin_dir, calibration_path, checkpoint_path, done_path, start_run
 from prlearn.learn.training import train_bin
-from prlearn.runs import bin_temperature
 from prlearn.tasks.learning import run_train
 from tests.faults.conftest import smoke_config
 

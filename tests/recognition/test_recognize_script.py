@@ -117,11 +117,40 @@ def test_missing_phases_are_one_line_errors_naming_the_file(test_frames, tmp_pat
     assert not (tmp_path / "out" / "recognitions.csv").exists()  # refused before any inference or writing
 
 
-def test_a_track_column_fuses_each_tracks_frames(test_frames, tmp_path):
+def test_a_track_column_fuses_each_tracks_frames_in_the_csvs_order(test_frames, tmp_path):
+    from prlearn import Recognizer
+
     run, folder, predictions = test_frames
+    chosen = [12, 3, 40, 7, 25, 100, 2, 61]  # one track's frames, listed out of name order
     (folder / "tracks.csv").write_text("file,phase_deg,track\n" + "".join(
-        f"frame_{i:04d}.png,{predictions[i]['phase_deg']},{'t1' if i < 5 else 't2'}\n" for i in range(len(predictions))))
-    report = run_recognize(_config(run, folder, phases=str(folder / "tracks.csv")), tmp_path / "out")
+        f"frame_{i:04d}.png,{predictions[i]['phase_deg']},t1\n" for i in chosen))
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    for i in chosen:
+        shutil.copy(folder / f"frame_{i:04d}.png", frames)
+    report = run_recognize(_config(run, frames, phases=str(folder / "tracks.csv")), tmp_path / "out")
     rows = _rows(tmp_path / "out" / "recognitions.csv")
-    assert set(report["tracks"]) == {"t1", "t2"} and report["tracks"]["t1"]["frames"] == 5
-    assert {r["track_frames"] for r in rows if r["track"] == "t1"} == {"5"}
+    assert [r["file"] for r in rows] == [f"frame_{i:04d}.png" for i in chosen]  # the CSV's order, not the names'
+    track = Recognizer.load(run).track()
+    for i in chosen:
+        track.update(read_png(folder / f"frame_{i:04d}.png"), float(predictions[i]["phase_deg"]))
+    assert report["tracks"]["t1"] == {"name": track.name, "frames": track.frames, "decided_at": track.decided_at,
+                                      "novel": track.novel}
+    assert {r["track_frames"] for r in rows} == {str(len(chosen))}
+
+
+def test_damaged_npy_and_fits_files_are_rows_not_crashes(test_frames, tmp_path):
+    run, folder, predictions = test_frames
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    (frames / "empty.npy").write_bytes(b"")
+    hdu = fits.PrimaryHDU(read_png(folder / "frame_0000.png"))
+    hdu.header["PHASE"] = 20.0
+    hdu.writeto(frames / "whole.fits")
+    (frames / "cut.fits").write_bytes((frames / "whole.fits").read_bytes()[:3000])
+    (frames / "phases.csv").write_text("file,phase_deg\nempty.npy,20\nwhole.fits,20\ncut.fits,20\n")
+    report = run_recognize(_config(run, frames, phases=str(frames / "phases.csv")), tmp_path / "out")
+    rows = {r["file"]: r for r in _rows(tmp_path / "out" / "recognitions.csv")}
+    assert rows["empty.npy"]["reason"].startswith("unreadable: ") and "empty.npy" in rows["empty.npy"]["reason"]
+    assert rows["cut.fits"]["reason"].startswith("unreadable: ") and "cut.fits" in rows["cut.fits"]["reason"]
+    assert rows["whole.fits"]["probability"] and report["frames"] == 3

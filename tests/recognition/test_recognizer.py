@@ -18,7 +18,7 @@ from prlearn.errors import PrlearnError
 from prlearn.files import read_png
 from prlearn.learn.data import load_bin
 from prlearn.learn.fusion import FittedFusion
-from prlearn.learn.track_evaluation import frames_to_decision, load_track_frames, load_track_logits
+from prlearn.learn.track_evaluation import load_track_frames, load_track_logits
 from prlearn.runs import Run
 
 
@@ -106,29 +106,34 @@ def _test_images(run_: Run) -> tuple[np.ndarray, np.ndarray]:
     return test.unit_images(np.arange(len(test))), test.phase_deg
 
 
-def test_a_track_reproduces_the_evaluations_fused_decisions_frame_for_frame(run, recognizers):
+@pytest.mark.parametrize("backend", ["torch", "onnx"])
+@pytest.mark.parametrize("which", ["test", "novel"])
+def test_a_track_reproduces_the_evaluations_fused_decisions_frame_for_frame(run, recognizers, backend, which):
+    """Every known test track and every novel track, frame by frame through the recogniser: the posterior after each
+    frame, the frame of the decision and the track gate's verdict equal what the evaluation computed from its logits."""
     cfg = Run.open(run).config
-    renders = Path(cfg["paths"]["renders"])
-    recognizer = recognizers["torch"]
-    frames = load_track_frames(renders / "smoke_tracks", "test", tuple(cfg["data"]["sensors"]), recognizer.class_names)
+    dataset = Path(cfg["paths"]["renders"]) / ("smoke_tracks" if which == "test" else "smoke_novel_tracks")
+    recognizer = recognizers[backend]
+    frames = load_track_frames(dataset, "test", tuple(cfg["data"]["sensors"]), recognizer.class_names)
     data = frames.images
     order = np.lexsort((frames.frame, frames.track, data.bins, data.objects, data.sensors))  # as track_logits groups
     length = int(frames.frame.max()) + 1
-    stored = load_track_logits(run / "eval" / "track_logits.npz")["test"]
+    stored = load_track_logits(run / "eval" / "track_logits.npz")[which]
     fit = FittedFusion.read(run / "eval" / "track_fusion.json")
     posterior = fit.fusion.posterior(stored.logits)
-    decision = frames_to_decision(fit.fusion, stored, 1.0 - fit.threshold)
-    decided_at = []
+    reached = posterior.max(axis=-1) >= fit.threshold
+    novel = fit.gate.flags(fit.fusion, stored.logits, stored.bins)
+    assert len(stored) == len(order) // length > 0
     for k, head in enumerate(range(0, len(order), length)):
         track = recognizer.track()
         for t, i in enumerate(order[head:head + length]):
             track.update(data.image(i), float(data.phase_deg[i]))
             np.testing.assert_allclose(track.posterior, posterior[k, t], atol=1e-5)
-        decided_at.append(track.decided_at)
-        assert track.novel is not None and (track.name is None) == (not track.decided or track.novel)
-    counts = np.bincount([n for n in decided_at if n], minlength=length + 1)[1:].tolist()
-    assert counts == decision["count_by_frames"]
-    assert np.mean([n is not None for n in decided_at]) == pytest.approx(decision["decided_share"])
+            assert track.decided == bool(reached[k, :t + 1].any())
+        assert track.decided_at == (int(reached[k].argmax()) + 1 if reached[k].any() else None)
+        assert track.novel == bool(novel[k])
+        expected = recognizer.class_names[posterior[k, track.decided_at - 1].argmax()] if track.decided else None
+        assert track.name == (None if track.novel else expected)
 
 
 @pytest.mark.parametrize("images, phase, message", [
@@ -180,3 +185,40 @@ print(sorted(m for m in ("torch", "mitsuba", "drjit", "lightning", "hydra", "mat
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
     assert out.stdout.split("\n")[:2] == ["[]", "['torch']"]
+
+
+def test_an_empty_batch_gives_no_answers(recognizers):
+    assert recognizers["torch"].recognize(np.zeros((0, 32, 32), np.uint16), np.zeros(0)) == []
+
+
+def test_big_endian_uint16_as_fits_stores_it_is_the_stored_convention(recognizers, predictions):
+    _, images, phase = predictions
+    native = recognizers["torch"].recognize(images[:4], phase[:4])
+    swapped = recognizers["torch"].recognize(images[:4].astype(">u2"), phase[:4])
+    assert [a.probability for a in swapped] == [a.probability for a in native]
+
+
+@pytest.mark.parametrize("phase, message", [(None, r"^phase_deg: missing"), ("high", r"^phase_deg: must be numbers")])
+def test_a_missing_or_wordy_phase_is_a_one_line_error(recognizers, phase, message):
+    with pytest.raises(PrlearnError, match=message):
+        recognizers["torch"].recognize(np.zeros((32, 32), np.uint16), phase)
+
+
+def test_an_export_folder_loads_and_without_its_gates_the_gate_is_off_with_a_warning(run, tmp_path, caplog):
+    folder = tmp_path / "onnx"
+    shutil.copytree(run / "onnx", folder)
+    assert Recognizer.load(folder).thresholds is not None  # the folder stands for its recognizer.onnx
+    (folder / "recognizer.json").unlink()
+    recognizer = Recognizer.load(folder / "recognizer.onnx")
+    assert recognizer.thresholds is None and "novelty gate is off" in caplog.text
+
+
+def test_an_evaluation_of_other_classes_or_none_is_refused(run, tmp_path):
+    other = tmp_path / "eval"
+    shutil.copytree(run / "eval", other)
+    report = json.loads((other / "report.json").read_text())
+    (other / "report.json").write_text(json.dumps({**report, "class_names": report["class_names"][::-1]}))
+    with pytest.raises(PrlearnError, match=r"^evaluation: .* evaluated networks of the classes \['eros'"):
+        Recognizer.load(run / "onnx" / "recognizer.onnx", evaluation=other)
+    with pytest.raises(PrlearnError, match=r"^evaluation: .*nosuch holds no report.json"):
+        Recognizer.load(run, evaluation=tmp_path / "nosuch")

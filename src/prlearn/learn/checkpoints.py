@@ -16,11 +16,11 @@ import torch
 
 from prlearn.errors import PrlearnError, first_line, require
 from prlearn.geometry.phase import bins_from_config
+from prlearn.learn.calibration import bin_temperature
 from prlearn.learn.ensemble import MemberMean
 from prlearn.learn.model import FiveConvNet, ModelConfig
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
 from prlearn.learn.run import checkpoint_path, load_run_config, trained_bins
-from prlearn.runs import bin_temperature
 
 #: The LightningModule attribute that holds the network (``RecognizerModule.net``).
 NETWORK_PREFIX = "net."

@@ -439,7 +439,7 @@ def evaluate_run(run_dir: str | Path, settings: EvalSettings, source: str = "che
     write_csv(out / "novelty_by_object.csv", _novelty_table(scores), ["score", "object", "auroc"])
     report = {
         "run_dir": str(run_dir), "members": [str(m) for m in members], "eval_dir": str(out), "source": source,
-        "test_images": len(data["test"]),
+        "test_images": len(data["test"]), "class_names": list(names),
         "routing": recognizer.routing if source == "checkpoint" else onnx_routing(run_dir / "onnx" / "recognizer.onnx"),
         "accuracy": float(correct["test"].mean()),
         **tables,

@@ -32,7 +32,7 @@ def read_frame(path: Path) -> np.ndarray:
     else:
         try:
             image = np.load(path, allow_pickle=False)  # a .npy file is data: no pickled objects
-        except (OSError, ValueError) as exc:
+        except (OSError, ValueError, EOFError) as exc:
             raise PrlearnError(f"{path}: not a readable .npy array ({first_line(exc)})") from None
     image = np.asarray(image)
     require(image.ndim == 2, f"{path}: a frame of shape {image.shape}; need one greyscale image [H, W]")
@@ -51,9 +51,12 @@ def _open_fits(path: Path):
 def _fits_image(path: Path) -> np.ndarray:
     """The first HDU holding an image (the primary HDU, or the first extension when the primary is empty)."""
     with _open_fits(path) as hdus:
-        data = next((h.data for h in hdus if h.data is not None and getattr(h.data, "ndim", 0) >= 2), None)
+        try:  # the data of a cut file fails only when read
+            data = next((np.array(h.data) for h in hdus if h.data is not None and getattr(h.data, "ndim", 0) >= 2), None)
+        except (OSError, ValueError, TypeError) as exc:
+            raise PrlearnError(f"{path}: damaged FITS image data ({first_line(exc)})") from None
         require(data is not None, f"{path}: no image data in any HDU")
-        return np.array(data)
+        return data
 
 
 def fits_phase(path: Path, keyword: str) -> float:

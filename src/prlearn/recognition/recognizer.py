@@ -25,20 +25,22 @@ from pathlib import Path
 import numpy as np
 
 from prlearn.errors import PrlearnError, require
+from prlearn.files import read_json
 from prlearn.geometry.phase import PhaseBin, bin_for_phase
-from prlearn.learn.fusion import FittedFusion, logsumexp
+from prlearn.learn.fusion import FittedFusion, log_softmax, logsumexp
 from prlearn.recognition.backends import OnnxBackend, TorchBackend
-from prlearn.runs import Evaluation, Run, read_json_object
+from prlearn.render.store import to_unit
+from prlearn.runs import Evaluation, Run
 
 log = logging.getLogger(__name__)
 
-#: The stored images' full scale: a 16-bit value v is the intensity v / UNIT_SCALE (``prlearn.render.store``).
-UNIT_SCALE = 65535.0
 #: The ``reason`` of an image without an answer; the first four mean the networks gave no probabilities.
 NON_FINITE, OUT_OF_RANGE, OUTSIDE_BINS, BLANK, UNKNOWN = (
     "non-finite", "out of range", "phase outside every bin", "blank", "unknown object")
 NO_EVIDENCE = (NON_FINITE, OUT_OF_RANGE, OUTSIDE_BINS, BLANK)
 BACKENDS = ("torch", "onnx")
+#: The combined graph scripts/export_onnx.py writes into an export folder.
+ONNX_NAME = "recognizer.onnx"
 
 
 @dataclass(frozen=True)
@@ -69,8 +71,12 @@ class Recognition:
 
 def check_dtype(dtype: np.dtype, where: str = "images") -> None:
     """A one-line error unless ``dtype`` is the stored convention's: uint16 as stored, or floating point in [0, 1]."""
-    require(dtype == np.uint16 or np.issubdtype(dtype, np.floating),
+    require(_is_uint16(dtype) or np.issubdtype(dtype, np.floating),
             f"{where}: dtype {dtype} is not the stored convention (uint16 as stored, or float in [0, 1])")
+
+
+def _is_uint16(dtype: np.dtype) -> bool:
+    return dtype.kind == "u" and dtype.itemsize == 2  # either byte order (FITS data is big-endian)
 
 
 def unit_images(images, image_size: tuple[int, int] | None = None) -> tuple[np.ndarray, bool]:
@@ -82,6 +88,8 @@ def unit_images(images, image_size: tuple[int, int] | None = None) -> tuple[np.n
     x = np.asarray(images)
     check_dtype(x.dtype)
     single = x.ndim == 2
+    require(not (x.ndim == 3 and x.shape[-1] in (3, 4) and x.shape[0] > 4),
+            f"images: shape {x.shape} looks like one colour image [H, W, {x.shape[-1]}]; give greyscale frames [H, W]")
     if x.ndim in (2, 3):
         x = x.reshape(-1, 1, *x.shape[-2:])
     require(x.ndim == 4 and x.shape[1] == 1 and min(x.shape[-2:], default=0) >= 2,
@@ -90,22 +98,21 @@ def unit_images(images, image_size: tuple[int, int] | None = None) -> tuple[np.n
         raise PrlearnError(f"images: {x.shape[-2]} x {x.shape[-1]} px, but this model takes {image_size[0]} x "
                            f"{image_size[1]} (the exported graph's fixed size); load the run folder instead, whose "
                            "networks take any size")
-    unit = x.astype(np.float32) / np.float32(UNIT_SCALE) if x.dtype == np.uint16 else x.astype(np.float32, copy=False)
+    unit = to_unit(x) if _is_uint16(x.dtype) else x.astype(np.float32, copy=False)
     return np.ascontiguousarray(unit), single
 
 
 def phase_angles(phase_deg, count: int) -> np.ndarray:
     """One phase angle (degrees) per image as float32 [count]; a one-line error when the counts differ."""
-    g = np.asarray(phase_deg, dtype=np.float64)
+    require(phase_deg is not None, "phase_deg: missing; give the phase angle of each image (degrees)")
+    try:
+        g = np.asarray(phase_deg, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise PrlearnError(f"phase_deg: must be numbers (degrees), got {phase_deg!r}") from None
     require(g.ndim <= 1, f"phase_deg: must be one angle per image, got shape {g.shape}")
     g = g.reshape(-1)
     require(len(g) == count, f"phase_deg: {len(g)} angle(s) for {count} image(s); give one phase angle per image")
     return g.astype(np.float32)
-
-
-def softmax(logits: np.ndarray) -> np.ndarray:
-    z = logits.astype(np.float64)
-    return np.exp(z - logsumexp(z)[:, None])
 
 
 class Recognizer:
@@ -118,8 +125,9 @@ class Recognizer:
 
     def __init__(self, backend: TorchBackend | OnnxBackend, energy_thresholds_by_bin: tuple[float, ...] | None = None,
                  fusion: FittedFusion | None = None, batch_size: int = 256):
-        require(energy_thresholds_by_bin is None or len(energy_thresholds_by_bin) == len(backend.bins),
-                f"novelty: {len(energy_thresholds_by_bin or ())} energy thresholds for {len(backend.bins)} bins")
+        require(energy_thresholds_by_bin is None or (len(energy_thresholds_by_bin) == len(backend.bins)
+                                                     and np.isfinite(energy_thresholds_by_bin).all()),
+                f"novelty: need one finite energy threshold per bin ({len(backend.bins)}), got {energy_thresholds_by_bin}")
         require(fusion is None or len(fusion.gate.thresholds_by_bin) == len(backend.bins),
                 f"fusion: a track gate of {len(fusion.gate.thresholds_by_bin) if fusion else 0} bins for "
                 f"{len(backend.bins)}")
@@ -143,6 +151,8 @@ class Recognizer:
         """
         path = Path(path)
         require(backend in (None, *BACKENDS), f"backend: must be one of {BACKENDS} or null, got {backend!r}")
+        if path.is_dir() and not (path / "config.yaml").is_file() and (path / ONNX_NAME).is_file():
+            path = path / ONNX_NAME  # an export folder (RUN/onnx, or export_onnx.py's out=)
         if path.suffix == ".onnx" or path.is_file():
             require(backend in (None, "onnx"), f"backend: {path} is an ONNX file; load a run folder for torch")
             require(routing is None, "routing: an exported graph has its routing built in; export it again to change it")
@@ -150,16 +160,17 @@ class Recognizer:
         run = Run.open(path)
         if backend == "onnx":
             require(routing is None, "routing: an exported graph has its routing built in; export it again to change it")
-            return cls._from_onnx(run.onnx_path, evaluation or run.evaluation_path, threads, batch_size)
+            return cls._from_onnx(run.onnx_path, evaluation, threads, batch_size)
         engine = TorchBackend.load(run.path, routing, threads)
-        thresholds, fusion = _gates_of_evaluation(Path(evaluation) if evaluation else run.evaluation_path)
+        thresholds, fusion = gates_of_evaluation(Path(evaluation) if evaluation else run.evaluation_path,
+                                                 engine.class_names, required=evaluation is not None)
         return cls(engine, thresholds, fusion, batch_size)
 
     @classmethod
     def _from_onnx(cls, path: Path, evaluation: str | Path | None, threads: int | None, batch_size: int) -> Recognizer:
         engine = OnnxBackend.load(path, threads)
         if evaluation is not None:
-            thresholds, fusion = _gates_of_evaluation(Path(evaluation))
+            thresholds, fusion = gates_of_evaluation(Path(evaluation), engine.class_names, required=True)
         else:
             thresholds, fusion = _gates_of_sidecar(gates_path(path), engine.class_names)
         return cls(engine, thresholds, fusion, batch_size)
@@ -172,7 +183,7 @@ class Recognizer:
     def bins(self) -> tuple[PhaseBin, ...]:
         return self.backend.bins
 
-    def logits(self, images: np.ndarray, phase_deg: np.ndarray) -> np.ndarray:
+    def _logits(self, images: np.ndarray, phase_deg: np.ndarray) -> np.ndarray:
         """Calibrated logits [N, C] of unit images [N, 1, H, W] at phases [N] (degrees) inside the bins, in batches."""
         out = [self.backend.logits(images[i:i + self.batch_size], phase_deg[i:i + self.batch_size])
                for i in range(0, len(images), self.batch_size)]
@@ -188,6 +199,8 @@ class Recognizer:
 
     def _answers(self, unit: np.ndarray, phase: np.ndarray) -> list[Recognition]:
         n, names = len(unit), self.class_names
+        if n == 0:
+            return []
         flat = unit.reshape(n, -1)
         finite = np.isfinite(flat).all(axis=1)
         with np.errstate(invalid="ignore"):  # a NaN row's extremes are NaN; such a row is not finite already
@@ -197,12 +210,12 @@ class Recognizer:
         logits = np.full((n, len(names)), np.nan, dtype=np.float32)
         rows = np.flatnonzero(asked)
         if rows.size:
-            logits[rows] = self.logits(unit[rows], phase[rows])
+            logits[rows] = self._logits(unit[rows], phase[rows])
         answered = asked & np.isfinite(logits).all(axis=1)
         probabilities = np.full(logits.shape, np.nan)
         energy = np.full(n, np.nan)
         if answered.any():
-            probabilities[answered] = softmax(logits[answered])
+            probabilities[answered] = np.exp(log_softmax(logits[answered].astype(np.float64)))
             energy[answered] = -logsumexp(logits[answered].astype(np.float64))
         novel = np.zeros(n, dtype=bool)
         if self.thresholds is not None:
@@ -232,31 +245,40 @@ def gates_path(onnx_path: Path) -> Path:
     return Path(onnx_path).with_suffix(".json")
 
 
-def _gates_of_evaluation(folder: Path) -> tuple[tuple[float, ...] | None, FittedFusion | None]:
-    """The energy gate and the track fusion of an evaluation folder; (None, None) with a warning when there is none."""
+GATE_OFF = "the novelty gate is off (every answered image gets a known name)"
+
+
+def gates_of_evaluation(folder: Path, class_names: tuple[str, ...], required: bool = False
+                        ) -> tuple[tuple[float, ...] | None, FittedFusion | None]:
+    """The energy gate and the track fusion of an evaluation folder, checked against the networks' classes.
+    Without an evaluation there: a one-line error when ``required`` (a folder the user named), else (None, None) and
+    a warning."""
     if not (folder / "report.json").is_file():
-        log.warning("%s: no report.json; the novelty gate is off (every image gets a known name) until the run is "
-                    "evaluated (scripts/evaluate.py)", folder)
+        require(not required, f"evaluation: {folder} holds no report.json; pass a folder scripts/evaluate.py wrote")
+        log.warning("%s: no report.json; %s until the run is evaluated (scripts/evaluate.py)", folder, GATE_OFF)
         return None, None
     evaluation = Evaluation.open(folder)
+    names = evaluation.report.get("class_names")
+    require(names is None or tuple(names) == tuple(class_names), f"evaluation: {folder} evaluated networks of the "
+            f"classes {names}, but these know {list(class_names)}; use the run's own evaluation")
     return evaluation.novelty.energy_thresholds_by_bin, evaluation.fusion()
 
 
-def gates_of_run(run: Run, evaluation: Path | None = None) -> dict:
-    """What an exported graph needs beside it to answer as the run does (``recognizer.json``): the classes it was
-    checked against, the energy gate and the fitted track fusion of the run's evaluation (None where not evaluated)."""
-    folder = evaluation or run.evaluation_path
-    thresholds, fusion = _gates_of_evaluation(folder) if (folder / "report.json").is_file() else (None, None)
-    return {"evaluation": str(folder), "energy_threshold_at_95_recall_by_bin": None if thresholds is None else list(thresholds),
+def gates_of_run(run: Run, class_names: tuple[str, ...], evaluation: Path | None = None) -> dict:
+    """What an exported graph needs beside it to answer as the run does (``recognizer.json``): the classes, the energy
+    gate and the fitted track fusion of the run's evaluation (``evaluation``: another folder; None where there is no
+    evaluation, with a warning)."""
+    thresholds, fusion = gates_of_evaluation(evaluation or run.evaluation_path, class_names)
+    return {"class_names": list(class_names), "evaluation": str(evaluation or run.evaluation_path),
+            "energy_threshold_at_95_recall_by_bin": None if thresholds is None else list(thresholds),
             "track_fusion": None if fusion is None else fusion.as_dict()}
 
 
 def _gates_of_sidecar(path: Path, class_names: tuple[str, ...]) -> tuple[tuple[float, ...] | None, FittedFusion | None]:
     if not path.is_file():
-        log.warning("%s: missing; the novelty gate is off (every image gets a known name); export the run again "
-                    "after evaluating it (scripts/evaluate.py, then scripts/export_onnx.py)", path)
+        log.warning("%s: missing; %s; export the run again after evaluating it", path, GATE_OFF)
         return None, None
-    gates = read_json_object(path)
+    gates = read_json(path)
     names = gates.get("class_names")
     require(names == list(class_names), f"{path}: written for the classes {names}, but the graph beside it has "
             f"{list(class_names)}; export the run again")
@@ -264,5 +286,8 @@ def _gates_of_sidecar(path: Path, class_names: tuple[str, ...]) -> tuple[tuple[f
     fusion = gates.get("track_fusion")
     require(thresholds is None or (isinstance(thresholds, list) and all(isinstance(t, (int, float)) for t in thresholds)),
             f"{path}: energy_threshold_at_95_recall_by_bin must be a list of numbers or null")
+    if thresholds is None:
+        log.warning("%s: exported before the run was evaluated; %s; export it again after scripts/evaluate.py",
+                    path, GATE_OFF)
     return (None if thresholds is None else tuple(float(t) for t in thresholds),
             None if fusion is None else FittedFusion.from_dict(fusion, f"{path}: track_fusion"))

@@ -10,8 +10,9 @@
 Each frame's calibrated logits add to the track's evidence with the correlation correction the run's evaluation
 fitted (equicorrelated or AR(1) frames, ``prlearn.learn.fusion``); the track is decided at the first frame whose
 fused posterior reaches the fitted threshold (1 - the evaluation's error rate), as ``scripts/evaluate.py`` scores
-its tracks, and the decision holds from then on. Track novelty is the fitted gate: the track's mean score after at
-least the gate's number of frames against the threshold of the bin of its latest frame. A frame without evidence
+its tracks, and the decision holds from then on. Track novelty is the fitted gate: the track's mean score after
+exactly the gate's number of fused frames (as it was fitted) against the threshold of the bin of that frame, held
+from then on. ``frames`` and ``decided_at`` count fused frames. A frame without evidence
 (blank, non-finite, out of range, or at a phase outside every bin) is counted in ``skipped`` and adds nothing.
 """
 
@@ -33,6 +34,7 @@ class Track:
         self._decision: tuple[int, int] | None = None  # (class, frames) when the posterior first reached the threshold
         self.bin: int | None = None
         self.skipped = 0
+        self._novel: bool | None = None
 
     def update(self, image, phase_deg: float) -> Recognition:
         """Add one frame [H, W] at its phase angle (degrees); returns that frame's own :class:`Recognition`."""
@@ -49,6 +51,8 @@ class Track:
             return frame
         posterior = self._fused.update(frame.logits)
         self.bin = frame.bin
+        if self.frames == self.fit.gate.frames:
+            self._novel = self.fit.gate.is_novel(self._fused.novelty, self.bin)
         if self._decision is None and posterior.max() >= self.fit.threshold:
             self._decision = (int(posterior.argmax()), self.frames)
         return frame
@@ -77,10 +81,9 @@ class Track:
 
     @property
     def novel(self) -> bool | None:
-        """The track gate's verdict: True for an object the run does not know; None before the gate's frame count."""
-        if self.frames < self.fit.gate.frames or self.bin is None:
-            return None
-        return self.fit.gate.is_novel(self._fused.novelty, self.bin)
+        """The track gate's verdict, taken when the track reaches the gate's frame count (as it was fitted and as the
+        evaluation scores it) and held from then on: True for an object the run does not know; None before."""
+        return self._novel
 
     @property
     def name(self) -> str | None:

@@ -83,7 +83,8 @@ def run_export(run_dir: str | Path, routing: str | None = None, renders: str | P
     report = export_recognizer(recognizer, folder, images, phase_deg)
     # The gates an ONNX-only user needs (prlearn.Recognizer.load of the graph): an ensemble's come from its own
     # evaluation (out=DIR of scripts/evaluate.py, beside which its graph is exported), a run's from RUN/eval.
-    gates = gates_of_run(Run.open(run_dir), Path(out) if members else None)
-    write_json(gates_path(folder / "recognizer.onnx"), {"class_names": list(recognizer.class_names), **gates})
+    gates = gates_of_run(Run.open(run_dir), recognizer.class_names, Path(out) if members else None)
+    write_json(gates_path(folder / "recognizer.onnx"), gates)
     report["files"].append(str(gates_path(folder / "recognizer.onnx")))
+    write_json(folder / "export.json", report)
     return report

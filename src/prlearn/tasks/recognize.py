@@ -1,6 +1,7 @@
 """What ``scripts/recognize.py`` does: a trained run (or its ``recognizer.onnx``) on a folder of frames.
 
-Frames: every PNG, FITS or ``.npy`` file of a folder, or those a glob matches. Phase angle per frame: from a CSV
+Frames: every PNG, FITS or ``.npy`` file of a folder, or those a glob matches, in the phases CSV's row order (a
+track's frames in the order they were taken), else sorted by name. Phase angle per frame: from a CSV
 (``phases=FILE``, columns ``file,phase_deg`` and optionally ``track``; ``file`` relative to the folder, or the file
 name alone) or from a FITS header keyword (``phase_key=PHASE``). Writes ``recognitions.csv`` (one row per frame:
 name or empty, probability, novel, reason, bin; with a ``track`` column, also each track's fused decision) and
@@ -57,7 +58,7 @@ def frame_files(images: str) -> list[Path]:
 
 
 def _phase_table(path: Path) -> dict[str, tuple[float, str | None]]:
-    """file -> (phase_deg, track) of a phases CSV; one-line errors name the file and the row."""
+    """file -> (phase_deg, track) of a phases CSV, in its row order; one-line errors name the file and the row."""
     require(path.is_file(), f"phases: {path} not found")
     try:
         rows = read_csv(path)
@@ -87,13 +88,14 @@ def frames_with_phases(files: list[Path], root: Path | None, phases: str | None,
                     "a CSV instead (phases=FILE)")
         return [Frame(f, _name(f, root), fits_phase(f, phase_key)) for f in files]
     table = _phase_table(Path(phases))
+    order = {name: i for i, name in enumerate(table)}
     out = []
     for f in files:
         key = _name(f, root)
-        entry = table.get(key, table.get(f.name))
-        require(entry is not None, f"phases: {phases} has no row for {f} (file column: {key!r})")
-        out.append(Frame(f, key, *entry))
-    return out
+        name = key if key in table else f.name
+        require(name in table, f"phases: {phases} has no row for {f} (file column: {key!r})")
+        out.append((order[name], Frame(f, key, *table[name])))
+    return [frame for _, frame in sorted(out, key=lambda item: item[0])]  # the CSV's order: a track's frame order
 
 
 def _name(path: Path, root: Path | None) -> str:
@@ -178,6 +180,11 @@ def run_recognize(cfg: dict, out: Path) -> dict:
                       "backend": str | None, "evaluation": str | None, "batch_size": int, "threads": int | None,
                       "progress": bool})
     require(cfg["batch_size"] >= 1, f"batch_size: must be >= 1, got {cfg['batch_size']}")
+    try:  # before any work: a folder it cannot write to is found now, not after the inference
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise PrlearnError(f"{out}: cannot create the output folder ({exc.strerror or exc})") from None
+    require(os.access(out, os.W_OK), f"{out}: the output folder is not writable")
     files = frame_files(cfg["images"])
     root = Path(cfg["images"]) if Path(cfg["images"]).is_dir() else None
     frames = frames_with_phases(files, root, cfg["phases"], cfg["phase_key"])
@@ -196,7 +203,6 @@ def run_recognize(cfg: dict, out: Path) -> dict:
                     "track_frames": track.frames if track else "", "track_novel": "" if track is None or
                     track.novel is None else track.novel,
                     "track_decided_at": "" if track is None or track.decided_at is None else track.decided_at}
-    out.mkdir(parents=True, exist_ok=True)
     write_csv(out / "recognitions.csv", rows, COLUMNS + (TRACK_COLUMNS if has_tracks else []))
     return summary(rows, tracks, out / "recognitions.csv")
 
