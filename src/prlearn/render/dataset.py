@@ -1,6 +1,6 @@
 """Writing a dataset under ``<root>/<name>/``: planned, sharded, resumable, streamed to disk.
 
-Layout (see ``renders/README.md``)::
+Layout (see ``docs/datasets.md``)::
 
     config.yaml            the lock: everything that determines the bytes (resolved variant and
                            each object's mesh fingerprint included)

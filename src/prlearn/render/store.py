@@ -41,7 +41,7 @@ def to_unit(images: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Manifest:
-    """A dataset's manifest as typed columns (numpy arrays of one length); see ``renders/README.md``."""
+    """A dataset's manifest as typed columns (numpy arrays of one length); see ``docs/datasets.md``."""
 
     columns: dict[str, np.ndarray]
 
