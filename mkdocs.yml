@@ -9,6 +9,7 @@ theme:
   features: [navigation.sections, content.code.copy]
 hooks:
   - docs/_hooks/config_reference.py
+  - docs/_hooks/readme_results.py
 plugins:
   - search
   - mkdocstrings:
@@ -32,6 +33,7 @@ validation:
   anchors: warn
 nav:
   - Getting started: index.md
+  - What to expect: results.md
   - Guides:
       - Recognise frames: guides/recognize.md
       - Your own meshes: meshes.md

@@ -1,6 +1,12 @@
-# The public shape models of ../shared/meshes (sources, units and real sizes in its README) as a user catalog:
-# radar models in km get `units: km`. The printable spacecraft are scaled-down prints (thin antennas and booms
-# thickened): a print whose longest dimension is one the README gives gets that span; Cassini and Voyager, whose
+# Public shape models as a user catalog, for the tests and studies that try the package on real meshes. The files
+# are not in this repository: the tests look for them in ../shared/meshes beside the checkout and skip without them.
+# Where they come from (public repositories): Bennu's radar model (Nolan et al. 2013) from nasa/NASA-3D-Resources;
+# the radar models of Itokawa (Ostro et al. 2004) and Castalia (Hudson & Ostro 1994, PDS .tab) from
+# skulumani/asteroid_dumbbell; 1999 KW4 Alpha from bbercovici/SBGAT; the NASA 3D-printing models of Cassini, Dawn,
+# Voyager, Juno, MESSENGER and Rosetta from va3c/nasa-samples. Units as stored: radar models in km, prints in mm.
+# The same catalog entries work with any copy of those files: edit the mesh paths.
+# Radar models in km get `units: km`. The printable spacecraft are scaled-down prints (thin antennas and booms
+# thickened): a print whose longest dimension is a published size gets that span; Cassini and Voyager, whose
 # longest dimensions are booms, get the length of one print millimetre, from the 4 m antenna (24 mm) and 6.8 m
 # height (38 mm) of Cassini and the 3.66 m antenna (20 mm) of Voyager. MESSENGER's 6 m is approximate.
 # Materials by part where a built-in namesake has the same parts: its antenna, bus, probe, RTGs, booms and
