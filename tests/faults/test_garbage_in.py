@@ -168,8 +168,8 @@ REASON = {"one NaN pixel": "non-finite", "all NaN": "non-finite", "+inf pixel": 
 
 @pytest.mark.parametrize("backend", ["torch", "onnx"])
 def test_the_recognizer_names_why_garbage_has_no_answer(recognizer, onnx_dir, backend):
+    from prlearn.learn.backends import OnnxBackend, TorchBackend
     from prlearn.recognition import Recognizer
-    from prlearn.recognition.backends import OnnxBackend, TorchBackend
 
     engine = TorchBackend(recognizer, "tiny") if backend == "torch" else OnnxBackend.load(onnx_dir / "recognizer.onnx")
     door = Recognizer(engine)

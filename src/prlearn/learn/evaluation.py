@@ -23,7 +23,6 @@ Mahalanobis score always uses the checkpoints' features (the ONNX graph outputs 
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -37,6 +36,7 @@ from prlearn.errors import PrlearnError, first_line, require
 from prlearn.files import write_csv, write_json
 from prlearn.geometry.phase import bin_for_phase
 from prlearn.learn import metrics
+from prlearn.learn.backends import OnnxBackend
 from prlearn.learn.checkpoints import load_recognizer
 from prlearn.learn.data import BinImages, load_bin
 from prlearn.learn.novelty import BinReference, ClassGaussians, embed_all
@@ -67,32 +67,18 @@ def torch_predictor(recognizer: PhaseBinnedRecognizer) -> Predictor:
 
 
 def onnx_predictor(path: Path, threads: int | None = None, class_names: tuple[str, ...] | None = None) -> Predictor:
-    """``recognizer.onnx`` in onnxruntime; ``class_names``: the classes its metadata must list, in that order (the
-    run's), so that a graph of other objects, or of the same objects in another order, is refused rather than
-    scored against the wrong labels."""
-    import onnxruntime as ort
-
-    require(Path(path).is_file(), f"{path}: no exported model; run scripts/export_onnx.py run_dir=RUN first")
-    options = ort.SessionOptions()
-    if threads:
-        options.intra_op_num_threads = threads
-    try:
-        session = ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
-    except Exception as exc:  # noqa: BLE001 (onnxruntime raises its own exception types for a bad file)
-        raise PrlearnError(f"{path}: not a loadable ONNX model ({first_line(exc)}); "
-                           "export it again with scripts/export_onnx.py") from None
-    names = {i.name for i in session.get_inputs()}
-    require(names == {"image", "phase_deg"}, f"{path}: inputs {sorted(names)}, expected image and phase_deg "
-            "(the combined recognizer.onnx, not a single bin's)")
-    if class_names is not None:
-        theirs = json.loads(session.get_modelmeta().custom_metadata_map.get("class_names", "null"))
-        require(theirs == list(class_names), f"{path}: a graph of the classes {theirs}, but the run's checkpoints "
-                f"know {list(class_names)}; export the run again (scripts/export_onnx.py run_dir=RUN)")
+    """``recognizer.onnx`` in onnxruntime (:class:`prlearn.learn.backends.OnnxBackend`); ``class_names``: the classes
+    its metadata must list, in that order (the run's), so that a graph of other objects, or of the same objects in
+    another order, is refused rather than scored against the wrong labels."""
+    backend = OnnxBackend.load(Path(path), threads)
+    require(class_names is None or backend.class_names == tuple(class_names),
+            f"{path}: a graph of the classes {list(backend.class_names)}, but the run's checkpoints know "
+            f"{list(class_names or ())}; export the run again (scripts/export_onnx.py run_dir=RUN)")
 
     def predict(images: np.ndarray, phase_deg: np.ndarray) -> np.ndarray:
         require(phase_deg.shape == (len(images),), f"phase_deg: shape {phase_deg.shape} for {len(images)} images; "
                 "one phase angle per image (the graph would broadcast one angle over all)")
-        return session.run(["logits"], {"image": images, "phase_deg": phase_deg.astype(np.float32)})[0]
+        return backend.logits(images, phase_deg.astype(np.float32))
     return predict
 
 

@@ -27,8 +27,8 @@ import numpy as np
 from prlearn.errors import PrlearnError, require
 from prlearn.files import read_json
 from prlearn.geometry.phase import PhaseBin, bin_for_phase
+from prlearn.learn.backends import OnnxBackend, TorchBackend
 from prlearn.learn.fusion import FittedFusion, log_softmax, logsumexp
-from prlearn.recognition.backends import OnnxBackend, TorchBackend
 from prlearn.render.store import to_unit
 from prlearn.runs import Evaluation, Run
 

@@ -1,5 +1,5 @@
-"""Where a :class:`prlearn.recognition.Recognizer`'s logits come from: a run's checkpoints (torch) or an exported
-``recognizer.onnx`` (onnxruntime alone, no torch).
+"""Where the logits of :class:`prlearn.recognition.Recognizer` and of an evaluation come from: a run's checkpoints
+(torch) or an exported ``recognizer.onnx`` (onnxruntime alone, no torch).
 
 Both take images in the stored convention (16-bit value / 65535, float32 [N, 1, H, W]) and phase angles [N] in
 degrees, route each image to its bin network(s) by phase, apply the bins' temperatures, and return calibrated
@@ -82,7 +82,8 @@ class OnnxBackend:
         try:
             session = ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
         except Exception as exc:  # noqa: BLE001 (onnxruntime raises its own exception types for a bad file)
-            raise PrlearnError(f"{path}: not a loadable ONNX model ({first_line(exc)}); export it again") from None
+            raise PrlearnError(f"{path}: not a loadable ONNX model ({first_line(exc)}); "
+                               "export it again with scripts/export_onnx.py") from None
         inputs = {i.name: i for i in session.get_inputs()}
         require(set(inputs) == {"image", "phase_deg"}, f"{path}: inputs {sorted(inputs)}, expected image and "
                 "phase_deg (the combined recognizer.onnx, not a single bin's)")
