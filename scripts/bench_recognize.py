@@ -33,7 +33,7 @@ from prlearn.geometry.phase import SEED_BINS
 from prlearn.learn.export import export_recognizer
 from prlearn.learn.model import FiveConvNet, ModelConfig
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
-from prlearn.recognition.backends import OnnxBackend
+from prlearn.learn.backends import OnnxBackend
 from prlearn.recognition.recognizer import gates_path
 from prlearn.tasks.recognize import run_recognize
 
