@@ -48,10 +48,20 @@ def test_sizes_match_the_cited_dimensions(catalog):
     np.testing.assert_allclose(sorted(by["hubble"].mesh.extents)[-1], 16.2, rtol=0.1)
 
 
-def test_catalog_is_deterministic(catalog):
-    again = load_catalog()
-    for a, b in zip(catalog, again):
-        np.testing.assert_array_equal(a.mesh.vertices, b.mesh.vertices)
+def test_catalog_is_deterministic_across_processes(catalog):
+    """Another process builds every object to the same bytes (``load_catalog`` caches within a process, so a second
+    call here would compare the cache with itself)."""
+    import hashlib
+    import subprocess
+    import sys
+
+    code = ("import hashlib; from prlearn.catalog import load_catalog; "
+            "print(' '.join(hashlib.sha256(o.mesh.vertices.tobytes() + o.mesh.faces.tobytes()).hexdigest()[:16] "
+            "for o in load_catalog()))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stderr[-2000:]
+    here = [hashlib.sha256(o.mesh.vertices.tobytes() + o.mesh.faces.tobytes()).hexdigest()[:16] for o in catalog]
+    assert result.stdout.split() == here
 
 
 def test_objects_are_distinct_in_shape(catalog):
