@@ -104,7 +104,7 @@ class InputNormalization(nn.Module):
        k sigma. The crop's ``gamma`` < 1 lifts faint pixels, so without this the noise floor
        becomes a texture whose strength follows the camera's read noise and exposure
        (sqrt(sigma / peak)), and a network that learned one camera reads another's as
-       another object (docs/recognition.md, "A noise floor in the normalisation").
+       another object (docs/recognition.md, "Input normalisation").
     2. Blob moments over the pixels with y > ``threshold``: centroid (u_c, v_c) and radius
        of gyration r_g = sqrt(sum y |p - p_c|^2 / sum y) (pixels).
     3. With ``orient``, the crop's x axis along the blob's major axis (second-moment
