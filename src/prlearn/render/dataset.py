@@ -51,6 +51,7 @@ from prlearn.render.reference import ReferenceRenderer
 from prlearn.render.scene import object_scene
 from prlearn.render.sensor import sensor_rng
 from prlearn.render.spec import SPLITS, DatasetSpec
+from prlearn.render.store import StoredDataset, image_file
 from prlearn.render.tracks import TRACK_COLUMNS, Track, draw_track
 from prlearn.render.variant import is_vectorized, use_variant
 from prlearn.render.views import ViewBatch, ViewSampling, sample_views
@@ -179,7 +180,7 @@ def manifest_rows(spec: DatasetSpec, chunk, seeds: list[int], views: ViewBatch, 
     rows = []
     for i, (obj, b, split, index) in enumerate(chunk):
         rows.append({
-            "file": f"{obj.name}/{split}/{obj.name}_b{b}_{split}_{index:05d}.png",
+            "file": image_file(obj.name, b, split, index),
             "object": obj.name, "label": obj.label, "kind": obj.kind, "bin": b, "split": split, "index": index,
             "phase_deg": float(phases[i]), "range_m": float(ranges[i]), "extent_px": float(extents[i]),
             "center_u": center[i, 0], "center_v": center[i, 1], "coi_u": coi[i, 0], "coi_v": coi[i, 1],
@@ -388,8 +389,28 @@ def render_dataset(spec: DatasetSpec, shard: int = 0, num_shards: int = 1, overw
         log.info("%s: %d redraws of %s that saw no lit surface, among %d views", spec.name, redrawn, unit, rendered)
     # A manifest is merged once every part exists, and parts are only written while one is missing: with
     # nothing rendered here and a manifest present, it already lists every part.
-    merged = not todo and (spec.path / "manifest.csv").is_file() or merge_manifest(spec, len(chunks), owner)
+    merged = not todo and (spec.path / "manifest.csv").is_file() and _manifest_holds(spec)
+    if not merged and merge_manifest(spec, len(chunks), owner):
+        try:  # the merged manifest against the config: a damaged part is found here
+            StoredDataset.open(spec.path)
+        except PrlearnError as exc:
+            (spec.path / "manifest.csv").unlink()  # so the dataset does not count as complete
+            raise PrlearnError(f"{exc.args[0].split('; ')[0]}, merged from the chunks' parts in {spec.path / 'parts'}; "
+                               "render the dataset again with overwrite=true") from None
+        merged = True
     return RenderReport(spec.path, rendered, total - rendered, merged, variant, redrawn)
+
+
+def _manifest_holds(spec: DatasetSpec) -> bool:
+    """Whether the existing manifest agrees with the dataset's config; a damaged one (a row lost, added or edited)
+    is removed, with a warning, so that it is merged again from the chunks' parts."""
+    try:
+        StoredDataset.open(spec.path)
+        return True
+    except PrlearnError as exc:
+        log.warning("%s; merging the manifest again from the chunks' parts", exc)
+        (spec.path / "manifest.csv").unlink()
+        return False
 
 
 def _render_chunks(spec: DatasetSpec, todo: list, variant: str, done: Callable[[int], object], owner: str) -> int:

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from prlearn.errors import PrlearnError, require
+from prlearn.errors import PrlearnError, first_line, require
 from prlearn.files import read_png
 from prlearn.geometry.camera import PinholeCamera
 
@@ -98,6 +98,69 @@ def _read_manifest(manifest: Path) -> dict[str, np.ndarray]:
     return {name: _typed(name, values, manifest) for name, values in zip(header, zip(*rows))}
 
 
+def image_file(obj: str, bin_index: int, split: str, index: int) -> str:
+    """A manifest row's ``file``: where its images lie in each image folder (``docs/datasets.md``)."""
+    return f"{obj}/{split}/{obj}_b{bin_index}_{split}_{index:05d}.png"
+
+
+def expected_rows(config: dict) -> dict[str, int]:
+    """Rows per (object, bin) of each split that a dataset's ``config.yaml`` implies: images (a track dataset:
+    tracks times frames) per object and bin, split as :meth:`prlearn.render.spec.DatasetSpec.split_counts` does."""
+    n = int(config["images_per_object_per_bin"])
+    fractions = config["split_fractions"]
+    train = round(n * fractions[0])
+    val = min(round(n * fractions[1]), n - train)
+    frames = int((config.get("tracks") or {}).get("frames", 1))
+    return {"train": train * frames, "val": val * frames, "test": (n - train - val) * frames}
+
+
+def check_manifest(manifest: Manifest, config: dict, where: Path) -> None:
+    """The manifest against what the dataset's ``config.yaml`` implies; a one-line error names the first row (its
+    line in ``where``) that differs: a number that is not finite, a ``file`` other than the row's own name (no path
+    leaves the dataset), a row listed twice, an object the dataset was not rendered for or a label that is another
+    object's, and a count per object, bin and split other than the config's (a row lost or added)."""
+    damaged = "the manifest is damaged; render the dataset again"
+    for name, values in manifest.columns.items():
+        if values.dtype.kind == "f":
+            _refuse(~np.isfinite(values), where, f"{name} is not a finite number; {damaged}")
+    objects, bins, splits, index = (manifest[c] for c in ("object", "bin", "split", "index"))
+    names = np.array([image_file(o, b, s, i) for o, b, s, i in zip(objects, bins, splits, index)], dtype=str)
+    _refuse(manifest["file"] != names, where, f"file is not the row's own image name; {damaged}")
+    _, first, counts = np.unique(manifest["file"], return_index=True, return_counts=True)
+    twice = np.zeros(len(manifest), dtype=bool)
+    twice[first[counts > 1]] = True
+    _refuse(twice, where, f"the row is listed twice; {damaged}")
+    known = set(config.get("catalog") or ()) or set(config.get("objects") or ())
+    foreign = sorted(set(objects.tolist()) - known) if known else []
+    require(not foreign, f"{where}: objects {foreign} are not among those the dataset was rendered for {sorted(known)}")
+    pairs = set(zip(objects.tolist(), manifest["label"].tolist()))
+    require(len(pairs) == len({o for o, _ in pairs}) == len({lab for _, lab in pairs}),
+            f"{where}: labels and objects do not pair one to one ({sorted(pairs)}); {damaged}")
+    _check_counts(manifest, config, where)
+
+
+def _refuse(bad: np.ndarray, where: Path, message: str) -> None:
+    """A one-line error naming the first row where ``bad`` holds (its line in the file: the header is line 1)."""
+    rows = np.flatnonzero(bad)
+    if rows.size:
+        raise PrlearnError(f"{where} line {int(rows[0]) + 2}: {message}")
+
+
+def _check_counts(manifest: Manifest, config: dict, where: Path) -> None:
+    if "images_per_object_per_bin" not in config or "split_fractions" not in config:
+        return  # a folder written by another tool: nothing to count against
+    expected = expected_rows(config)
+    bins = [b["index"] for b in config.get("bins", [])] or sorted(set(manifest["bin"].tolist()))
+    keys = np.array([f"{o}\0{b}\0{s}" for o, b, s in zip(manifest["object"], manifest["bin"], manifest["split"])])
+    found = dict(zip(*np.unique(keys, return_counts=True)))
+    for obj in sorted(set(manifest["object"].tolist())):
+        for b in bins:
+            for split, count in expected.items():
+                have = int(found.get(f"{obj}\0{b}\0{split}", 0))
+                require(have == count, f"{where}: {have} rows of {obj}, bin {b}, {split} where the dataset's config "
+                        f"implies {count}; rows were lost or added, render the dataset again")
+
+
 @dataclass(frozen=True)
 class StoredDataset:
     """A complete dataset folder written by :func:`prlearn.render.render_dataset`."""
@@ -115,7 +178,14 @@ class StoredDataset:
         require(config.is_file() and manifest.is_file(),
                 f"{path} is not a complete prlearn dataset (no config.yaml or manifest.csv); "
                 "render it with scripts/render.py, or finish its shards")
-        return cls(path, Manifest(_read_manifest(manifest)), yaml.safe_load(config.read_text()) or {})
+        try:
+            lock = yaml.safe_load(config.read_text()) or {}
+        except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+            raise PrlearnError(f"{config}: unreadable dataset config ({first_line(exc)})") from None
+        require(isinstance(lock, dict), f"{config}: not a dataset config (a mapping of the dataset's settings)")
+        dataset = cls(path, Manifest(_read_manifest(manifest)), lock)
+        check_manifest(dataset.manifest, dataset.config, manifest)
+        return dataset
 
     @property
     def sensors(self) -> tuple[str, ...]:
