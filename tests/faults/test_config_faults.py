@@ -30,6 +30,13 @@ CASES = [  # (script, override, the key the error must start with)
     ("render", "render.spp=abc", "render.spp"), ("render", "render.spp=-1", "render.spp"),
     ("render", "render.spp=2.5", "render.spp"), ("render", "render.batch_size=0", "render.batch_size"),
     ("render", "render.variant=bogus", "render.variant"),
+    # values that cannot work, refused before the dataset's lock is written
+    ("render", "camera.focal_length_m=inf", "camera.focal_length_m"), ("render", "camera.width=100000", "camera.width"),
+    ("render", "sensor.crisp.read_noise_e=inf", "sensor 'crisp'.read_noise_e"),
+    ("render", "sensor.crisp.bias_dn=-5", "sensor 'crisp'.bias_dn"), ("render", "dataset.seed=-1", "dataset.seed"),
+    ("render", "render.spp=100000000", "render.spp"),
+    ("render", "dataset.images_per_object_per_bin=1000000000", "dataset.images_per_object_per_bin"),
+    ("render", "dataset.images_per_object_per_bin=9000000", "dataset.images_per_object_per_bin"),  # the disk
     ("render", "dataset.images_per_object_per_bin=true", "dataset.images_per_object_per_bin"),
     ("render", "dataset.images_per_object_per_bin=abc", "dataset.images_per_object_per_bin"),
     ("render", "dataset.images_per_object_per_bin=0", "dataset.images_per_object_per_bin"),
@@ -123,6 +130,7 @@ def test_a_bad_value_is_a_one_line_error_naming_its_key_before_any_work(tmp_path
     message = str(error.value)
     assert "\n" not in message and re.match(re.escape(key), message), message
     assert not (tmp_path / "renders").exists() or not any((tmp_path / "renders").rglob("*.png"))
+    assert not list(tmp_path.rglob("config.yaml")), "a refused start left a dataset lock or run config behind"
 
 
 def test_the_suite_covers_every_script():

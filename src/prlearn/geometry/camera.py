@@ -20,6 +20,9 @@ import numpy as np
 
 from prlearn.errors import require
 
+#: The largest frame side: a render batch holds its frames in memory (8192^2 float64 is 0.5 GiB a frame).
+MAX_SIDE_PX = 8192
+
 
 @dataclass(frozen=True)
 class PinholeCamera:
@@ -31,9 +34,12 @@ class PinholeCamera:
     pixel_pitch_m: float = 10e-6
 
     def __post_init__(self) -> None:
-        require(self.width >= 1 and self.height >= 1, "camera.width/height must be >= 1")
-        require(self.focal_length_m > 0, "camera.focal_length_m must be > 0")
-        require(self.pixel_pitch_m > 0, "camera.pixel_pitch_m must be > 0")
+        require(1 <= self.width <= MAX_SIDE_PX and 1 <= self.height <= MAX_SIDE_PX,
+                f"camera.width/height: must be in 1..{MAX_SIDE_PX} px, got {self.width} x {self.height}")
+        require(math.isfinite(self.focal_length_m) and self.focal_length_m > 0,
+                f"camera.focal_length_m: must be a finite length > 0, got {self.focal_length_m}")
+        require(math.isfinite(self.pixel_pitch_m) and self.pixel_pitch_m > 0,
+                f"camera.pixel_pitch_m: must be a finite length > 0, got {self.pixel_pitch_m}")
 
     @property
     def fx(self) -> float:

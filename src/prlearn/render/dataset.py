@@ -371,6 +371,8 @@ def render_dataset(spec: DatasetSpec, shard: int = 0, num_shards: int = 1, overw
     for obj in catalog:  # before the lock is written: a corrected catalog must not be refused as another config
         for material in obj.material_names:
             bsdf_dict(material)
+    if not (spec.path / "config.yaml").is_file():
+        _require_room(spec, len(catalog))
     variant = use_variant(spec.variant)
     owner = f"shard{shard}of{num_shards}"
     lock = _lock_of(spec, catalog, variant)
@@ -461,6 +463,17 @@ def merge_manifest(spec: DatasetSpec, num_chunks: int, owner: str = "merge") -> 
                 next(f)  # each part's own header
                 out.writelines(f)
     return True
+
+
+def _require_room(spec: DatasetSpec, objects: int) -> None:
+    """A one-line error, before anything is written, when a new dataset cannot fit on its disk: its sensor images
+    alone take at least a byte a pixel (sky noise does not compress below that in a 16-bit PNG)."""
+    images = objects * len(spec.bins) * spec.images_per_object_per_bin * (spec.tracks.frames if spec.tracks else 1)
+    least = images * len(spec.sensors) * spec.camera.width * spec.camera.height
+    existing = next(p for p in (spec.path, *spec.path.parents) if p.exists())
+    free = shutil.disk_usage(existing).free
+    require(least < free, f"dataset.images_per_object_per_bin: {images:,} images of {spec.camera.width} x "
+            f"{spec.camera.height} px take at least {least / 1e9:,.1f} GB, and {existing} has {free / 1e9:,.1f} GB free")
 
 
 def ensure_dataset(spec: DatasetSpec, progress: bool = True, overwrite: bool = False) -> Path:

@@ -18,6 +18,7 @@ set's noise is reproducible.
 
 from __future__ import annotations
 
+import math
 import zlib
 from dataclasses import dataclass
 
@@ -50,11 +51,15 @@ class SensorModel:
     def __post_init__(self) -> None:
         where = f"sensor {self.name!r}"
         check_name(self.name, f"{where}.name", "sensor name")
+        for key in ("psf_sigma_px", "full_well_e", "read_noise_e", "bias_dn"):
+            require(math.isfinite(getattr(self, key)), f"{where}.{key} must be a finite number, got {getattr(self, key)}")
         require(self.psf_sigma_px >= 0, f"{where}.psf_sigma_px must be >= 0")
         require(self.full_well_e > 0, f"{where}.full_well_e must be > 0")
         require(self.read_noise_e >= 0, f"{where}.read_noise_e must be >= 0")
+        require(self.bias_dn >= 0, f"{where}.bias_dn must be >= 0")
         require(1 <= self.bits <= 16, f"{where}.bits must be in 1..16")
-        require(self.exposure == "auto" or (isinstance(self.exposure, (int, float)) and self.exposure > 0),
+        require(self.exposure == "auto" or (isinstance(self.exposure, (int, float)) and math.isfinite(self.exposure)
+                                            and self.exposure > 0),
                 f"{where}.exposure must be 'auto' or a positive number")
         require(0 < self.peak_fraction <= 1, f"{where}.peak_fraction must be in (0, 1]")
 

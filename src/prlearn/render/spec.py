@@ -8,6 +8,7 @@ bytes on disk; an existing dataset is only resumed under an identical lock.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -19,6 +20,10 @@ from prlearn.render.sensor import DEFAULT_SENSORS, SensorModel
 from prlearn.render.tracks import TrackSampling
 
 SPLITS = ("train", "val", "test")
+
+
+#: A dataset's images per object and bin at most (the manifest and the plan of chunks are held in memory).
+MAX_IMAGES_PER_OBJECT_PER_BIN = 10_000_000
 
 
 @dataclass(frozen=True)
@@ -63,6 +68,14 @@ class DatasetSpec:
         require(self.max_offset_px >= 0, "dataset.max_offset_px: must be >= 0")
         require(self.spp >= 1, f"render.spp: must be >= 1, got {self.spp}")
         require(self.batch_size >= 1, f"render.batch_size: must be >= 1, got {self.batch_size}")
+        require(0 <= self.seed < 2**63, f"dataset.seed: must be in 0..2^63-1, got {self.seed}")
+        require(self.images_per_object_per_bin <= MAX_IMAGES_PER_OBJECT_PER_BIN,
+                f"dataset.images_per_object_per_bin: at most {MAX_IMAGES_PER_OBJECT_PER_BIN:,}, got "
+                f"{self.images_per_object_per_bin:,}")
+        samples = self.batch_size * self.spp * min(self.camera.width * self.camera.height, (math.ceil(hi) + 3) ** 2)
+        require(samples < 2**32, f"render.spp: {self.spp} samples a pixel over render.batch_size={self.batch_size} views "
+                f"of up to {hi:g} px is {samples:,} samples a pass, beyond Dr.Jit's 2^32; lower render.spp or "
+                "render.batch_size")
         names = [s.name for s in self.sensors]
         require(len(set(names)) == len(names), f"sensors: duplicate sensor names {names}")
         require(not set(names) & {"clean", "mask", "parts"}, "sensors: 'clean', 'mask', 'parts' are reserved names")
