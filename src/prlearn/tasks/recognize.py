@@ -48,7 +48,8 @@ def frame_files(images: str) -> list[Path]:
     require(isinstance(images, str) and images.strip(), "images: missing; pass images=DIR or images='DIR/*.fits'")
     folder = Path(images)
     if folder.is_dir():
-        files = [p for p in folder.iterdir() if p.is_file() and p.suffix.lower() in SUFFIXES]
+        with os.scandir(folder) as entries:  # the entries' types without a stat call each
+            files = [folder / e.name for e in entries if e.is_file() and os.path.splitext(e.name)[1].lower() in SUFFIXES]
     else:
         files = [Path(p) for p in glob.glob(images, recursive=True) if Path(p).is_file()]
         require(files or any(c in images for c in "*?["), f"images: {images} is neither a folder nor a glob of files")
@@ -99,8 +100,8 @@ def frames_with_phases(files: list[Path], root: Path | None, phases: str | None,
 
 
 def _name(path: Path, root: Path | None) -> str:
-    """A frame's name in the CSVs: relative to the folder of frames (the path as given for a glob)."""
-    return os.path.relpath(path, root) if root is not None else str(path)
+    """A frame's name in the CSVs: its file name in the folder of frames (the path as given for a glob)."""
+    return path.name if root is not None else str(path)
 
 
 def _read(frame: Frame) -> np.ndarray | str:
