@@ -95,6 +95,29 @@ def atomic_write_text(path: Path, text: str, owner: str = "", durable: bool = Fa
     atomic_write_bytes(path, text.encode(), owner, durable)
 
 
+@contextlib.contextmanager
+def job_lock(path: Path, what: str):
+    """Hold an OS file lock (``flock``) on ``path`` while the block runs: a second job that asks for the same lock
+    is refused in one line instead of writing beside the first. The kernel releases the lock when the process
+    ends, however it ends (``kill -9`` included), so a dead job's lock never blocks the next."""
+    import fcntl
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        raise PrlearnError(f"{what}: another job is at work on it now (it holds {path}); wait for it to finish, "
+                           "or give this one another name") from None
+    try:
+        yield
+    finally:
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        os.close(fd)
+
+
 def remove_stale_temporaries(root: Path, owner: str) -> int:
     """Delete the temporary files a killed job tagged ``owner`` left under ``root``; returns how many.
 

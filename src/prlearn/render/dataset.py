@@ -41,7 +41,15 @@ from tqdm import tqdm
 
 from prlearn.catalog import CatalogObject, load_catalog, select_objects
 from prlearn.errors import PrlearnError, first_line, require
-from prlearn.files import atomic_write_text, atomic_writer, read_csv, remove_stale_temporaries, write_csv, write_png
+from prlearn.files import (
+    atomic_write_text,
+    atomic_writer,
+    job_lock,
+    read_csv,
+    remove_stale_temporaries,
+    write_csv,
+    write_png,
+)
 from prlearn.geometry.camera import PinholeCamera
 from prlearn.geometry.phase import projected_sun_direction
 from prlearn.geometry.rotations import matrix_to_quat
@@ -375,6 +383,14 @@ def render_dataset(spec: DatasetSpec, shard: int = 0, num_shards: int = 1, overw
         _require_room(spec, len(catalog))
     variant = use_variant(spec.variant)
     owner = f"shard{shard}of{num_shards}"
+    # Beside the dataset folder, so that overwrite=true, which deletes the folder, keeps it.
+    with job_lock(spec.path.parent / f".{spec.name}.{owner}.lock", f"dataset.name: {spec.path} ({owner})"):
+        return _render_shard(spec, catalog, variant, owner, shard, num_shards, overwrite, progress, verify)
+
+
+def _render_shard(spec: DatasetSpec, catalog: list, variant: str, owner: str, shard: int, num_shards: int,
+                  overwrite: bool, progress: bool, verify: bool) -> RenderReport:
+    """:func:`render_dataset` once this job holds the shard's lock: only a dead job's temporaries are removed."""
     lock = _lock_of(spec, catalog, variant)
     chunk_size = _check_lock(spec, lock, overwrite and shard == 0, owner)
     remove_stale_temporaries(spec.path, owner)
