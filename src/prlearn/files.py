@@ -95,6 +95,19 @@ def atomic_write_text(path: Path, text: str, owner: str = "", durable: bool = Fa
     atomic_write_bytes(path, text.encode(), owner, durable)
 
 
+def writable_folder(path: Path, field: str) -> Path:
+    """``path`` as a folder this job can write into (made if missing), checked before any work by writing and
+    removing a probe file; a one-line error names ``field`` and the path otherwise (read-only, not a folder, full)."""
+    path = Path(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path, prefix=".probe.", suffix=TMP_SUFFIX):
+            pass
+    except OSError as exc:
+        raise PrlearnError(f"{field}: {path} is not a folder this job can write into ({exc.strerror or exc})") from None
+    return path
+
+
 @contextlib.contextmanager
 def job_lock(path: Path, what: str):
     """Hold an OS file lock (``flock``) on ``path`` while the block runs: a second job that asks for the same lock
@@ -103,8 +116,11 @@ def job_lock(path: Path, what: str):
     import fcntl
 
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as exc:
+        raise PrlearnError(f"{what}: cannot take the job's lock {path} ({exc.strerror or exc})") from None
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except BlockingIOError:

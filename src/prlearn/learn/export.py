@@ -22,7 +22,7 @@ import numpy as np
 import onnx
 import torch
 
-from prlearn.errors import require
+from prlearn.errors import PrlearnError, require
 from prlearn.files import atomic_write_bytes, write_json
 from prlearn.learn.ensemble import MemberMean
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
@@ -51,12 +51,16 @@ def _metadata(recognizer: PhaseBinnedRecognizer, bin_index: int | None) -> dict[
 def _export(module: torch.nn.Module, args: tuple, names: list[str], path: Path, metadata: dict[str, str]) -> None:
     tmp = path.with_suffix(".tmp.onnx")
     dynamic = {n: {0: "batch"} for n in names} | {"logits": {0: "batch"}}
-    with warnings.catch_warnings():  # the image size becomes a constant of the graph: intended
-        warnings.simplefilter("ignore", torch.jit.TracerWarning)
-        torch.onnx.export(module, args, str(tmp), input_names=names, output_names=["logits"], dynamic_axes=dynamic,
-                          opset_version=OPSET, dynamo=False)
-    model = onnx.load(str(tmp))
-    tmp.unlink()
+    try:
+        with warnings.catch_warnings():  # the image size becomes a constant of the graph: intended
+            warnings.simplefilter("ignore", torch.jit.TracerWarning)
+            torch.onnx.export(module, args, str(tmp), input_names=names, output_names=["logits"],
+                              dynamic_axes=dynamic, opset_version=OPSET, dynamo=False)
+        model = onnx.load(str(tmp))
+    except OSError as exc:  # a full disk or a file-size limit: one line, and no half-written graph left behind
+        raise PrlearnError(f"{path}: cannot write the exported graph ({exc.strerror or exc})") from None
+    finally:
+        tmp.unlink(missing_ok=True)
     for key, value in metadata.items():
         entry = model.metadata_props.add()
         entry.key, entry.value = key, value

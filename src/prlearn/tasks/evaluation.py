@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from prlearn.errors import require
-from prlearn.files import write_json
+from prlearn.files import writable_folder, write_json
 from prlearn.learn.run import load_run_config
 
 
@@ -33,6 +33,7 @@ def run_evaluate(run_dir: str | Path, source: str = "checkpoint", progress: bool
     require(not members or out is not None, "out: an ensemble's report needs a folder of its own (out=DIR); "
             "RUN/eval is the run's own networks' report")
     cfg = load_run_config(Path(run_dir))
+    writable_folder(Path(out) if out is not None else Path(run_dir) / "eval", "out")  # before minutes of work
     from prlearn.config.learning import eval_settings  # the learning layer, once the run is known to exist
     from prlearn.learn.evaluation import evaluate_run
 
@@ -70,6 +71,7 @@ def run_export(run_dir: str | Path, routing: str | None = None, renders: str | P
     require(not members or out is not None, "out: an ensemble's ONNX files need a folder of their own (out=DIR); "
             "RUN/onnx holds the run's own networks")
     cfg = load_run_config(run_dir)
+    writable_folder(Path(out) if out else run_dir / "onnx", "out")
     from prlearn.config import dataset_spec, with_renders  # the learning layer, once the run is known to exist
     from prlearn.learn.checkpoints import load_recognizer
     from prlearn.learn.export import export_recognizer, parity_images

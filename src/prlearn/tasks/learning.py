@@ -12,6 +12,7 @@ from pathlib import Path
 
 from prlearn.config.learning import eval_settings, schema_defaults, train_settings
 from prlearn.errors import require
+from prlearn.files import writable_folder
 from prlearn.learn.ranks import is_rank_zero, quiet_lightning, quiet_other_ranks, ranks_start_together
 from prlearn.learn.run import bin_dir, start_run
 from prlearn.learn.training import build_trainer, train_bin
@@ -38,6 +39,7 @@ def run_train(cfg: dict, run_dir: str | Path) -> Path:
         for k in settings.bins:
             build_trainer(settings, bin_dir(run_dir, k), k)
     if is_rank_zero():
+        writable_folder(run_dir, "hydra.run.dir")  # before rendering or training
         start_run(run_dir, {**cfg, "bin": "all"}, overwrite=cfg.get("overwrite", False), defaults=schema_defaults())
     prepare = ensure_dataset if is_rank_zero() else lambda spec, progress: wait_for_dataset(spec)
     dataset = prepare(settings.dataset, progress=settings.progress)

@@ -22,7 +22,7 @@ import numpy as np
 from tqdm import tqdm
 
 from prlearn.errors import PrlearnError, first_line, require
-from prlearn.files import read_csv, write_csv
+from prlearn.files import read_csv, writable_folder, write_csv
 from prlearn.recognition import Recognition, Recognizer, Track
 from prlearn.recognition.frames import FITS_SUFFIXES, SUFFIXES, fits_phase, read_frame
 from prlearn.recognition.recognizer import check_dtype, phase_angles
@@ -181,11 +181,7 @@ def run_recognize(cfg: dict, out: Path) -> dict:
                       "backend": str | None, "evaluation": str | None, "batch_size": int, "threads": int | None,
                       "progress": bool})
     require(cfg["batch_size"] >= 1, f"batch_size: must be >= 1, got {cfg['batch_size']}")
-    try:  # before any work: a folder it cannot write to is found now, not after the inference
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise PrlearnError(f"{out}: cannot create the output folder ({exc.strerror or exc})") from None
-    require(os.access(out, os.W_OK), f"{out}: the output folder is not writable")
+    writable_folder(out, "hydra.run.dir")  # before any work: not after the inference
     files = frame_files(cfg["images"])
     root = Path(cfg["images"]) if Path(cfg["images"]).is_dir() else None
     frames = frames_with_phases(files, root, cfg["phases"], cfg["phase_key"])
