@@ -56,6 +56,11 @@ log = logging.getLogger(__name__)
 LENGTH_UNITS = {"m": 1.0, "km": 1e3, "cm": 1e-2, "mm": 1e-3}
 #: The keys that set an object's size; an entry gives at most one.
 SIZE_KEYS = ("units", "span_m", "diameter_m")
+#: Spans the renderer can hold: Mitsuba traces in float32, whose squares overflow beyond about 1e19, and the camera
+#: stands at tens of spans for the dataset's extents.
+RENDERABLE_SPAN_M = (1e-6, 1e12)
+#: Part sizes (file units) at which trimesh's absolute cleaning tolerances (1e-8) are cleaned as they are.
+CLEAN_AS_IS = (1e-3, 1e6)
 #: The keys of an entry read here (``name`` and ``kind`` are read by the catalog).
 ENTRY_KEYS = ("mesh", "parts", "material", "regions") + SIZE_KEYS
 #: How a region selects faces (by the face's centre, metres about the centre of mass).
@@ -133,13 +138,25 @@ def _read_parts(path: Path, where: str) -> dict[str, trimesh.Trimesh]:
     return parts
 
 
-def _clean(mesh: trimesh.Trimesh) -> tuple[trimesh.Trimesh, int]:
-    """Vertices at one position merged, degenerate and repeated faces dropped; returns the mesh and faces dropped."""
-    mesh = trimesh.Trimesh(np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces), process=False)
+def _clean(mesh: trimesh.Trimesh, where: str) -> tuple[trimesh.Trimesh, int]:
+    """Vertices at one position merged, degenerate and repeated faces dropped; returns the mesh and faces dropped.
+
+    trimesh's merge and degeneracy tolerances are absolute (1e-8 in the file's units), which suits parts of
+    :data:`CLEAN_AS_IS` across (the diagonal of their bounding box); a part outside that range (in nanometres, in
+    light years) is cleaned at unit size and scaled back, so it keeps the faces it has.
+    """
+    vertices = np.asarray(mesh.vertices, dtype=float)
+    size = float(np.linalg.norm(vertices.max(0) - vertices.min(0))) if len(vertices) else 0.0
+    require(np.isfinite(size) and size > 0, f"{where}: every vertex of a part lies at one point; no surface to render")
+    unit = 1.0 if CLEAN_AS_IS[0] <= size <= CLEAN_AS_IS[1] else size
+    mesh = trimesh.Trimesh(vertices / unit, np.asarray(mesh.faces), process=False)
     mesh.merge_vertices(merge_tex=True, merge_norm=True)
     keep = mesh.nondegenerate_faces() & mesh.unique_faces()
+    require(keep.any(), f"{where}: every face of a part has zero area (collinear or coincident vertices)")
     mesh.update_faces(keep)
     mesh.remove_unreferenced_vertices()
+    if unit != 1.0:
+        mesh.apply_scale(unit)
     return mesh, int((~keep).sum())
 
 
@@ -254,6 +271,10 @@ def _centre_of_mass(mesh: trimesh.Trimesh) -> np.ndarray:
 
 
 def _check_span(extent_m: float, kind: str, where: str) -> None:
+    """An error for a span the renderer's single-precision arithmetic cannot hold; a warning for an implausible one."""
+    require(RENDERABLE_SPAN_M[0] <= extent_m <= RENDERABLE_SPAN_M[1],
+            f"{where}: a span of {extent_m:.3g} m is outside what the renderer holds in single precision "
+            f"({RENDERABLE_SPAN_M[0]:g} m to {RENDERABLE_SPAN_M[1]:g} m); set units, span_m or diameter_m")
     low, high = PLAUSIBLE_SPAN_M[kind]
     if not low <= extent_m <= high:
         article = "an" if kind[0] in "aeiou" else "a"
@@ -279,7 +300,7 @@ def load_user_mesh(raw: dict, kind: str, where: str, base: Path) -> UserMesh:
 @functools.lru_cache(maxsize=64)
 def _load_cached(raw_json: str, kind: str, where: str, base: str, stamps: tuple) -> UserMesh:
     raw = json.loads(raw_json)
-    cleaned = [(*_clean(m), material) for m, material in _parts(raw, kind, where, Path(base))]
+    cleaned = [(*_clean(m, where), material) for m, material in _parts(raw, kind, where, Path(base))]
     names = tuple(dict.fromkeys(material for _, _, material in cleaned))
     mesh = trimesh.util.concatenate([m for m, _, _ in cleaned])
     face_material = np.concatenate([np.full(len(m.faces), names.index(mat), np.int32) for m, _, mat in cleaned])
