@@ -43,6 +43,8 @@ nav:
       - Scaling out: scale.md
   - Science:
       - The CNN recogniser: recognition.md
+      - "The CNN recogniser: results": recognition_results.md
+      - "Real shape models: results": real_meshes.md
       - Centre of intensity: coi.md
       - Keypoints on meshes: keypoints.md
       - Pose tracking: pose.md

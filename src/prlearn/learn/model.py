@@ -81,8 +81,8 @@ DETECTION_SIGMA = 6.0
 
 
 #: The lit blob's radius of gyration (px) from which an image shows shape (:meth:`InputNormalization.lit_radius_px`):
-#: below it the blob is a glint or a sliver, magnified by the crop into little more than the PSF (docs/recognition.md,
-#: "What limits bins 3 and 4", measures what that costs).
+#: below it the blob is a glint or a sliver, magnified by the crop into little more than the PSF
+#: (docs/recognition_results.md, "What limits bins 3 and 4", measures what that costs).
 RESOLVED_LIT_RADIUS_PX = 3.0
 
 
