@@ -30,10 +30,10 @@ import torch
 from prlearn.files import write_json, write_png
 from prlearn.geometry.camera import PinholeCamera
 from prlearn.geometry.phase import SEED_BINS
+from prlearn.learn.backends import OnnxBackend
 from prlearn.learn.export import export_recognizer
 from prlearn.learn.model import FiveConvNet, ModelConfig
 from prlearn.learn.recognizer import PhaseBinnedRecognizer
-from prlearn.learn.backends import OnnxBackend
 from prlearn.recognition.recognizer import gates_path
 from prlearn.tasks.recognize import run_recognize
 
