@@ -53,3 +53,14 @@ def test_a_killed_jobs_lock_does_not_block_the_next(tiny_spec, tmp_path):
     holder.wait(timeout=30)
     time.sleep(0.1)
     assert render_dataset(spec, progress=False).complete
+
+
+def test_a_second_training_of_the_same_bin_into_one_run_folder_is_refused(smoke_renders, tmp_path):
+    from prlearn.tasks.learning import bin_lock, run_train
+    from tests.faults.conftest import smoke_config
+
+    run = tmp_path / "run"
+    with bin_lock(run, 0):  # the first job, training bin 0 there now
+        with pytest.raises(PrlearnError, match=r"^hydra.run.dir: bin 0 of .*run: another job is at work on it"):
+            run_train(smoke_config(smoke_renders), run)
+    assert not (run / "bin0" / "checkpoints").exists()  # nothing of the second job's beside the first's

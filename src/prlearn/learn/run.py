@@ -25,15 +25,16 @@ from prlearn.files import atomic_write_text
 RESUMABLE = ("bin", "overwrite", "progress", "paths", "eval", "tracks", "routing", "logger", "render.batch_size",
              "data.num_workers", "data.in_memory", "trainer.accelerator", "trainer.devices", "trainer.strategy",
              "trainer.num_nodes", "callbacks.model_checkpoint.save_last")
-#: What a training run writes into its folder: these files and folders, and ``bin<k>/`` per bin (``overwrite=true``
-#: deletes them and nothing else: a user's ``bin_notes.txt`` or ``binaries/`` beside them stays).
+#: What a training run writes into its folder: these files and folders, and per bin ``bin<k>/`` and the lock
+#: ``.bin<k>.lock`` (``overwrite=true`` deletes them and nothing else: a user's ``bin_notes.txt`` or ``binaries/``
+#: beside them stays).
 RUN_FILES, RUN_FOLDERS = ("config.yaml",), ("eval", "onnx")
 
 
 def run_entries(run_dir: Path) -> list[Path]:
     """The entries of ``run_dir`` that the run itself wrote (:data:`RUN_FILES`, :data:`RUN_FOLDERS`, ``bin<k>/``)."""
     return [e for e in Path(run_dir).iterdir()
-            if (e.is_file() and e.name in RUN_FILES)
+            if (e.is_file() and (e.name in RUN_FILES or re.fullmatch(r"\.bin\d+\.lock", e.name)))
             or (e.is_dir() and not e.is_symlink() and (e.name in RUN_FOLDERS or re.fullmatch(r"bin\d+", e.name)))]
 
 

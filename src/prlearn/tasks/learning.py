@@ -7,12 +7,13 @@ runs all three. Importing this module registers the learning config groups (``pr
 
 from __future__ import annotations
 
+import contextlib
 import logging
 from pathlib import Path
 
 from prlearn.config.learning import eval_settings, schema_defaults, train_settings
 from prlearn.errors import require
-from prlearn.files import writable_folder
+from prlearn.files import job_lock, writable_folder
 from prlearn.learn.ranks import is_rank_zero, quiet_lightning, quiet_other_ranks, ranks_start_together
 from prlearn.learn.run import bin_dir, start_run
 from prlearn.learn.training import build_trainer, train_bin
@@ -45,11 +46,21 @@ def run_train(cfg: dict, run_dir: str | Path) -> Path:
     dataset = prepare(settings.dataset, progress=settings.progress)
     outliers = None if settings.outliers is None else prepare(settings.outliers, progress=settings.progress)
     for k in settings.bins:
-        metrics = train_bin(settings, run_dir, k, dataset, outliers)
+        with bin_lock(run_dir, k):
+            metrics = train_bin(settings, run_dir, k, dataset, outliers)
         if is_rank_zero():
             log.info("bin %d: val accuracy %.4f after %d epochs (%.0f s)", k, metrics["val_acc"], metrics["epochs"],
                      metrics["train_seconds"])
     return run_dir
+
+
+def bin_lock(run_dir: Path, bin_index: int):
+    """The OS lock a job holds on a run's bin while it trains it (rank 0 of a data-parallel job alone): a second job
+    training the same bin into the same run folder is refused in one line instead of writing its checkpoints beside
+    the first's."""
+    if not is_rank_zero():
+        return contextlib.nullcontext()
+    return job_lock(Path(run_dir) / f".bin{bin_index}.lock", f"hydra.run.dir: bin {bin_index} of {run_dir}")
 
 
 def run_pipeline(cfg: dict, run_dir: str | Path) -> tuple[Path, dict | None, dict | None]:
